@@ -1,0 +1,20 @@
+"""Small statistics helpers shared by the experiments."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import stats
+
+
+def mean_ci(values, confidence: float = 0.95) -> dict[str, float]:
+    """Mean with a Student-t confidence interval (half-width ``ci``); ``ci`` is 0 for one value."""
+    x = np.asarray(values, dtype=float)
+    x = x[np.isfinite(x)]
+    if x.size == 0:
+        return {"mean": math.nan, "ci": math.nan, "n": 0}
+    if x.size == 1:
+        return {"mean": float(x[0]), "ci": 0.0, "n": 1}
+    half = stats.t.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size)
+    return {"mean": float(x.mean()), "ci": float(half), "n": int(x.size)}

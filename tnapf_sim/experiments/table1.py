@@ -1,0 +1,259 @@
+"""Table 1 of the paper, reproduced: A* (Manhattan), optimal A* (octile) and TNAPF on 20 x 20 maps.
+
+Each map is drawn from its own seed (``[seed, ratio index, map index]``), so results do not depend
+on how the maps are split between worker processes.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import statistics
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from tnapf_sim.experiments.stats import mean_ci
+from tnapf_sim.grid.occupancy import OccupancyGrid
+from tnapf_sim.grid.random_maps import GENERATORS, random_map
+from tnapf_sim.planning import plan
+
+#: The paper's Table 1 rows, by obstacle ratio: (map, planner, search time s, length cm, nodes).
+PAPER_ROWS = {
+    0.15: [("a", "astar", 3.275, 303.85, 288), ("a", "tnapf", 0.739, 292.12, 32),
+           ("d", "astar", 2.818, 303.85, 256), ("d", "tnapf", 0.785, 286.27, 30)],
+    0.25: [("b", "astar", 5.943, 321.42, 464), ("b", "tnapf", 1.106, 303.85, 48),
+           ("e", "astar", 4.913, 327.28, 392), ("e", "tnapf", 1.110, 309.71, 44)],
+    0.35: [("c", "astar", 4.903, 335.56, 368), ("c", "tnapf", 1.229, 315.56, 47),
+           ("f", "astar", 6.947, 333.13, 496), ("f", "tnapf", 1.459, 309.71, 47)],
+}
+#: The paper's stated averages over all maps (abstract): length, time, nodes reduction in %.
+PAPER_AVERAGES = {"length_pct": 5.58, "time_pct": 77.05, "nodes_pct": 88.85}
+
+#: Planner runs per map: label -> (planner name, options).
+RUNS = {
+    "astar_manhattan": ("astar", {"heuristic": "manhattan"}),
+    "astar_octile": ("astar", {"heuristic": "octile"}),
+    "tnapf": ("tnapf", {}),
+}
+BASELINE = "astar_manhattan"
+OPTIMAL = "astar_octile"
+
+
+@dataclass(frozen=True)
+class Table1Config:
+    maps: int = 100
+    seed: int = 0
+    size: int = 20
+    ratios: tuple[float, ...] = (0.15, 0.25, 0.35)
+    generator: str = "clustered"
+    blob_size: float = 8.0
+    resolution: float = 0.1
+    repeats: int = 5
+    workers: int = 2
+    tnapf_options: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.maps < 1:
+            raise ValueError(f"--maps must be >= 1, got {self.maps}")
+        if self.size < 2:
+            raise ValueError(f"--size must be >= 2, got {self.size}")
+        if self.generator not in GENERATORS:
+            raise ValueError(f"--generator must be one of {', '.join(GENERATORS)}, got {self.generator!r}")
+        if not self.ratios or any(not 0 <= r < 1 for r in self.ratios):
+            raise ValueError(f"--ratios must be numbers in [0, 1), got {self.ratios}")
+        if self.repeats < 1 or self.workers < 1:
+            raise ValueError("--repeats and --workers must be >= 1")
+
+
+def _timed_plan(grid, start, goal, name, options, repeats):
+    plan(grid, start, goal, planner=name, **options)  # warm-up: caches, branch predictors
+    results = [plan(grid, start, goal, planner=name, **options) for _ in range(repeats)]
+    return results[0], statistics.median(r.time_s for r in results)
+
+
+def run_map(cfg: Table1Config, ratio_index: int, map_index: int) -> dict:
+    """Generate one map and run every planner on it; returns one record."""
+    ratio = cfg.ratios[ratio_index]
+    rng = np.random.default_rng([cfg.seed, ratio_index, map_index])
+    start, goal = (0, 0), (cfg.size - 1, cfg.size - 1)
+    blocked, draws = random_map(
+        (cfg.size, cfg.size), ratio, rng, start, goal, generator=cfg.generator, blob_size=cfg.blob_size
+    )
+    grid = OccupancyGrid.from_blocked(blocked, resolution=cfg.resolution)
+    record = {"ratio": ratio, "map": map_index, "draws": draws, "obstacles": int(blocked.sum())}
+    for label, (name, options) in RUNS.items():
+        opts = {**options, **cfg.tnapf_options} if name == "tnapf" else options
+        res, t = _timed_plan(grid, start, goal, name, opts, cfg.repeats)
+        rec = {
+            "success": res.success,
+            "length_cm": round(res.length_m * 100.0, 6),
+            "nodes_searched": res.nodes_searched,
+            "nodes_expanded": res.nodes_expanded,
+            "search_time_s": t,
+        }
+        if name == "tnapf":
+            rec.update({k: v for k, v in res.details.items() if isinstance(v, (int, bool))})
+        record[label] = rec
+    return record
+
+
+def _work(args):
+    cfg, jobs = args
+    return [run_map(cfg, ri, mi) for ri, mi in jobs]
+
+
+def run_table1(cfg: Table1Config, progress: Callable[[int], None] | None = None) -> list[dict]:
+    """All records, ordered by ratio then map index."""
+    jobs = [(ri, mi) for ri in range(len(cfg.ratios)) for mi in range(cfg.maps)]
+    # Compile (or load the cached kernels) once before forking so workers start warm.
+    run_map(Table1Config(maps=1, size=4, ratios=(0.0,), repeats=1, workers=1), 0, 0)
+    chunk = 50
+    chunks = [jobs[i : i + chunk] for i in range(0, len(jobs), chunk)]
+    records: list[dict] = []
+    if cfg.workers == 1 or len(chunks) == 1:
+        for c in chunks:
+            records.extend(_work((cfg, c)))
+            if progress:
+                progress(len(c))
+    else:
+        with mp.get_context("fork").Pool(cfg.workers) as pool:
+            for part in pool.imap(_work, [(cfg, c) for c in chunks]):
+                records.extend(part)
+                if progress:
+                    progress(len(part))
+    return records
+
+
+def _pct(base: float, new: float) -> float:
+    return 100.0 * (base - new) / base if base > 0 else 0.0
+
+
+def summarize(cfg: Table1Config, records: Sequence[dict]) -> dict:
+    """Per-ratio means with 95% CIs, paired optimisation effects and gaps to the optimum."""
+    by_ratio = []
+    for ratio in cfg.ratios:
+        recs = [r for r in records if r["ratio"] == ratio]
+        entry: dict = {"ratio": ratio, "maps": len(recs), "planners": {}}
+        for label in RUNS:
+            ok = [r[label] for r in recs if r[label]["success"]]
+            entry["planners"][label] = {
+                "success_rate": len(ok) / len(recs),
+                "search_time_s": mean_ci([r["search_time_s"] for r in ok]),
+                "length_cm": mean_ci([r["length_cm"] for r in ok]),
+                "nodes_searched": mean_ci([r["nodes_searched"] for r in ok]),
+                "nodes_expanded": mean_ci([r["nodes_expanded"] for r in ok]),
+                "gap_to_optimal_pct": mean_ci(
+                    [100.0 * (r[label]["length_cm"] / r[OPTIMAL]["length_cm"] - 1.0)
+                     for r in recs if r[label]["success"] and r[OPTIMAL]["length_cm"] > 0]
+                ),
+            }
+        pairs = [r for r in recs if r[BASELINE]["success"] and r["tnapf"]["success"]]
+        entry["optimization_pct"] = {
+            "time_pct": mean_ci([_pct(r[BASELINE]["search_time_s"], r["tnapf"]["search_time_s"]) for r in pairs]),
+            "length_pct": mean_ci([_pct(r[BASELINE]["length_cm"], r["tnapf"]["length_cm"]) for r in pairs]),
+            "nodes_pct": mean_ci([_pct(r[BASELINE]["nodes_searched"], r["tnapf"]["nodes_searched"]) for r in pairs]),
+        }
+        tn = [r["tnapf"] for r in recs]
+        entry["tnapf_modes"] = {
+            k: mean_ci([t[k] for t in tn])
+            for k in ("potential_field_steps", "three_neighbor_searches", "three_neighbor_expansions",
+                      "rotations", "full_expansion_fallbacks", "rectangles_filled",
+                      "rectangles_rejected_cover", "rectangles_rejected_cut", "loops_removed")
+        }
+        entry["tnapf_shorter_than_astar_pct"] = 100.0 * float(np.mean(
+            [r["tnapf"]["length_cm"] < r[BASELINE]["length_cm"] - 1e-9 for r in pairs])) if pairs else 0.0
+        entry["mean_draws_per_map"] = float(np.mean([r["draws"] for r in recs]))
+        paper = [row for row in PAPER_ROWS.get(ratio, [])]
+        if paper:
+            entry["paper"] = _paper_summary(paper)
+        by_ratio.append(entry)
+    return {"config": asdict(cfg), "ratios": by_ratio, "paper_averages": PAPER_AVERAGES}
+
+
+def _paper_summary(rows: Iterable[tuple]) -> dict:
+    rows = list(rows)
+    out: dict = {}
+    for planner in ("astar", "tnapf"):
+        sel = [r for r in rows if r[1] == planner]
+        out[planner] = {
+            "search_time_s": float(np.mean([r[2] for r in sel])),
+            "length_cm": float(np.mean([r[3] for r in sel])),
+            "nodes_searched": float(np.mean([r[4] for r in sel])),
+        }
+    # Effects recomputed from the paper's own rows: the printed effect columns are not all
+    # consistent with the rows beside them.
+    maps = sorted({r[0] for r in rows})
+    eff = {"time_pct": [], "length_pct": [], "nodes_pct": []}
+    for m in maps:
+        a = next(r for r in rows if r[0] == m and r[1] == "astar")
+        t = next(r for r in rows if r[0] == m and r[1] == "tnapf")
+        eff["time_pct"].append(_pct(a[2], t[2]))
+        eff["length_pct"].append(_pct(a[3], t[3]))
+        eff["nodes_pct"].append(_pct(a[4], t[4]))
+    out["optimization_pct"] = {k: float(np.mean(v)) for k, v in eff.items()}
+    out["maps"] = maps
+    return out
+
+
+def format_table(summary: dict) -> str:
+    """The paper's Table 1 layout, ours beside theirs, per obstacle ratio."""
+    lines = []
+    head = f"{'obstacle ratio / planner':<28}{'search time (ms)':>20}{'path length (cm)':>20}{'nodes searched':>18}{'gap to optimum %':>18}"
+    lines.append(head)
+    lines.append("-" * len(head))
+
+    def fmt(ci, scale=1.0, digits=2):
+        return f"{ci['mean'] * scale:.{digits}f} ± {ci['ci'] * scale:.{digits}f}"
+
+    names = {"astar_manhattan": "A* (Manhattan, paper's)", "astar_octile": "A* (octile, optimal)",
+             "tnapf": "TNAPF (proposed)"}
+    for entry in summary["ratios"]:
+        lines.append(f"ratio {entry['ratio']:.2f}  ({entry['maps']} maps)")
+        for label, name in names.items():
+            p = entry["planners"][label]
+            lines.append(
+                f"  {name:<26}{fmt(p['search_time_s'], 1e3, 4):>20}{fmt(p['length_cm']):>20}"
+                f"{fmt(p['nodes_searched'], 1, 1):>18}{fmt(p['gap_to_optimal_pct']):>18}"
+            )
+        o = entry["optimization_pct"]
+        lines.append(
+            f"  {'optimization effect % (ours)':<26}{fmt(o['time_pct']):>20}{fmt(o['length_pct']):>20}"
+            f"{fmt(o['nodes_pct'], 1, 1):>18}"
+        )
+        if "paper" in entry:
+            pp = entry["paper"]
+            for planner, name in (("astar", "A* (paper)"), ("tnapf", "proposed (paper)")):
+                r = pp[planner]
+                lines.append(
+                    f"  {name:<26}{r['search_time_s'] * 1e3:>20.1f}{r['length_cm']:>20.2f}{r['nodes_searched']:>18.1f}"
+                )
+            po = pp["optimization_pct"]
+            lines.append(
+                f"  {'optimization effect % (paper)':<26}{po['time_pct']:>20.2f}{po['length_pct']:>20.2f}{po['nodes_pct']:>18.1f}"
+            )
+        lines.append(f"  TNAPF shorter than Manhattan A* on {entry['tnapf_shorter_than_astar_pct']:.1f}% of maps")
+    pa = summary["paper_averages"]
+    lines.append(
+        f"paper's stated averages: length -{pa['length_pct']}%, time -{pa['time_pct']}%, nodes -{pa['nodes_pct']}% "
+        "(the paper's times are MATLAB seconds, ours compiled milliseconds: compare the % only)"
+    )
+    return "\n".join(lines)
+
+
+def records_csv(records: Sequence[dict]) -> str:
+    cols = ["success", "length_cm", "nodes_searched", "nodes_expanded", "search_time_s"]
+    header = ["ratio", "map", "draws", "obstacles", "planner", *cols]
+    rows = [",".join(header)]
+    for r in records:
+        for label in RUNS:
+            rows.append(",".join(str(x) for x in [r["ratio"], r["map"], r["draws"], r["obstacles"], label,
+                                                  *(r[label][c] for c in cols)]))
+    return "\n".join(rows) + "\n"
+
+
+def timed_run(cfg: Table1Config, progress=None) -> tuple[list[dict], float]:
+    t0 = time.perf_counter()
+    recs = run_table1(cfg, progress)
+    return recs, time.perf_counter() - t0

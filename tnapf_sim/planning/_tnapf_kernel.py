@@ -1,0 +1,489 @@
+"""Compiled TNAPF search: obstacle processing, attraction-only potential field, three-neighbour A*.
+
+docs/algorithm.md states every rule below next to the paper's equation numbers; the comments here
+only say why a line is the way it is.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from tnapf_sim.planning._kernels_common import (
+    BOUND_HIT,
+    DC,
+    DR,
+    FOUND,
+    NO_PATH,
+    diagonal_allowed,
+    direction_towards,
+    heap_pop,
+    heap_push,
+    heuristic,
+    step_cost,
+)
+
+#: Indices of the counters array returned by :func:`tnapf_kernel`.
+COUNTERS = (
+    "potential_field_steps",
+    "three_neighbor_searches",
+    "three_neighbor_expansions",
+    "rotations",
+    "full_expansion_fallbacks",
+    "regions_processed",
+    "rectangles_filled",
+    "rectangles_rejected_cover",
+    "rectangles_rejected_cut",
+    "attraction_blocked",
+    "loops_removed",
+    "iterations",
+)
+(_APF, _TN_SEARCHES, _TN_EXPANSIONS, _ROT, _FALLBACK, _REG, _FILLED, _REJ_COVER, _REJ_CUT,
+ _APF_BLOCKED, _LOOPS, _ITER) = range(12)
+
+# Three-neighbour candidates relative to the pose direction: along it first, then left, then
+# right, so equal F values are broken the same way on every run.
+_CANDIDATE_OFFSETS = np.array([0, 1, 7], dtype=np.int64)
+
+
+@njit(cache=True)
+def _first_blocked_on_line(work, r0, c0, r1, c1):
+    """First cell after (r0, c0) on the Bresenham line to (r1, c1) that is blocked, or (-1, -1)."""
+    dx = abs(c1 - c0)
+    dy = -abs(r1 - r0)
+    sx = 1 if c0 < c1 else -1
+    sy = 1 if r0 < r1 else -1
+    err = dx + dy
+    c = c0
+    r = r0
+    while not (c == c1 and r == r1):
+        e2 = 2 * err
+        if e2 >= dy:
+            err += dy
+            c += sx
+        if e2 <= dx:
+            err += dx
+            r += sy
+        if work[r, c] != 0:
+            return r, c
+    return -1, -1
+
+
+@njit(cache=True)
+def _grow_region(original, processed, sr, sc, radius, stack_r, stack_c):
+    """8-neighbour depth-first growth (Algorithm I) from a seed, confined to a local window.
+
+    Returns the bounding box (r0, r1, c0, c1) of the grown cells, which are marked processed.
+    """
+    h, w = original.shape
+    wr0 = max(sr - radius, 0)
+    wr1 = min(sr + radius, h - 1)
+    wc0 = max(sc - radius, 0)
+    wc1 = min(sc + radius, w - 1)
+    r0, r1, c0, c1 = sr, sr, sc, sc
+    top = 0
+    stack_r[0] = sr
+    stack_c[0] = sc
+    processed[sr, sc] = True
+    top = 1
+    while top > 0:
+        top -= 1
+        r = stack_r[top]
+        c = stack_c[top]
+        r0 = min(r0, r)
+        r1 = max(r1, r)
+        c0 = min(c0, c)
+        c1 = max(c1, c)
+        for k in range(8):
+            nr = r + DR[k]
+            nc = c + DC[k]
+            if nr < wr0 or nr > wr1 or nc < wc0 or nc > wc1:
+                continue
+            if original[nr, nc] != 0 and not processed[nr, nc]:
+                processed[nr, nc] = True
+                stack_r[top] = nr
+                stack_c[top] = nc
+                top += 1
+    return r0, r1, c0, c1
+
+
+@njit(cache=True)
+def _ring_cell_free(work, r, c):
+    h, w = work.shape
+    return 0 <= r < h and 0 <= c < w and work[r, c] == 0
+
+
+@njit(cache=True)
+def _ring_free_runs(work, r0, r1, c0, c1):
+    """Number of runs of free cells on the closed ring of cells around the rectangle.
+
+    The ring is a 4-connected cycle; with at most one free run, any path that crossed the rectangle
+    can walk around it instead, so filling the rectangle cannot cut a passage.
+    """
+    length = 2 * (r1 - r0 + 1) + 2 * (c1 - c0 + 1) + 4
+    ring = np.empty(length, np.bool_)
+    i = 0
+    for c in range(c0 - 1, c1 + 2):
+        ring[i] = _ring_cell_free(work, r0 - 1, c)
+        i += 1
+    for r in range(r0, r1 + 2):
+        ring[i] = _ring_cell_free(work, r, c1 + 1)
+        i += 1
+    for c in range(c1, c0 - 2, -1):
+        ring[i] = _ring_cell_free(work, r1 + 1, c)
+        i += 1
+    for r in range(r1, r0 - 1, -1):
+        ring[i] = _ring_cell_free(work, r, c0 - 1)
+        i += 1
+    runs = 0
+    free_cells = 0
+    for j in range(length):
+        if ring[j]:
+            free_cells += 1
+            if not ring[j - 1]:  # j - 1 == -1 wraps to the last cell: the ring is cyclic
+                runs += 1
+    if runs == 0 and free_cells > 0:
+        runs = 1
+    return runs
+
+
+@njit(cache=True)
+def _reachable(work, sr, sc, gr, gc, eight, queue, mark, stamp):
+    """Breadth-first reachability on the working grid; ``mark == stamp`` flags this call's visits."""
+    h, w = work.shape
+    head = 0
+    tail = 1
+    queue[0] = sr * w + sc
+    mark[queue[0]] = stamp
+    goal = gr * w + gc
+    step = 1 if eight else 2  # even directions are the four orthogonal ones
+    while head < tail:
+        u = queue[head]
+        head += 1
+        if u == goal:
+            return True
+        ur = u // w
+        uc = u - ur * w
+        for k in range(0, 8, step):
+            vr = ur + DR[k]
+            vc = uc + DC[k]
+            if vr < 0 or vr >= h or vc < 0 or vc >= w or work[vr, vc] != 0:
+                continue
+            v = vr * w + vc
+            if mark[v] != stamp:
+                mark[v] = stamp
+                queue[tail] = v
+                tail += 1
+    return False
+
+
+@njit(cache=True)
+def _process_region(
+    original, work, processed, virtual, switching, on_path, seed_r, seed_c, cr, cc, gr, gc,
+    radius, margin, use_rectangles, policy, counters, scratch_r, scratch_c, queue, mark, stamp,
+):
+    """Algorithm I and eq. 7-8 for one local region, plus its switching area. Returns the stamp."""
+    h, w = original.shape
+    r0, r1, c0, c1 = _grow_region(original, processed, seed_r, seed_c, radius, scratch_r, scratch_c)
+    counters[_REG] += 1
+    if use_rectangles:
+        covers = r0 <= gr <= r1 and c0 <= gc <= c1
+        for r in range(r0, r1 + 1):
+            if covers:
+                break
+            for c in range(c0, c1 + 1):
+                if on_path[r, c]:
+                    covers = True
+                    break
+        if covers:
+            counters[_REJ_COVER] += 1
+        else:
+            filled = 0
+            for r in range(r0, r1 + 1):
+                for c in range(c0, c1 + 1):
+                    if work[r, c] == 0:
+                        work[r, c] = 1
+                        scratch_r[filled] = r
+                        scratch_c[filled] = c
+                        filled += 1
+            safe = True
+            if filled > 0 and _ring_free_runs(work, r0, r1, c0, c1) > 1:
+                stamp += 1
+                safe = _reachable(work, cr, cc, gr, gc, policy == 2, queue, mark, stamp)
+            if safe:
+                for i in range(filled):
+                    virtual[scratch_r[i], scratch_c[i]] = 1
+                counters[_FILLED] += 1
+            else:
+                for i in range(filled):
+                    work[scratch_r[i], scratch_c[i]] = 0
+                counters[_REJ_CUT] += 1
+    for r in range(max(r0 - margin, 0), min(r1 + margin, h - 1) + 1):
+        for c in range(max(c0 - margin, 0), min(c1 + margin, w - 1) + 1):
+            switching[r, c] = True
+    return stamp
+
+
+@njit(cache=True)
+def _euclid(r, c, gr, gc):
+    return math.sqrt(float((r - gr) * (r - gr) + (c - gc) * (c - gc)))
+
+
+@njit(cache=True)
+def _append(buf, length, r, c):
+    """Append (r, c) to a growable (capacity, 2) buffer; returns the (possibly new) buffer."""
+    if length == buf.shape[0]:
+        bigger = np.empty((2 * buf.shape[0], 2), np.int64)
+        bigger[:length] = buf[:length]
+        buf = bigger
+    buf[length, 0] = r
+    buf[length, 1] = c
+    return buf
+
+
+@njit(cache=True)
+def _remove_loops(buf, length, n_cells, width):
+    """Cut every loop from a cell path (a later visit of a cell drops the cells in between)."""
+    pos = np.full(n_cells, -1, np.int64)
+    out = np.empty((length, 2), np.int64)
+    m = 0
+    loops = 0
+    for i in range(length):
+        v = buf[i, 0] * width + buf[i, 1]
+        if pos[v] >= 0:
+            for j in range(pos[v] + 1, m):
+                pos[out[j, 0] * width + out[j, 1]] = -1
+            m = pos[v] + 1
+            loops += 1
+        else:
+            out[m, 0] = buf[i, 0]
+            out[m, 1] = buf[i, 1]
+            pos[v] = m
+            m += 1
+    return out[:m].copy(), loops
+
+
+@njit(cache=True)
+def _generate(work, ur, uc, k, gr, gc, heur, policy, search_id, searched, g, parent, g_u,
+              evals, heap, size, ef, eh, en, entries):
+    """Evaluate neighbour k of u once per search; returns (heap size, entries, generated)."""
+    h, w = work.shape
+    vr = ur + DR[k]
+    vc = uc + DC[k]
+    if vr < 0 or vr >= h or vc < 0 or vc >= w or work[vr, vc] != 0:
+        return size, entries, False
+    v = vr * w + vc
+    if searched[v] == search_id or not diagonal_allowed(work, ur, uc, k, policy):
+        return size, entries, False
+    searched[v] = search_id
+    evals[vr, vc] += 1
+    g[v] = g_u + step_cost(k)
+    parent[v] = ur * w + uc
+    hv = heuristic(heur, vr, vc, gr, gc)
+    ef[entries] = g[v] + hv
+    eh[entries] = hv
+    en[entries] = v
+    size = heap_push(heap, size, entries, ef, eh)
+    return size, entries + 1, True
+
+
+@njit(cache=True)
+def _three_neighbor_search(work, switching, er, ec, gr, gc, heur, policy, search_id, searched,
+                           g, parent, deferred, heap, ef, eh, en, evals, counters, max_iter):
+    """Three-neighbour A* from the entry cell until it leaves the switching area nearer the goal.
+
+    Each expanded cell generates only the cell along its pose vector (towards the goal) and that
+    cell's two neighbours; when all three are blocked or already searched, the pose vector turns
+    90 degrees counter-clockwise (up to three times). Should the open list run dry, every expanded
+    cell is expanded again with all eight neighbours, which makes the search complete.
+
+    Returns the cell index where the search ended (goal or exit), -1 if none, -2 on the bound.
+    """
+    w = work.shape[1]
+    entry = er * w + ec
+    d_entry = _euclid(er, ec, gr, gc)
+    searched[entry] = search_id
+    g[entry] = 0.0
+    parent[entry] = -1
+    h0 = heuristic(heur, er, ec, gr, gc)
+    ef[0] = h0
+    eh[0] = h0
+    en[0] = entry
+    entries = 1
+    size = heap_push(heap, 0, 0, ef, eh)
+    n_deferred = 0
+    counters[_TN_SEARCHES] += 1
+    while True:
+        if size == 0:
+            if n_deferred == 0:
+                return -1
+            counters[_FALLBACK] += 1
+            for i in range(n_deferred):
+                u = deferred[i]
+                ur = u // w
+                uc = u - ur * w
+                for k in range(8):
+                    size, entries, _ = _generate(
+                        work, ur, uc, k, gr, gc, heur, policy, search_id, searched, g, parent,
+                        g[u], evals, heap, size, ef, eh, en, entries)
+            n_deferred = 0
+            continue
+        if counters[_ITER] >= max_iter:
+            return -2
+        counters[_ITER] += 1
+        e = heap_pop(heap, size, ef, eh)
+        size -= 1
+        u = en[e]
+        ur = u // w
+        uc = u - ur * w
+        counters[_TN_EXPANSIONS] += 1
+        if ur == gr and uc == gc:
+            return u
+        if u != entry and not switching[ur, uc] and _euclid(ur, uc, gr, gc) < d_entry:
+            return u
+        deferred[n_deferred] = u
+        n_deferred += 1
+        k0 = direction_towards(ur, uc, gr, gc)
+        for rot in range(4):
+            kc = (k0 + 2 * rot) % 8
+            any_new = False
+            for j in range(3):
+                k = (kc + _CANDIDATE_OFFSETS[j]) % 8
+                size, entries, new = _generate(
+                    work, ur, uc, k, gr, gc, heur, policy, search_id, searched, g, parent, g[u],
+                    evals, heap, size, ef, eh, en, entries)
+                any_new = any_new or new
+            if any_new:
+                counters[_ROT] += rot
+                break
+
+
+@njit(cache=True)
+def tnapf_kernel(
+    original, sr, sc, gr, gc, heur, policy, radius, margin, use_rectangles, use_field, m1, max_iter
+):
+    """Plan from (sr, sc) to (gr, gc) on a uint8 mask (non-zero = blocked).
+
+    The robot walks by attraction (eq. 13-14) outside switching areas; on entering one (or when an
+    attraction step is blocked) a three-neighbour A* runs from there until it reaches a cell
+    outside every switching area that is nearer the goal than the entry, or the goal itself.
+
+    Returns:
+        (status, path (L, 2), length in cells, evaluations per cell, cells expanded or stepped on,
+         virtual obstacle mask, switching area mask, counters)
+    """
+    h, w = original.shape
+    n = h * w
+    work = original.copy()
+    virtual = np.zeros((h, w), np.uint8)
+    switching = np.zeros((h, w), np.bool_)
+    processed = np.zeros((h, w), np.bool_)
+    on_path = np.zeros((h, w), np.bool_)
+    evals = np.zeros((h, w), np.int32)
+    scratch_r = np.empty(n, np.int64)
+    scratch_c = np.empty(n, np.int64)
+    queue = np.empty(n, np.int64)
+    mark = np.zeros(n, np.int64)
+    stamp = 0
+    searched = np.zeros(n, np.int64)
+    g = np.empty(n, np.float64)
+    parent = np.empty(n, np.int64)
+    deferred = np.empty(n, np.int64)
+    heap = np.empty(n + 1, np.int64)
+    ef = np.empty(n + 1, np.float64)
+    eh = np.empty(n + 1, np.float64)
+    en = np.empty(n + 1, np.int64)
+    segment = np.empty(n, np.int64)
+    counters = np.zeros(len(COUNTERS), np.int64)
+
+    buf = np.empty((max(64, h + w), 2), np.int64)
+    buf = _append(buf, 0, sr, sc)
+    length = 1
+    on_path[sr, sc] = True
+    evals[sr, sc] = 1
+    status = NO_PATH
+    cr = sr
+    cc = sc
+    while True:
+        if cr == gr and cc == gc:
+            status = FOUND
+            break
+        if counters[_ITER] >= max_iter:
+            status = BOUND_HIT
+            break
+
+        # Obstacle processing ahead: the nearest obstacle on the line to the goal, once.
+        br, bc = _first_blocked_on_line(work, cr, cc, gr, gc)
+        if br >= 0 and original[br, bc] != 0 and not processed[br, bc]:
+            stamp = _process_region(
+                original, work, processed, virtual, switching, on_path, br, bc, cr, cc, gr, gc,
+                radius, margin, use_rectangles, policy, counters, scratch_r, scratch_c, queue,
+                mark, stamp,
+            )
+
+        if use_field and not switching[cr, cc]:
+            # eq. 14: F_att = m1 * d * grad(d) = m1 * (X_goal - X); one cell along its direction.
+            fx = m1 * (gc - cc)
+            fy = m1 * (gr - cr)
+            k = int(round(math.atan2(fy, fx) / (math.pi / 4.0))) % 8
+            nr = cr + DR[k]
+            nc = cc + DC[k]
+            if work[nr, nc] == 0 and diagonal_allowed(work, cr, cc, k, policy):
+                counters[_ITER] += 1
+                counters[_APF] += 1
+                evals[nr, nc] += 1
+                buf = _append(buf, length, nr, nc)
+                length += 1
+                on_path[nr, nc] = True
+                cr = nr
+                cc = nc
+                continue
+            counters[_APF_BLOCKED] += 1
+            # The step's cell (or the corner it would cut) is an obstacle the line missed:
+            # process it so that it gets a rectangle and a switching area of its own.
+            sr2, sc2 = nr, nc
+            if original[nr, nc] == 0 and (k & 1):
+                sr2, sc2 = (nr, cc) if original[nr, cc] != 0 else (cr, nc)
+            if original[sr2, sc2] != 0 and not processed[sr2, sc2]:
+                stamp = _process_region(
+                    original, work, processed, virtual, switching, on_path, sr2, sc2, cr, cc,
+                    gr, gc, radius, margin, use_rectangles, policy, counters, scratch_r,
+                    scratch_c, queue, mark, stamp,
+                )
+
+        end = _three_neighbor_search(
+            work, switching, cr, cc, gr, gc, heur, policy, counters[_TN_SEARCHES] + 1, searched,
+            g, parent, deferred, heap, ef, eh, en, evals, counters, max_iter)
+        if end == -2:
+            status = BOUND_HIT
+            break
+        if end < 0:
+            break
+        m = 0
+        v = end
+        while parent[v] >= 0:
+            segment[m] = v
+            m += 1
+            v = parent[v]
+        for i in range(m - 1, -1, -1):
+            r = segment[i] // w
+            c = segment[i] - r * w
+            buf = _append(buf, length, r, c)
+            length += 1
+            on_path[r, c] = True
+        cr = end // w
+        cc = end - cr * w
+
+    if status != FOUND:
+        return (status, np.empty((0, 2), np.int64), np.inf, evals, 0, virtual, switching,
+                counters)
+    path, loops = _remove_loops(buf, length, n, w)
+    counters[_LOOPS] = loops
+    total = 0.0
+    for i in range(1, path.shape[0]):
+        diag = path[i, 0] != path[i - 1, 0] and path[i, 1] != path[i - 1, 1]
+        total += step_cost(1 if diag else 0)
+    expanded = counters[_APF] + counters[_TN_EXPANSIONS]
+    return status, path, total, evals, expanded, virtual, switching, counters

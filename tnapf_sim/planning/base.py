@@ -1,0 +1,229 @@
+"""The planner interface: PlanResult, option validation, the registry and :func:`plan`."""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from tnapf_sim.errors import (
+    GridError,
+    OccupiedCellError,
+    OutOfBoundsError,
+    PlanningError,
+    UnknownOptionError,
+    UnknownPlannerError,
+)
+from tnapf_sim.grid.occupancy import OccupancyGrid
+
+
+@dataclass(frozen=True, eq=False)
+class PlanResult:
+    """What every planner returns.
+
+    Attributes:
+        success: whether ``path`` joins start and goal.
+        path: ``(N, 2)`` int64 cells ``(row, col)`` from start to goal; empty when unsuccessful.
+        length_m: path length in metres (cells times resolution); ``inf`` when unsuccessful.
+        length_cells: path length in cell edges (straight 1, diagonal sqrt 2).
+        nodes_searched: distinct cells whose cost (F, or the attraction potential) was evaluated.
+        nodes_expanded: cells taken from the open set (A*) or stepped on (tnapf).
+        time_s: wall time of the search call, validation included.
+        planner: registry name of the planner that ran.
+        reason: why it failed ("no_path", "iteration_bound"); empty on success.
+        search_counts: ``(H, W)`` int32, how many times each cell's cost was evaluated.
+        details: planner-specific figures (tnapf: step counts per mode, masks of virtual
+            obstacles and of the switching area).
+    """
+
+    success: bool
+    path: np.ndarray
+    length_m: float
+    length_cells: float
+    nodes_searched: int
+    nodes_expanded: int
+    time_s: float
+    planner: str
+    reason: str = ""
+    search_counts: np.ndarray | None = None
+    details: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Option:
+    """One planner option: its default and how a value is checked and converted."""
+
+    default: Any
+    convert: Callable[[Any], Any]
+    doc: str
+
+
+def choice(*names: str) -> Callable[[Any], str]:
+    def convert(value: Any) -> str:
+        if value not in names:
+            hint = difflib.get_close_matches(str(value), names, n=1)
+            extra = f" (did you mean {hint[0]!r}?)" if hint else ""
+            raise ValueError(f"expected one of {', '.join(map(repr, names))}, got {value!r}{extra}")
+        return value
+
+    return convert
+
+
+def positive_int(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value <= 0:
+        raise ValueError(f"expected a positive integer, got {value!r}")
+    return int(value)
+
+
+def non_negative_int(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ValueError(f"expected a non-negative integer, got {value!r}")
+    return int(value)
+
+
+def positive_float(value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+        raise ValueError(f"expected a positive number, got {value!r}")
+    if not math.isfinite(float(value)) or value <= 0:
+        raise ValueError(f"expected a positive number, got {value!r}")
+    return float(value)
+
+
+def boolean(value: Any) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"expected true or false, got {value!r}")
+    return bool(value)
+
+
+def optional_positive_int(value: Any) -> int | None:
+    return None if value is None else positive_int(value)
+
+
+PlannerFn = Callable[..., PlanResult]
+
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    name: str
+    func: PlannerFn
+    options: Mapping[str, Option]
+    summary: str
+
+
+_REGISTRY: dict[str, PlannerSpec] = {}
+
+
+def register_planner(name: str, options: Mapping[str, Option], summary: str) -> Callable[[PlannerFn], PlannerFn]:
+    """Decorator: make ``func(blocked, start, goal, resolution, **options)`` findable as ``name``."""
+
+    def deco(func: PlannerFn) -> PlannerFn:
+        if name in _REGISTRY:
+            raise ValueError(f"planner {name!r} is already registered")
+        _REGISTRY[name] = PlannerSpec(name, func, dict(options), summary)
+        return func
+
+    return deco
+
+
+def available_planners() -> dict[str, str]:
+    """Registered planner names with a one-line summary each."""
+    return {name: spec.summary for name, spec in sorted(_REGISTRY.items())}
+
+
+def planner_options(name: str) -> dict[str, Any]:
+    """Default options of a planner."""
+    return {k: opt.default for k, opt in _get_spec(name).options.items()}
+
+
+def _get_spec(name: str) -> PlannerSpec:
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        hint = difflib.get_close_matches(str(name), list(_REGISTRY), n=1)
+        extra = f"; did you mean {hint[0]!r}?" if hint else ""
+        raise UnknownPlannerError(
+            f"unknown planner {name!r}; registered: {', '.join(sorted(_REGISTRY))}{extra}"
+        ) from None
+
+
+def resolve_options(name: str, options: Mapping[str, Any]) -> dict[str, Any]:
+    """Defaults merged with ``options``, each checked; unknown names are errors with a suggestion."""
+    spec = _get_spec(name)
+    resolved = {k: opt.default for k, opt in spec.options.items()}
+    for key, value in options.items():
+        if key not in spec.options:
+            hint = difflib.get_close_matches(key, list(spec.options), n=1)
+            extra = f"; did you mean {hint[0]!r}?" if hint else ""
+            valid = ", ".join(sorted(spec.options)) or "none"
+            raise UnknownOptionError(
+                f"planner {name!r} has no option {key!r} (options: {valid}){extra}"
+            )
+        try:
+            resolved[key] = spec.options[key].convert(value)
+        except ValueError as exc:
+            raise UnknownOptionError(f"planner {name!r} option {key!r}: {exc}") from None
+    return resolved
+
+
+def _as_blocked(grid: OccupancyGrid | np.ndarray) -> tuple[np.ndarray, float]:
+    if isinstance(grid, OccupancyGrid):
+        return np.ascontiguousarray(grid.blocked(unknown_is_blocked=True), dtype=np.uint8), grid.resolution
+    arr = np.asarray(grid)
+    if arr.ndim != 2 or arr.size == 0:
+        raise GridError(f"grid must be a non-empty 2-D array or an OccupancyGrid, got shape {arr.shape}")
+    if not (np.issubdtype(arr.dtype, np.number) or arr.dtype == bool):
+        raise GridError(f"grid array must be boolean or numeric (non-zero = blocked), got dtype {arr.dtype}")
+    return np.ascontiguousarray(arr != 0, dtype=np.uint8), 1.0
+
+
+def _as_cell(name: str, cell: Any, shape: tuple[int, int], blocked: np.ndarray) -> tuple[int, int]:
+    try:
+        r, c = cell
+        if isinstance(r, (bool, np.bool_)) or isinstance(c, (bool, np.bool_)):
+            raise TypeError
+        r_i, c_i = int(r), int(c)
+        if r_i != r or c_i != c:
+            raise TypeError
+    except (TypeError, ValueError):
+        raise PlanningError(f"{name} must be a (row, col) pair of integers, got {cell!r}") from None
+    if not (0 <= r_i < shape[0] and 0 <= c_i < shape[1]):
+        raise OutOfBoundsError(f"{name} cell {(r_i, c_i)} is outside the {shape[0]} x {shape[1]} grid")
+    if blocked[r_i, c_i]:
+        raise OccupiedCellError(f"{name} cell {(r_i, c_i)} is occupied (or unknown)")
+    return r_i, c_i
+
+
+def plan(
+    grid: OccupancyGrid | np.ndarray,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    planner: str = "astar",
+    **options: Any,
+) -> PlanResult:
+    """Plan a path of 8-neighbour cells from ``start`` to ``goal`` (both ``(row, col)``).
+
+    Args:
+        grid: an :class:`OccupancyGrid` (unknown cells are blocked) or a 2-D array whose non-zero
+            cells are blocked (resolution 1, so lengths in metres equal lengths in cells).
+        start: start cell.
+        goal: goal cell.
+        planner: a name from :func:`available_planners`.
+        **options: planner options; see ``planner_options(name)``.
+
+    Raises:
+        UnknownPlannerError, UnknownOptionError, GridError, OutOfBoundsError, OccupiedCellError.
+    """
+    t0 = time.perf_counter()
+    spec = _get_spec(planner)
+    resolved = resolve_options(planner, options)
+    blocked, resolution = _as_blocked(grid)
+    s = _as_cell("start", start, blocked.shape, blocked)
+    g = _as_cell("goal", goal, blocked.shape, blocked)
+    result = spec.func(blocked, s, g, resolution, **resolved)
+    return dataclasses.replace(result, time_s=time.perf_counter() - t0, planner=planner)

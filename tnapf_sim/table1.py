@@ -1,0 +1,75 @@
+"""``python -m tnapf_sim.table1``: reproduce the paper's Table 1 and extend it."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from tnapf_sim.atomic import write_files
+from tnapf_sim.errors import TnapfError
+
+
+def _ratios(text: str) -> tuple[float, ...]:
+    try:
+        return tuple(float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m tnapf_sim.table1", description=__doc__)
+    ap.add_argument("--maps", type=int, default=100, help="maps per obstacle ratio (default 100)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", type=Path, default=Path("out/table1"), help="output directory")
+    ap.add_argument("--size", type=int, default=20, help="map edge in cells (default 20)")
+    ap.add_argument("--ratios", type=_ratios, default=(0.15, 0.25, 0.35))
+    ap.add_argument("--generator", default="clustered", help="clustered (default) or uniform")
+    ap.add_argument("--blob-size", type=float, default=8.0, help="mean obstacle blob size (clustered)")
+    ap.add_argument("--repeats", type=int, default=5, help="timed calls per planner and map (median)")
+    ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        from tnapf_sim.experiments.table1 import Table1Config, format_table, records_csv, summarize, timed_run
+
+        cfg = Table1Config(
+            maps=args.maps, seed=args.seed, size=args.size, ratios=args.ratios,
+            generator=args.generator, blob_size=args.blob_size, repeats=args.repeats,
+            workers=args.workers,
+        )
+    except ValueError as exc:
+        print(f"table1: error: {exc}", file=sys.stderr)
+        return 2
+    bar = None
+    if sys.stderr.isatty() and not os.environ.get("CI"):
+        from tqdm import tqdm
+
+        bar = tqdm(total=cfg.maps * len(cfg.ratios), unit="map", file=sys.stderr)
+    try:
+        records, wall = timed_run(cfg, bar.update if bar else None)
+        summary = summarize(cfg, records)
+        summary["wall_time_s"] = wall
+        text = format_table(summary)
+        write_files({
+            args.out / "table1.json": json.dumps(summary, indent=2) + "\n",
+            args.out / "table1.csv": records_csv(records),
+        })
+    except TnapfError as exc:
+        print(f"table1: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if bar:
+            bar.close()
+    print(text)
+    print(f"{cfg.maps * len(cfg.ratios)} maps in {wall:.1f} s wall; wrote {args.out}/table1.json, table1.csv")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
