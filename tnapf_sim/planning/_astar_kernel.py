@@ -15,12 +15,11 @@ from tnapf_sim.planning._kernels_common import (
     heap_pop,
     heap_push,
     heuristic,
-    step_cost,
 )
 
 
 @njit(cache=True)
-def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions):
+def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal_cost):
     """Search from (sr, sc) to (gr, gc) on a uint8 mask (non-zero = blocked).
 
     A closed cell is never reopened: with the consistent heuristics (zero, octile, euclidean) the
@@ -36,28 +35,20 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions):
     parent = np.full(n, -1, np.int64)
     closed = np.zeros(n, np.bool_)
     evals = np.zeros(n, np.int32)
+    # Without reopening a cell is pushed at most once per improving neighbour: 8 n bounds it.
     cap = 8 * n + 1
-    heap = np.empty(cap, np.int64)
-    ef = np.empty(cap, np.float64)
-    eh = np.empty(cap, np.float64)
-    en = np.empty(cap, np.int64)
+    heap = np.empty((cap, 3), np.float64)
 
     start = sr * w + sc
     goal = gr * w + gc
     g[start] = 0.0
-    evals[start] = 1
     h0 = heuristic(heur, sr, sc, gr, gc)
-    ef[0] = h0
-    eh[0] = h0
-    en[0] = start
-    entries = 1
-    size = heap_push(heap, 0, 0, ef, eh)
+    size = heap_push(heap, 0, h0, h0, start)
     expanded = 0
     status = NO_PATH
     while size > 0:
-        e = heap_pop(heap, size, ef, eh)
+        u = heap_pop(heap, size)
         size -= 1
-        u = en[e]
         if closed[u]:
             continue
         closed[u] = True
@@ -83,16 +74,12 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions):
             if not diagonal_allowed(blocked, ur, uc, k, policy):
                 continue
             evals[v] += 1
-            ng = g[u] + step_cost(k)
+            ng = g[u] + (diagonal_cost if k & 1 else 1.0)
             if ng < g[v]:
                 g[v] = ng
                 parent[v] = u
                 hv = heuristic(heur, vr, vc, gr, gc)
-                ef[entries] = ng + hv
-                eh[entries] = hv
-                en[entries] = v
-                size = heap_push(heap, size, entries, ef, eh)
-                entries += 1
+                size = heap_push(heap, size, ng + hv, hv, v)
 
     if status != FOUND:
         return status, np.empty((0, 2), np.int64), np.inf, evals.reshape(h, w), expanded

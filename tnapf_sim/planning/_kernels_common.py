@@ -14,7 +14,7 @@ DC = DIRECTIONS[:, 1].copy()
 SQRT2 = math.sqrt(2.0)
 
 #: Heuristic codes understood by the kernels.
-HEURISTICS = {"zero": 0, "manhattan": 1, "octile": 2, "euclidean": 3}
+HEURISTICS = {"zero": 0, "manhattan": 1, "octile": 2, "euclidean": 3, "chebyshev": 4}
 
 #: Kernel status codes.
 FOUND = 0
@@ -33,6 +33,8 @@ def heuristic(code: int, r: int, c: int, gr: int, gc: int) -> float:
         return float(max(dr, dc) - lo) + SQRT2 * lo
     if code == 3:
         return math.sqrt(float(dr * dr + dc * dc))
+    if code == 4:
+        return float(max(dr, dc))
     return 0.0
 
 
@@ -62,46 +64,57 @@ def direction_towards(r: int, c: int, gr: int, gc: int) -> int:
 
 
 @njit(cache=True, inline="always")
-def _before(a: int, b: int, ef: np.ndarray, eh: np.ndarray) -> bool:
-    # Order: lower F, then lower H (deeper nodes first), then insertion order (deterministic).
-    if ef[a] != ef[b]:
-        return ef[a] < ef[b]
-    if eh[a] != eh[b]:
-        return eh[a] < eh[b]
-    return a < b
+def _before(heap, i, f, h, node) -> bool:
+    # Order: lower F, then lower H (deeper nodes first), then lower cell index (deterministic).
+    if heap[i, 0] != f:
+        return heap[i, 0] < f
+    if heap[i, 1] != h:
+        return heap[i, 1] < h
+    return heap[i, 2] < node
 
 
 @njit(cache=True)
-def heap_push(heap: np.ndarray, size: int, e: int, ef: np.ndarray, eh: np.ndarray) -> int:
+def heap_push(heap, size, f, h, node):
+    """Push (f, h, node); one row of a (capacity, 3) float64 array per entry keeps it in one line."""
     i = size
-    heap[i] = e
     while i > 0:
         p = (i - 1) >> 1
-        if _before(heap[i], heap[p], ef, eh):
-            heap[i], heap[p] = heap[p], heap[i]
-            i = p
-        else:
+        if _before(heap, p, f, h, node):
             break
+        heap[i, 0] = heap[p, 0]
+        heap[i, 1] = heap[p, 1]
+        heap[i, 2] = heap[p, 2]
+        i = p
+    heap[i, 0] = f
+    heap[i, 1] = h
+    heap[i, 2] = node
     return size + 1
 
 
 @njit(cache=True)
-def heap_pop(heap: np.ndarray, size: int, ef: np.ndarray, eh: np.ndarray) -> int:
-    top = heap[0]
+def heap_pop(heap, size):
+    """Remove the first entry; returns its node (the caller decrements its size)."""
+    top = int(heap[0, 2])
     size -= 1
-    heap[0] = heap[size]
+    f = heap[size, 0]
+    h = heap[size, 1]
+    node = heap[size, 2]
     i = 0
     while True:
-        left = 2 * i + 1
-        if left >= size:
+        child = 2 * i + 1
+        if child >= size:
             break
-        best = left
-        right = left + 1
-        if right < size and _before(heap[right], heap[left], ef, eh):
-            best = right
-        if _before(heap[best], heap[i], ef, eh):
-            heap[i], heap[best] = heap[best], heap[i]
-            i = best
-        else:
+        right = child + 1
+        if right < size and _before(heap, right, heap[child, 0], heap[child, 1], heap[child, 2]):
+            child = right
+        if not _before(heap, child, f, h, node):
             break
+        heap[i, 0] = heap[child, 0]
+        heap[i, 1] = heap[child, 1]
+        heap[i, 2] = heap[child, 2]
+        i = child
+    if size > 0:
+        heap[i, 0] = f
+        heap[i, 1] = h
+        heap[i, 2] = node
     return top

@@ -267,31 +267,28 @@ def _remove_loops(buf, length, n_cells, width):
 
 @njit(cache=True)
 def _generate(work, ur, uc, k, gr, gc, heur, policy, search_id, searched, g, parent, g_u,
-              evals, heap, size, ef, eh, en, entries):
-    """Evaluate neighbour k of u once per search; returns (heap size, entries, generated)."""
+              evals, heap, size):
+    """Evaluate neighbour k of u once per search; returns (heap size, generated)."""
     h, w = work.shape
     vr = ur + DR[k]
     vc = uc + DC[k]
     if vr < 0 or vr >= h or vc < 0 or vc >= w or work[vr, vc] != 0:
-        return size, entries, False
+        return size, False
     v = vr * w + vc
     if searched[v] == search_id or not diagonal_allowed(work, ur, uc, k, policy):
-        return size, entries, False
+        return size, False
     searched[v] = search_id
     evals[vr, vc] += 1
     g[v] = g_u + step_cost(k)
     parent[v] = ur * w + uc
     hv = heuristic(heur, vr, vc, gr, gc)
-    ef[entries] = g[v] + hv
-    eh[entries] = hv
-    en[entries] = v
-    size = heap_push(heap, size, entries, ef, eh)
-    return size, entries + 1, True
+    size = heap_push(heap, size, g[v] + hv, hv, v)
+    return size, True
 
 
 @njit(cache=True)
 def _three_neighbor_search(work, switching, er, ec, gr, gc, heur, policy, search_id, searched,
-                           g, parent, deferred, heap, ef, eh, en, evals, counters, max_iter):
+                           g, parent, deferred, heap, evals, counters, max_iter):
     """Three-neighbour A* from the entry cell until it leaves the switching area nearer the goal.
 
     Each expanded cell generates only the cell along its pose vector (towards the goal) and that
@@ -308,11 +305,7 @@ def _three_neighbor_search(work, switching, er, ec, gr, gc, heur, policy, search
     g[entry] = 0.0
     parent[entry] = -1
     h0 = heuristic(heur, er, ec, gr, gc)
-    ef[0] = h0
-    eh[0] = h0
-    en[0] = entry
-    entries = 1
-    size = heap_push(heap, 0, 0, ef, eh)
+    size = heap_push(heap, 0, h0, h0, entry)
     n_deferred = 0
     counters[_TN_SEARCHES] += 1
     while True:
@@ -325,17 +318,16 @@ def _three_neighbor_search(work, switching, er, ec, gr, gc, heur, policy, search
                 ur = u // w
                 uc = u - ur * w
                 for k in range(8):
-                    size, entries, _ = _generate(
+                    size, _ = _generate(
                         work, ur, uc, k, gr, gc, heur, policy, search_id, searched, g, parent,
-                        g[u], evals, heap, size, ef, eh, en, entries)
+                        g[u], evals, heap, size)
             n_deferred = 0
             continue
         if counters[_ITER] >= max_iter:
             return -2
         counters[_ITER] += 1
-        e = heap_pop(heap, size, ef, eh)
+        u = heap_pop(heap, size)
         size -= 1
-        u = en[e]
         ur = u // w
         uc = u - ur * w
         counters[_TN_EXPANSIONS] += 1
@@ -351,9 +343,9 @@ def _three_neighbor_search(work, switching, er, ec, gr, gc, heur, policy, search
             any_new = False
             for j in range(3):
                 k = (kc + _CANDIDATE_OFFSETS[j]) % 8
-                size, entries, new = _generate(
+                size, new = _generate(
                     work, ur, uc, k, gr, gc, heur, policy, search_id, searched, g, parent, g[u],
-                    evals, heap, size, ef, eh, en, entries)
+                    evals, heap, size)
                 any_new = any_new or new
             if any_new:
                 counters[_ROT] += rot
@@ -391,10 +383,8 @@ def tnapf_kernel(
     g = np.empty(n, np.float64)
     parent = np.empty(n, np.int64)
     deferred = np.empty(n, np.int64)
-    heap = np.empty(n + 1, np.int64)
-    ef = np.empty(n + 1, np.float64)
-    eh = np.empty(n + 1, np.float64)
-    en = np.empty(n + 1, np.int64)
+    # A cell is generated at most once per local search, so n + 1 heap slots suffice.
+    heap = np.empty((n + 1, 3), np.float64)
     segment = np.empty(n, np.int64)
     counters = np.zeros(len(COUNTERS), np.int64)
 
@@ -402,7 +392,6 @@ def tnapf_kernel(
     buf = _append(buf, 0, sr, sc)
     length = 1
     on_path[sr, sc] = True
-    evals[sr, sc] = 1
     status = NO_PATH
     cr = sr
     cc = sc
@@ -455,7 +444,7 @@ def tnapf_kernel(
 
         end = _three_neighbor_search(
             work, switching, cr, cc, gr, gc, heur, policy, counters[_TN_SEARCHES] + 1, searched,
-            g, parent, deferred, heap, ef, eh, en, evals, counters, max_iter)
+            g, parent, deferred, heap, evals, counters, max_iter)
         if end == -2:
             status = BOUND_HIT
             break

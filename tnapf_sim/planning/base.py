@@ -32,7 +32,8 @@ class PlanResult:
         path: ``(N, 2)`` int64 cells ``(row, col)`` from start to goal; empty when unsuccessful.
         length_m: path length in metres (cells times resolution); ``inf`` when unsuccessful.
         length_cells: path length in cell edges (straight 1, diagonal sqrt 2).
-        nodes_searched: distinct cells whose cost (F, or the attraction potential) was evaluated.
+        nodes_searched: distinct cells whose cost (F, or the attraction potential) was evaluated;
+            the start is given, not evaluated (so the paper's Figure 5(a) counts nine).
         nodes_expanded: cells taken from the open set (A*) or stepped on (tnapf).
         time_s: wall time of the search call, validation included.
         planner: registry name of the planner that ran.

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from tnapf_sim.grid.moves import CORNER_CUTTING
@@ -27,6 +29,11 @@ _CORNER = Option(
     choice(*CORNER_CUTTING),
     "diagonal moves: 'forbid' unless both orthogonal cells are free, 'allow_one' if one is, 'allow'",
 )
+_DIAGONAL = Option(
+    math.sqrt(2.0),
+    positive_float,
+    "cost of a diagonal step in cells: sqrt(2) as eq. 11; 1 matches grid libraries that count moves",
+)
 _BOUND = Option(
     None, optional_positive_int, "iteration bound (None: the planner's own, never reached on a finite map)"
 )
@@ -49,10 +56,11 @@ def _result(status, path, length_cells, evals, expanded, resolution, details=Non
     )
 
 
-def _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expansions):
+def _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expansions, diagonal_cost):
     status, path, length, evals, expanded = astar_kernel(
         blocked, start[0], start[1], goal[0], goal[1], HEURISTICS[heuristic],
         CORNER_CUTTING[corner_cutting], _NO_LIMIT if max_expansions is None else max_expansions,
+        diagonal_cost,
     )
     return _result(status, path, length, evals, expanded, resolution, {"heuristic": heuristic})
 
@@ -64,24 +72,25 @@ def _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expa
             "manhattan",
             choice(*HEURISTICS),
             "'manhattan' (eq. 12, the paper's; inadmissible with diagonals), 'octile' (optimal), "
-            "'euclidean', 'zero' (Dijkstra)",
+            "'euclidean', 'chebyshev' (optimal only with diagonal_cost 1), 'zero' (Dijkstra)",
         ),
         "corner_cutting": _CORNER,
         "max_expansions": _BOUND,
+        "diagonal_cost": _DIAGONAL,
     },
     "8-neighbour A* (eq. 9-12), closed list without reopening",
 )
-def astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expansions):
-    return _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expansions)
+def astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expansions, diagonal_cost):
+    return _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expansions, diagonal_cost)
 
 
 @register_planner(
     "dijkstra",
-    {"corner_cutting": _CORNER, "max_expansions": _BOUND},
+    {"corner_cutting": _CORNER, "max_expansions": _BOUND, "diagonal_cost": _DIAGONAL},
     "8-neighbour Dijkstra (A* with a zero heuristic)",
 )
-def dijkstra(blocked, start, goal, resolution, corner_cutting, max_expansions):
-    return _astar(blocked, start, goal, resolution, "zero", corner_cutting, max_expansions)
+def dijkstra(blocked, start, goal, resolution, corner_cutting, max_expansions, diagonal_cost):
+    return _astar(blocked, start, goal, resolution, "zero", corner_cutting, max_expansions, diagonal_cost)
 
 
 @register_planner(

@@ -1,0 +1,138 @@
+"""Time our compiled planners against pyastar2d (C++) and `pathfinding` (pure Python) in one run.
+
+    pip install -e '.[bench]'
+    python scripts/bench_planners.py [--scenarios 20] [--big-queries 3]
+
+Problems: Moving AI maps (the hardest scenarios of each file) and a 1024 x 1024 random map.
+Ours and `pathfinding` solve the same problem (octile costs, no corner cutting); pyastar2d solves an
+easier one (unit diagonal cost, corner cutting allowed), so its ratio flatters it. Times are medians
+of repeated calls after a warm-up; the figures printed are ratios against our optimal A*.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from tnapf_sim.grid.movingai import read_map, read_scen
+from tnapf_sim.planning import plan
+
+DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "movingai"
+
+
+def median_time(fn, repeats: int) -> float:
+    fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def ours(blocked, s, g, planner, **opts):
+    def run():
+        r = plan(blocked, s, g, planner=planner, **opts)
+        assert r.success
+        return r
+
+    return run
+
+
+def pyastar(weights, s, g):
+    import pyastar2d
+
+    def run():
+        assert pyastar2d.astar_path(weights, s, g, allow_diagonal=True) is not None
+
+    return run
+
+
+def pathfinding_run(blocked, s, g):
+    from pathfinding.core.diagonal_movement import DiagonalMovement
+    from pathfinding.core.grid import Grid
+    from pathfinding.finder.a_star import AStarFinder
+
+    grid = Grid(matrix=(~blocked).astype(int).tolist())
+    finder = AStarFinder(diagonal_movement=DiagonalMovement.only_when_no_obstacle)
+
+    def run():
+        grid.cleanup()
+        path, _ = finder.find_path(grid.node(s[1], s[0]), grid.node(g[1], g[0]), grid)
+        assert path
+
+    return run
+
+
+def bench_problem(name, blocked, queries, repeats, pf_queries):
+    weights = np.where(blocked, np.inf, 1.0).astype(np.float32)
+    rows = {}
+    for label, make, qs in (
+        ("ours astar octile", lambda s, g: ours(blocked, s, g, "astar", heuristic="octile"), queries),
+        ("ours astar manhattan", lambda s, g: ours(blocked, s, g, "astar", heuristic="manhattan"), queries),
+        ("ours tnapf", lambda s, g: ours(blocked, s, g, "tnapf"), queries),
+        ("ours astar, pyastar2d's problem", lambda s, g: ours(
+            blocked, s, g, "astar", heuristic="chebyshev", diagonal_cost=1.0, corner_cutting="allow"), queries),
+        ("pyastar2d (C++)", lambda s, g: pyastar(weights, s, g), queries),
+        ("pathfinding (Python)", lambda s, g: pathfinding_run(blocked, s, g), queries[:pf_queries]),
+    ):
+        try:
+            t = [median_time(make(s, g), repeats if "pathfinding" not in label else 1) for s, g in qs]
+        except ImportError:
+            print(f"  {label}: not installed (pip install -e '.[bench]')")
+            continue
+        rows[label] = (t, len(qs))
+    base = rows["ours astar octile"][0]
+    print(f"\n{name}: {blocked.shape[0]} x {blocked.shape[1]}, {len(queries)} queries")
+    for label, (t, n) in rows.items():
+        ratio = sum(t) / sum(base[:n])
+        print(f"  {label:<32} total {sum(t) * 1e3:10.2f} ms over {n:>3} queries   {ratio:8.2f} x ours")
+    return rows
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--scenarios", type=int, default=20, help="hardest scenarios per Moving AI map")
+    ap.add_argument("--pathfinding-scenarios", type=int, default=5)
+    ap.add_argument("--big-queries", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--data", type=Path, default=DATA)
+    args = ap.parse_args()
+    plan(np.zeros((4, 4), bool), (0, 0), (3, 3), planner="tnapf")  # load compiled kernels
+    summary = {}
+    for m in ("Boston_0_256", "den312d", "arena"):
+        grid = read_map(args.data / f"{m}.map")
+        scen = sorted(read_scen(args.data / f"{m}.map.scen"), key=lambda s: -s.optimal_length)[: args.scenarios]
+        rows = bench_problem(m, grid.blocked(), [(s.start, s.goal) for s in scen], args.repeats, args.pathfinding_scenarios)
+        summary[m] = rows
+    rng = np.random.default_rng(0)
+    blocked = rng.random((1024, 1024)) < 0.25
+    queries = []
+    while len(queries) < args.big_queries:
+        s = tuple(int(v) for v in rng.integers(0, 64, 2))
+        g = tuple(int(v) for v in 1023 - rng.integers(0, 64, 2))
+        if not blocked[s] and not blocked[g] and plan(blocked, s, g, planner="astar", heuristic="octile").success:
+            queries.append((s, g))
+    summary["random1024"] = bench_problem("random 1024 x 1024 (25% uniform)", blocked, queries, 3, 1)
+
+    b = summary["Boston_0_256"]
+    print("\nfloors:")
+    if "pyastar2d (C++)" in b:
+        r = sum(b["ours astar octile"][0]) / sum(b["pyastar2d (C++)"][0])
+        r2 = sum(b["ours astar, pyastar2d's problem"][0]) / sum(b["pyastar2d (C++)"][0])
+        print(f"  Boston_0_256: ours (octile, no corner cutting) / pyastar2d = {r:.2f} (floor: <= 2)")
+        print(f"  Boston_0_256: ours on pyastar2d's own problem / pyastar2d = {r2:.2f}")
+    for m, rows in summary.items():
+        if "pathfinding (Python)" in rows:
+            t, n = rows["pathfinding (Python)"]
+            print(f"  {m}: pathfinding / ours = {sum(t) / sum(rows['ours astar octile'][0][:n]):.1f} (floor: >= 30)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,76 @@
+import numpy as np
+import pytest
+
+from tnapf_sim import OccupancyGrid, available_planners, plan
+from tnapf_sim.errors import (
+    GridError,
+    OccupiedCellError,
+    OutOfBoundsError,
+    PlanningError,
+    UnknownOptionError,
+    UnknownPlannerError,
+)
+from tnapf_sim.grid import UNKNOWN
+from tnapf_sim.planning import planner_options
+
+
+def test_registry_lists_the_planners():
+    assert {"astar", "dijkstra", "tnapf"} <= set(available_planners())
+    assert planner_options("astar")["heuristic"] == "manhattan"
+    assert planner_options("tnapf")["gain"] == 5.0
+
+
+def test_occupancy_grid_resolution_scales_length_and_unknown_blocks():
+    cells = np.zeros((5, 5), np.uint8)
+    g = OccupancyGrid(cells, resolution=0.1)
+    r = plan(g, (0, 0), (0, 4))
+    assert r.length_m == pytest.approx(0.4) and r.length_cells == pytest.approx(4)
+    cells = cells.copy()
+    cells[:, 2] = UNKNOWN
+    assert not plan(OccupancyGrid(cells), (0, 0), (0, 4)).success
+
+
+def test_manhattan_astar_is_not_optimal_but_octile_is():
+    # Manhattan overestimates diagonal moves, so A* with it may return a longer path.
+    rng = np.random.default_rng(3)
+    worse = 0
+    for _ in range(200):
+        b = rng.random((15, 15)) < 0.3
+        b[0, 0] = b[14, 14] = False
+        m = plan(b, (0, 0), (14, 14), heuristic="manhattan")
+        o = plan(b, (0, 0), (14, 14), heuristic="octile")
+        if m.success:
+            worse += m.length_cells > o.length_cells + 1e-9
+    assert worse > 0
+
+
+@pytest.mark.parametrize(
+    "grid, start, goal, kwargs, exc, match",
+    [
+        (np.zeros((3, 3)), (0, 0), (5, 0), {}, OutOfBoundsError, r"goal cell \(5, 0\) is outside"),
+        (np.zeros((3, 3)), (-1, 0), (2, 2), {}, OutOfBoundsError, "start"),
+        (np.eye(3), (0, 0), (2, 1), {}, OccupiedCellError, r"start cell \(0, 0\) is occupied"),
+        (np.zeros((0, 3)), (0, 0), (0, 1), {}, GridError, "non-empty 2-D"),
+        (np.zeros((2, 2, 2)), (0, 0), (0, 1), {}, GridError, "non-empty 2-D"),
+        (np.array([["a"]]), (0, 0), (0, 0), {}, GridError, "boolean or numeric"),
+        (np.zeros((3, 3)), (0.5, 0), (2, 2), {}, PlanningError, "pair of integers"),
+        (np.zeros((3, 3)), (0, 0), (2, 2), {"planner": "astr"}, UnknownPlannerError, "did you mean 'astar'"),
+        (np.zeros((3, 3)), (0, 0), (2, 2), {"heuristc": "octile"}, UnknownOptionError, "did you mean 'heuristic'"),
+        (np.zeros((3, 3)), (0, 0), (2, 2), {"heuristic": "octil"}, UnknownOptionError, "did you mean 'octile'"),
+        (np.zeros((3, 3)), (0, 0), (2, 2), {"planner": "tnapf", "gain": -1}, UnknownOptionError, "positive"),
+        (np.zeros((3, 3)), (0, 0), (2, 2), {"planner": "dijkstra", "heuristic": "octile"}, UnknownOptionError, "no option"),
+    ],
+)
+def test_bad_input_is_a_clear_error(grid, start, goal, kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        plan(grid, start, goal, **kwargs)
+
+
+def test_same_input_same_output():
+    rng = np.random.default_rng(11)
+    b = rng.random((40, 40)) < 0.3
+    b[0, 0] = b[39, 39] = False
+    for name in ("astar", "tnapf"):
+        a, c = plan(b, (0, 0), (39, 39), planner=name), plan(b, (0, 0), (39, 39), planner=name)
+        assert (a.path == c.path).all() and a.nodes_searched == c.nodes_searched
+        assert (a.search_counts == c.search_counts).all()

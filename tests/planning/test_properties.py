@@ -1,0 +1,75 @@
+"""Property tests over thousands of generated maps, for every planner and corner policy."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from tnapf_sim.grid import is_reachable
+from tnapf_sim.grid.random_maps import random_map
+from tnapf_sim.planning import plan
+from tnapf_sim.planning.validate import path_length_cells, path_problem
+
+POLICIES = ("forbid", "allow_one", "allow")
+
+
+@st.composite
+def problems(draw):
+    h = draw(st.integers(2, 24))
+    w = draw(st.integers(2, 24))
+    density = draw(st.floats(0.0, 0.55))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((h, w)) < density
+    free = np.argwhere(~blocked)
+    if len(free) < 2:
+        blocked[0, 0] = blocked[h - 1, w - 1] = False
+        free = np.argwhere(~blocked)
+    i, j = rng.choice(len(free), 2, replace=False)
+    return blocked, tuple(int(v) for v in free[i]), tuple(int(v) for v in free[j]), draw(st.sampled_from(POLICIES))
+
+
+@settings(max_examples=2500, deadline=None)
+@given(problems())
+def test_paths_are_legal_and_planners_agree_on_existence(problem):
+    blocked, start, goal, policy = problem
+    exists = is_reachable(blocked, start, goal, policy)
+    results = {
+        "manhattan": plan(blocked, start, goal, planner="astar", corner_cutting=policy),
+        "octile": plan(blocked, start, goal, planner="astar", heuristic="octile", corner_cutting=policy),
+        "dijkstra": plan(blocked, start, goal, planner="dijkstra", corner_cutting=policy),
+        "tnapf": plan(blocked, start, goal, planner="tnapf", corner_cutting=policy),
+    }
+    for name, r in results.items():
+        assert r.success == exists, name
+        if exists:
+            assert path_problem(blocked, r.path, start, goal, policy) is None, name
+            assert abs(path_length_cells(r.path) - r.length_cells) < 1e-9, name
+            assert r.nodes_searched == np.count_nonzero(r.search_counts)
+        else:
+            assert r.reason == "no_path" and len(r.path) == 0
+    if exists:
+        assert abs(results["octile"].length_cells - results["dijkstra"].length_cells) < 1e-9
+        optimum = results["octile"].length_cells
+        assert results["manhattan"].length_cells >= optimum - 1e-9
+        assert results["tnapf"].length_cells >= optimum - 1e-9
+    tn = results["tnapf"].details
+    assert tn["iterations"] <= tn["iteration_bound"]
+    assert not (tn["virtual_obstacles"] & blocked).any()
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([0.15, 0.25, 0.35]), st.sampled_from(["clustered", "uniform"]))
+def test_table1_maps_hit_the_ratio_and_keep_a_path(seed, ratio, generator):
+    blocked, draws = random_map((20, 20), ratio, np.random.default_rng(seed), (0, 0), (19, 19), generator=generator)
+    assert blocked.sum() == round(ratio * 400) and draws >= 1
+    assert not blocked[0, 0] and not blocked[19, 19]
+    r = plan(blocked, (0, 0), (19, 19), planner="tnapf")
+    assert r.success and path_problem(blocked, r.path, (0, 0), (19, 19)) is None
+
+
+def test_iteration_bound_is_reported_not_hung():
+    blocked = np.zeros((30, 30), bool)
+    blocked[5:25, 15] = True
+    for name, opt in (("astar", "max_expansions"), ("tnapf", "max_iterations")):
+        r = plan(blocked, (15, 0), (15, 29), planner=name, **{opt: 3})
+        assert not r.success and r.reason == "iteration_bound"

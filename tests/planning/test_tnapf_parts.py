@@ -1,0 +1,167 @@
+"""Each part of TNAPF on small hand-drawn maps (the paper's Figures 2, 5 and 8 cases)."""
+
+import numpy as np
+import pytest
+
+from tnapf_sim.planning import plan
+from tnapf_sim.planning._tnapf_kernel import _first_blocked_on_line, _grow_region, _ring_free_runs
+
+
+def draw(rows):
+    """Rows as text, top row first (row index grows upwards, as in the grid convention)."""
+    return np.array([[ch == "#" for ch in row] for row in reversed(rows)], dtype=bool)
+
+
+def test_three_neighbor_search_figure_5a_nine_cells():
+    # Figure 5(a): from [3,2] to [3,5] on free ground, three cells per step, nine in all.
+    r = plan(np.zeros((7, 7), bool), (3, 2), (3, 5), planner="tnapf", potential_field=False)
+    assert r.path.tolist() == [[3, 2], [3, 3], [3, 4], [3, 5]]
+    assert r.nodes_searched == 9
+    assert set(map(tuple, np.argwhere(r.search_counts))) == {(rr, c) for rr in (2, 3, 4) for c in (3, 4, 5)}
+    # 8-neighbour A* evaluates more on the same problem (the paper's Figure 4)
+    assert plan(np.zeros((7, 7), bool), (3, 2), (3, 5), planner="astar").nodes_searched > 9
+
+
+def test_pose_vector_turns_counter_clockwise_figure_5b():
+    # Figure 5(b): the three cells ahead are obstacles; turning 90 degrees CCW (towards +row)
+    # the search continues from the new pose direction.
+    blocked = np.zeros((7, 7), bool)
+    blocked[2:5, 3] = True
+    r = plan(blocked, (3, 2), (3, 5), planner="tnapf", potential_field=False, rectangles=False)
+    assert r.success
+    assert r.details["rotations"] >= 1
+    assert tuple(r.path[1]) in {(4, 2), (4, 1)}  # first step is to the CCW side
+
+
+def test_obstacle_processing_figure_2_fills_the_bounding_rectangle():
+    # Figure 2: the line from [1,1] to [6,6] meets an irregular obstacle at [4,4]; the whole
+    # connected region becomes its bounding rectangle of obstacles.
+    blocked = np.zeros((8, 8), bool)
+    for cell in [(4, 4), (4, 5), (3, 5), (5, 3)]:
+        blocked[cell] = True
+    r = plan(blocked, (1, 1), (6, 6), planner="tnapf")
+    assert r.success
+    expected = np.zeros_like(blocked)
+    expected[3:6, 3:6] = True
+    assert (r.details["virtual_obstacles"] == (expected & ~blocked)).all()
+    assert r.details["rectangles_filled"] == 1
+    assert not (r.details["virtual_obstacles"][r.path[:, 0], r.path[:, 1]]).any()
+    # the switching area is a one-cell band around the rectangle
+    band = np.zeros_like(blocked)
+    band[2:7, 2:7] = True
+    band[3:6, 3:6] = False
+    assert (r.details["switching_area"] == band).all()
+
+
+def test_attraction_only_field_walks_an_octile_straight_line_in_free_space():
+    r = plan(np.zeros((20, 20), bool), (0, 0), (7, 19), planner="tnapf")
+    assert r.details["potential_field_steps"] == len(r.path) - 1
+    assert r.details["three_neighbor_searches"] == 0
+    assert r.length_cells == pytest.approx(12 + 7 * np.sqrt(2))
+    # the gain scales the force, not its direction
+    assert (plan(np.zeros((20, 20), bool), (0, 0), (7, 19), planner="tnapf", gain=0.1).path == r.path).all()
+
+
+def test_rectangle_that_would_cut_the_only_passage_is_rejected():
+    # Obstacles that touch diagonally form one region; its bounding rectangle would close the
+    # only way from S to G, so it is left unfilled (and counted).
+    blocked = draw([
+        ".....#.#.",
+        "...#.....",
+        "..#.#....",
+        ".....#...",
+        "...##....",
+        ".....#...",
+        ".....#...",
+    ])
+    r = plan(blocked, (3, 0), (3, 8), planner="tnapf")
+    assert r.success
+    assert r.details["rectangles_rejected_cut"] >= 1
+    assert not r.details["virtual_obstacles"][r.path[:, 0], r.path[:, 1]].any()
+
+
+def test_corridor_walls_are_processed_locally_not_as_one_rectangle():
+    # In a corridor every wall touches every other: the region grows only in a local window,
+    # and a rectangle that would cover the robot's own path is rejected.
+    blocked = draw([
+        "##########",
+        "#........#",
+        "#.######.#",
+        "#.#....#.#",
+        "#.#.##.#.#",
+        "#...##...#",
+        "##########",
+    ])
+    r = plan(blocked, (1, 3), (3, 4), planner="tnapf", region_radius=10)
+    assert r.success and r.details["rectangles_rejected_cover"] >= 1
+    small = plan(blocked, (1, 3), (3, 4), planner="tnapf", region_radius=1)
+    assert small.success and small.details["virtual_obstacles"].sum() < (~blocked).sum()
+
+
+def test_rectangle_covering_the_goal_is_rejected():
+    blocked = np.zeros((9, 9), bool)
+    blocked[4, 3:7] = True  # a pocket around the goal, open to the right
+    blocked[6, 3:7] = True
+    blocked[5, 3] = True
+    r = plan(blocked, (0, 4), (5, 4), planner="tnapf", region_radius=4)
+    assert r.success and tuple(r.path[-1]) == (5, 4)
+    assert r.details["rectangles_rejected_cover"] >= 1
+
+
+def test_concave_trap_is_searched_out_and_path_found():
+    blocked = draw([
+        "............",
+        "..#######...",
+        "........#...",
+        "........#...",
+        "..#######...",
+        "............",
+    ])
+    r = plan(blocked, (3, 1), (3, 11), planner="tnapf")
+    assert r.success
+    assert r.length_cells >= plan(blocked, (3, 1), (3, 11), planner="astar", heuristic="octile").length_cells
+
+
+def test_restricted_search_widens_when_it_runs_dry():
+    # Goal behind the start across a wall: cells generated only towards the goal run out, and the
+    # search widens to all eight neighbours (counted) instead of failing.
+    blocked = draw([
+        "#####.",
+        "....#.",
+        ".##.#.",
+        ".#G.#.",
+        ".####.",
+        "......",
+    ])
+    goal = (2, 2)
+    blocked[goal] = False
+    r = plan(blocked, (3, 0), goal, planner="tnapf", rectangles=False)
+    assert r.success
+
+
+def test_ablations_change_the_planner():
+    blocked = np.zeros((20, 20), bool)
+    blocked[5:15, 8:12] = True
+    full = plan(blocked, (0, 0), (19, 19), planner="tnapf")
+    no_field = plan(blocked, (0, 0), (19, 19), planner="tnapf", potential_field=False)
+    assert full.details["potential_field_steps"] > 0 and no_field.details["potential_field_steps"] == 0
+    no_rect = plan(blocked, (0, 0), (19, 19), planner="tnapf", rectangles=False)
+    assert no_rect.details["rectangles_filled"] == 0 and not no_rect.details["virtual_obstacles"].any()
+
+
+def test_line_tracing_and_region_growth_helpers():
+    work = np.zeros((6, 6), np.uint8)
+    work[3, 3] = 1
+    assert _first_blocked_on_line(work, 0, 0, 5, 5) == (3, 3)
+    assert _first_blocked_on_line(work, 0, 0, 0, 5) == (-1, -1)
+    original = np.zeros((9, 9), np.uint8)
+    original[4, :] = 1  # a wall across the map
+    processed = np.zeros((9, 9), bool)
+    box = _grow_region(original, processed, 4, 4, 2, np.empty(81, np.int64), np.empty(81, np.int64))
+    assert box == (4, 4, 2, 6)  # confined to the local window
+    assert processed.sum() == 5
+    ring = np.zeros((5, 5), np.uint8)
+    assert _ring_free_runs(ring, 2, 2, 2, 2) == 1
+    ring[1, :] = 1
+    ring[3, :] = 1
+    assert _ring_free_runs(ring, 2, 2, 2, 2) == 2

@@ -1,0 +1,69 @@
+import json
+import re
+import subprocess
+import sys
+
+from tnapf_sim.experiments.table1 import Table1Config, run_table1, summarize
+from tnapf_sim.table1 import main
+
+
+def strip_timing(obj):
+    if isinstance(obj, dict):
+        return {k: strip_timing(v) for k, v in obj.items() if not re.search("time", k)}
+    if isinstance(obj, list):
+        return [strip_timing(v) for v in obj]
+    return obj
+
+
+def test_same_seed_same_table_but_timings(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["--maps", "12", "--seed", "7", "--out", str(a), "--repeats", "1", "--workers", "2"]) == 0
+    assert main(["--maps", "12", "--seed", "7", "--out", str(b), "--repeats", "1", "--workers", "1"]) == 0
+    ja = json.loads((a / "table1.json").read_text())
+    jb = json.loads((b / "table1.json").read_text())
+    assert strip_timing({**ja, "config": {}}) == strip_timing({**jb, "config": {}})
+    rows = (a / "table1.csv").read_text().splitlines()
+    assert len(rows) == 1 + 12 * 3 * 3
+    other = tmp_path / "c"
+    main(["--maps", "12", "--seed", "8", "--out", str(other), "--repeats", "1"])
+    assert strip_timing(json.loads((other / "table1.json").read_text())) != strip_timing(ja)
+
+
+def test_summary_holds_the_papers_columns_and_the_gap_to_optimum():
+    cfg = Table1Config(maps=8, seed=1, repeats=1, workers=1)
+    records = run_table1(cfg)
+    assert [r["obstacles"] for r in records] == [60] * 8 + [100] * 8 + [140] * 8
+    s = summarize(cfg, records)
+    for entry in s["ratios"]:
+        assert set(entry["optimization_pct"]) == {"time_pct", "length_pct", "nodes_pct"}
+        assert entry["planners"]["astar_octile"]["gap_to_optimal_pct"]["mean"] == 0.0
+        assert entry["planners"]["tnapf"]["gap_to_optimal_pct"]["mean"] >= 0.0
+        assert entry["paper"]["astar"]["length_cm"] > 0
+    # the paper's (a) map: 303.85 cm -> 292.12 cm is a 3.86 % shortening
+    p015 = s["ratios"][0]["paper"]
+    assert abs(p015["optimization_pct"]["length_pct"] - (3.86 + 5.79) / 2) < 0.01
+
+
+def test_bad_arguments_exit_non_zero_with_one_line(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "tnapf_sim.table1", "--maps", "0", "--out", str(tmp_path / "x")],
+        capture_output=True, text=True,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.strip().count("\n") == 0 and "--maps must be >= 1" in proc.stderr
+    assert not (tmp_path / "x").exists()
+    proc = subprocess.run(
+        [sys.executable, "-m", "tnapf_sim.table1", "--generator", "blobs", "--out", str(tmp_path / "y")],
+        capture_output=True, text=True,
+    )
+    assert proc.returncode == 2 and "clustered, uniform" in proc.stderr
+
+
+def test_unwritable_output_is_a_clear_error(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    proc = subprocess.run(
+        [sys.executable, "-m", "tnapf_sim.table1", "--maps", "1", "--repeats", "1", "--out", str(blocker / "out")],
+        capture_output=True, text=True,
+    )
+    assert proc.returncode == 2 and "cannot write" in proc.stderr

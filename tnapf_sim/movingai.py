@@ -1,0 +1,88 @@
+"""``python -m tnapf_sim.movingai MAP SCEN``: run a Moving AI scenario file against its optima.
+
+Optimal A* (octile) must reproduce every listed optimal length; TNAPF must return a valid path for
+every solvable scenario, and its mean suboptimality is reported.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from tnapf_sim.errors import TnapfError
+from tnapf_sim.grid.movingai import read_map, read_scen
+from tnapf_sim.planning import plan
+from tnapf_sim.planning.validate import path_problem
+
+TOLERANCE = 1e-6
+
+
+def run(map_path: Path, scen_path: Path, limit: int | None = None, stride: int = 1) -> dict:
+    grid = read_map(map_path)
+    scenarios = read_scen(scen_path)[::stride][:limit]
+    blocked = grid.blocked()
+    worst = 0.0
+    mismatches = 0
+    invalid = 0
+    ratios = []
+    t_opt = t_tn = 0.0
+    for s in scenarios:
+        if (s.height, s.width) != grid.shape:
+            raise TnapfError(f"{scen_path}: scenario for a {s.width} x {s.height} map, map is {grid.width} x {grid.height}")
+        opt = plan(grid, s.start, s.goal, planner="astar", heuristic="octile")
+        tn = plan(grid, s.start, s.goal, planner="tnapf")
+        t_opt += opt.time_s
+        t_tn += tn.time_s
+        err = abs(opt.length_cells - s.optimal_length)
+        worst = max(worst, err)
+        mismatches += err > TOLERANCE
+        if not tn.success or path_problem(blocked, tn.path, s.start, s.goal) is not None:
+            invalid += 1
+        elif s.optimal_length > 0:
+            ratios.append(tn.length_cells / s.optimal_length)
+    return {
+        "map": str(map_path),
+        "scenarios": len(scenarios),
+        "optimal_mismatches": int(mismatches),
+        "max_abs_error": worst,
+        "tnapf_invalid": int(invalid),
+        "tnapf_mean_suboptimality_pct": 100.0 * (float(np.mean(ratios)) - 1.0) if ratios else 0.0,
+        "tnapf_max_suboptimality_pct": 100.0 * (float(np.max(ratios)) - 1.0) if ratios else 0.0,
+        "astar_octile_time_s": t_opt,
+        "tnapf_time_s": t_tn,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m tnapf_sim.movingai", description=__doc__)
+    ap.add_argument("map", type=Path)
+    ap.add_argument("scen", type=Path)
+    ap.add_argument("--limit", type=int, default=None, help="run at most this many scenarios")
+    ap.add_argument("--stride", type=int, default=1, help="take every k-th scenario")
+    args = ap.parse_args(argv)
+    if args.stride < 1 or (args.limit is not None and args.limit < 1):
+        print("movingai: error: --stride and --limit must be >= 1", file=sys.stderr)
+        return 2
+    t0 = time.perf_counter()
+    try:
+        r = run(args.map, args.scen, args.limit, args.stride)
+    except TnapfError as exc:
+        print(f"movingai: error: {exc}", file=sys.stderr)
+        return 2
+    print(
+        f"{r['map']}: {r['scenarios']} scenarios in {time.perf_counter() - t0:.1f} s\n"
+        f"  optimal A* (octile): {r['scenarios'] - r['optimal_mismatches']}/{r['scenarios']} optima "
+        f"reproduced within {TOLERANCE:g} (max error {r['max_abs_error']:.2e}), {r['astar_octile_time_s']:.3f} s searching\n"
+        f"  TNAPF: {r['scenarios'] - r['tnapf_invalid']}/{r['scenarios']} valid paths, suboptimality "
+        f"mean {r['tnapf_mean_suboptimality_pct']:.2f}% / max {r['tnapf_max_suboptimality_pct']:.2f}%, "
+        f"{r['tnapf_time_s']:.3f} s searching"
+    )
+    return 1 if r["optimal_mismatches"] or r["tnapf_invalid"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
