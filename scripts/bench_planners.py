@@ -76,8 +76,13 @@ def bench_problem(name, blocked, queries, repeats, pf_queries):
         ("ours astar octile", lambda s, g: ours(blocked, s, g, "astar", heuristic="octile"), queries),
         ("ours astar manhattan", lambda s, g: ours(blocked, s, g, "astar", heuristic="manhattan"), queries),
         ("ours tnapf", lambda s, g: ours(blocked, s, g, "tnapf"), queries),
-        ("ours astar, pyastar2d's problem", lambda s, g: ours(
-            blocked, s, g, "astar", heuristic="chebyshev", diagonal_cost=1.0, corner_cutting="allow"), queries),
+        (
+            "ours astar, pyastar2d's problem",
+            lambda s, g: ours(
+                blocked, s, g, "astar", heuristic="chebyshev", diagonal_cost=1.0, corner_cutting="allow"
+            ),
+            queries,
+        ),
         ("pyastar2d (C++)", lambda s, g: pyastar(weights, s, g), queries),
         ("pathfinding (Python)", lambda s, g: pathfinding_run(blocked, s, g), queries[:pf_queries]),
     ):
@@ -107,8 +112,12 @@ def main() -> int:
     summary = {}
     for m in ("Boston_0_256", "den312d", "arena"):
         grid = read_map(args.data / f"{m}.map")
-        scen = sorted(read_scen(args.data / f"{m}.map.scen"), key=lambda s: -s.optimal_length)[: args.scenarios]
-        rows = bench_problem(m, grid.blocked(), [(s.start, s.goal) for s in scen], args.repeats, args.pathfinding_scenarios)
+        scen = sorted(read_scen(args.data / f"{m}.map.scen"), key=lambda s: -s.optimal_length)[
+            : args.scenarios
+        ]
+        rows = bench_problem(
+            m, grid.blocked(), [(s.start, s.goal) for s in scen], args.repeats, args.pathfinding_scenarios
+        )
         summary[m] = rows
     rng = np.random.default_rng(0)
     blocked = rng.random((1024, 1024)) < 0.25
@@ -116,7 +125,11 @@ def main() -> int:
     while len(queries) < args.big_queries:
         s = tuple(int(v) for v in rng.integers(0, 64, 2))
         g = tuple(int(v) for v in 1023 - rng.integers(0, 64, 2))
-        if not blocked[s] and not blocked[g] and plan(blocked, s, g, planner="astar", heuristic="octile").success:
+        if (
+            not blocked[s]
+            and not blocked[g]
+            and plan(blocked, s, g, planner="astar", heuristic="octile").success
+        ):
             queries.append((s, g))
     summary["random1024"] = bench_problem("random 1024 x 1024 (25% uniform)", blocked, queries, 3, 1)
 
@@ -130,7 +143,9 @@ def main() -> int:
     for m, rows in summary.items():
         if "pathfinding (Python)" in rows:
             t, n = rows["pathfinding (Python)"]
-            print(f"  {m}: pathfinding / ours = {sum(t) / sum(rows['ours astar octile'][0][:n]):.1f} (floor: >= 30)")
+            print(
+                f"  {m}: pathfinding / ours = {sum(t) / sum(rows['ours astar octile'][0][:n]):.1f} (floor: >= 30)"
+            )
     return 0
 
 

@@ -47,14 +47,16 @@ def test_summary_holds_the_papers_columns_and_the_gap_to_optimum():
 def test_bad_arguments_exit_non_zero_with_one_line(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "tnapf_sim.table1", "--maps", "0", "--out", str(tmp_path / "x")],
-        capture_output=True, text=True,
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode == 2
     assert proc.stderr.strip().count("\n") == 0 and "--maps must be >= 1" in proc.stderr
     assert not (tmp_path / "x").exists()
     proc = subprocess.run(
         [sys.executable, "-m", "tnapf_sim.table1", "--generator", "blobs", "--out", str(tmp_path / "y")],
-        capture_output=True, text=True,
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode == 2 and "clustered, uniform" in proc.stderr
 
@@ -63,7 +65,18 @@ def test_unwritable_output_is_a_clear_error(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("")
     proc = subprocess.run(
-        [sys.executable, "-m", "tnapf_sim.table1", "--maps", "1", "--repeats", "1", "--out", str(blocker / "out")],
-        capture_output=True, text=True,
+        [
+            sys.executable,
+            "-m",
+            "tnapf_sim.table1",
+            "--maps",
+            "1",
+            "--repeats",
+            "1",
+            "--out",
+            str(blocker / "out"),
+        ],
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode == 2 and "cannot write" in proc.stderr

@@ -32,7 +32,9 @@ def run(map_path: Path, scen_path: Path, limit: int | None = None, stride: int =
     t_opt = t_tn = 0.0
     for s in scenarios:
         if (s.height, s.width) != grid.shape:
-            raise TnapfError(f"{scen_path}: scenario for a {s.width} x {s.height} map, map is {grid.width} x {grid.height}")
+            raise TnapfError(
+                f"{scen_path}: scenario for a {s.width} x {s.height} map, map is {grid.width} x {grid.height}"
+            )
         opt = plan(grid, s.start, s.goal, planner="astar", heuristic="octile")
         tn = plan(grid, s.start, s.goal, planner="tnapf")
         t_opt += opt.time_s

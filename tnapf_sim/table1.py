@@ -39,8 +39,13 @@ def main(argv: list[str] | None = None) -> int:
         from tnapf_sim.experiments.table1 import Table1Config, format_table, records_csv, summarize, timed_run
 
         cfg = Table1Config(
-            maps=args.maps, seed=args.seed, size=args.size, ratios=args.ratios,
-            generator=args.generator, blob_size=args.blob_size, repeats=args.repeats,
+            maps=args.maps,
+            seed=args.seed,
+            size=args.size,
+            ratios=args.ratios,
+            generator=args.generator,
+            blob_size=args.blob_size,
+            repeats=args.repeats,
             workers=args.workers,
         )
     except ValueError as exc:
@@ -56,10 +61,12 @@ def main(argv: list[str] | None = None) -> int:
         summary = summarize(cfg, records)
         summary["wall_time_s"] = wall
         text = format_table(summary)
-        write_files({
-            args.out / "table1.json": json.dumps(summary, indent=2) + "\n",
-            args.out / "table1.csv": records_csv(records),
-        })
+        write_files(
+            {
+                args.out / "table1.json": json.dumps(summary, indent=2) + "\n",
+                args.out / "table1.csv": records_csv(records),
+            }
+        )
     except TnapfError as exc:
         print(f"table1: error: {exc}", file=sys.stderr)
         return 2

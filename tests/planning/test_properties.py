@@ -25,7 +25,12 @@ def problems(draw):
         blocked[0, 0] = blocked[h - 1, w - 1] = False
         free = np.argwhere(~blocked)
     i, j = rng.choice(len(free), 2, replace=False)
-    return blocked, tuple(int(v) for v in free[i]), tuple(int(v) for v in free[j]), draw(st.sampled_from(POLICIES))
+    return (
+        blocked,
+        tuple(int(v) for v in free[i]),
+        tuple(int(v) for v in free[j]),
+        draw(st.sampled_from(POLICIES)),
+    )
 
 
 @settings(max_examples=2500, deadline=None)
@@ -58,9 +63,13 @@ def test_paths_are_legal_and_planners_agree_on_existence(problem):
 
 
 @settings(max_examples=400, deadline=None)
-@given(st.integers(0, 2**32 - 1), st.sampled_from([0.15, 0.25, 0.35]), st.sampled_from(["clustered", "uniform"]))
+@given(
+    st.integers(0, 2**32 - 1), st.sampled_from([0.15, 0.25, 0.35]), st.sampled_from(["clustered", "uniform"])
+)
 def test_table1_maps_hit_the_ratio_and_keep_a_path(seed, ratio, generator):
-    blocked, draws = random_map((20, 20), ratio, np.random.default_rng(seed), (0, 0), (19, 19), generator=generator)
+    blocked, draws = random_map(
+        (20, 20), ratio, np.random.default_rng(seed), (0, 0), (19, 19), generator=generator
+    )
     assert blocked.sum() == round(ratio * 400) and draws >= 1
     assert not blocked[0, 0] and not blocked[19, 19]
     r = plan(blocked, (0, 0), (19, 19), planner="tnapf")

@@ -65,15 +65,17 @@ def test_attraction_only_field_walks_an_octile_straight_line_in_free_space():
 def test_rectangle_that_would_cut_the_only_passage_is_rejected():
     # Obstacles that touch diagonally form one region; its bounding rectangle would close the
     # only way from S to G, so it is left unfilled (and counted).
-    blocked = draw([
-        ".....#.#.",
-        "...#.....",
-        "..#.#....",
-        ".....#...",
-        "...##....",
-        ".....#...",
-        ".....#...",
-    ])
+    blocked = draw(
+        [
+            ".....#.#.",
+            "...#.....",
+            "..#.#....",
+            ".....#...",
+            "...##....",
+            ".....#...",
+            ".....#...",
+        ]
+    )
     r = plan(blocked, (3, 0), (3, 8), planner="tnapf")
     assert r.success
     assert r.details["rectangles_rejected_cut"] >= 1
@@ -83,15 +85,17 @@ def test_rectangle_that_would_cut_the_only_passage_is_rejected():
 def test_corridor_walls_are_processed_locally_not_as_one_rectangle():
     # In a corridor every wall touches every other: the region grows only in a local window,
     # and a rectangle that would cover the robot's own path is rejected.
-    blocked = draw([
-        "##########",
-        "#........#",
-        "#.######.#",
-        "#.#....#.#",
-        "#.#.##.#.#",
-        "#...##...#",
-        "##########",
-    ])
+    blocked = draw(
+        [
+            "##########",
+            "#........#",
+            "#.######.#",
+            "#.#....#.#",
+            "#.#.##.#.#",
+            "#...##...#",
+            "##########",
+        ]
+    )
     r = plan(blocked, (1, 3), (3, 4), planner="tnapf", region_radius=10)
     assert r.success and r.details["rectangles_rejected_cover"] >= 1
     small = plan(blocked, (1, 3), (3, 4), planner="tnapf", region_radius=1)
@@ -109,14 +113,16 @@ def test_rectangle_covering_the_goal_is_rejected():
 
 
 def test_concave_trap_is_searched_out_and_path_found():
-    blocked = draw([
-        "............",
-        "..#######...",
-        "........#...",
-        "........#...",
-        "..#######...",
-        "............",
-    ])
+    blocked = draw(
+        [
+            "............",
+            "..#######...",
+            "........#...",
+            "........#...",
+            "..#######...",
+            "............",
+        ]
+    )
     r = plan(blocked, (3, 1), (3, 11), planner="tnapf")
     assert r.success
     assert r.length_cells >= plan(blocked, (3, 1), (3, 11), planner="astar", heuristic="octile").length_cells
@@ -125,14 +131,16 @@ def test_concave_trap_is_searched_out_and_path_found():
 def test_restricted_search_widens_when_it_runs_dry():
     # Goal behind the start across a wall: cells generated only towards the goal run out, and the
     # search widens to all eight neighbours (counted) instead of failing.
-    blocked = draw([
-        "#####.",
-        "....#.",
-        ".##.#.",
-        ".#G.#.",
-        ".####.",
-        "......",
-    ])
+    blocked = draw(
+        [
+            "#####.",
+            "....#.",
+            ".##.#.",
+            ".#G.#.",
+            ".####.",
+            "......",
+        ]
+    )
     goal = (2, 2)
     blocked[goal] = False
     r = plan(blocked, (3, 0), goal, planner="tnapf", rectangles=False)

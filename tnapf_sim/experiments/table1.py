@@ -21,12 +21,24 @@ from tnapf_sim.planning import plan
 
 #: The paper's Table 1 rows, by obstacle ratio: (map, planner, search time s, length cm, nodes).
 PAPER_ROWS = {
-    0.15: [("a", "astar", 3.275, 303.85, 288), ("a", "tnapf", 0.739, 292.12, 32),
-           ("d", "astar", 2.818, 303.85, 256), ("d", "tnapf", 0.785, 286.27, 30)],
-    0.25: [("b", "astar", 5.943, 321.42, 464), ("b", "tnapf", 1.106, 303.85, 48),
-           ("e", "astar", 4.913, 327.28, 392), ("e", "tnapf", 1.110, 309.71, 44)],
-    0.35: [("c", "astar", 4.903, 335.56, 368), ("c", "tnapf", 1.229, 315.56, 47),
-           ("f", "astar", 6.947, 333.13, 496), ("f", "tnapf", 1.459, 309.71, 47)],
+    0.15: [
+        ("a", "astar", 3.275, 303.85, 288),
+        ("a", "tnapf", 0.739, 292.12, 32),
+        ("d", "astar", 2.818, 303.85, 256),
+        ("d", "tnapf", 0.785, 286.27, 30),
+    ],
+    0.25: [
+        ("b", "astar", 5.943, 321.42, 464),
+        ("b", "tnapf", 1.106, 303.85, 48),
+        ("e", "astar", 4.913, 327.28, 392),
+        ("e", "tnapf", 1.110, 309.71, 44),
+    ],
+    0.35: [
+        ("c", "astar", 4.903, 335.56, 368),
+        ("c", "tnapf", 1.229, 315.56, 47),
+        ("f", "astar", 6.947, 333.13, 496),
+        ("f", "tnapf", 1.459, 309.71, 47),
+    ],
 }
 #: The paper's stated averages over all maps (abstract): length, time, nodes reduction in %.
 PAPER_AVERAGES = {"length_pct": 5.58, "time_pct": 77.05, "nodes_pct": 88.85}
@@ -145,25 +157,43 @@ def summarize(cfg: Table1Config, records: Sequence[dict]) -> dict:
                 "nodes_searched": mean_ci([r["nodes_searched"] for r in ok]),
                 "nodes_expanded": mean_ci([r["nodes_expanded"] for r in ok]),
                 "gap_to_optimal_pct": mean_ci(
-                    [100.0 * (r[label]["length_cm"] / r[OPTIMAL]["length_cm"] - 1.0)
-                     for r in recs if r[label]["success"] and r[OPTIMAL]["length_cm"] > 0]
+                    [
+                        100.0 * (r[label]["length_cm"] / r[OPTIMAL]["length_cm"] - 1.0)
+                        for r in recs
+                        if r[label]["success"] and r[OPTIMAL]["length_cm"] > 0
+                    ]
                 ),
             }
         pairs = [r for r in recs if r[BASELINE]["success"] and r["tnapf"]["success"]]
         entry["optimization_pct"] = {
-            "time_pct": mean_ci([_pct(r[BASELINE]["search_time_s"], r["tnapf"]["search_time_s"]) for r in pairs]),
+            "time_pct": mean_ci(
+                [_pct(r[BASELINE]["search_time_s"], r["tnapf"]["search_time_s"]) for r in pairs]
+            ),
             "length_pct": mean_ci([_pct(r[BASELINE]["length_cm"], r["tnapf"]["length_cm"]) for r in pairs]),
-            "nodes_pct": mean_ci([_pct(r[BASELINE]["nodes_searched"], r["tnapf"]["nodes_searched"]) for r in pairs]),
+            "nodes_pct": mean_ci(
+                [_pct(r[BASELINE]["nodes_searched"], r["tnapf"]["nodes_searched"]) for r in pairs]
+            ),
         }
         tn = [r["tnapf"] for r in recs]
         entry["tnapf_modes"] = {
             k: mean_ci([t[k] for t in tn])
-            for k in ("potential_field_steps", "three_neighbor_searches", "three_neighbor_expansions",
-                      "rotations", "full_expansion_fallbacks", "rectangles_filled",
-                      "rectangles_rejected_cover", "rectangles_rejected_cut", "loops_removed")
+            for k in (
+                "potential_field_steps",
+                "three_neighbor_searches",
+                "three_neighbor_expansions",
+                "rotations",
+                "full_expansion_fallbacks",
+                "rectangles_filled",
+                "rectangles_rejected_cover",
+                "rectangles_rejected_cut",
+                "loops_removed",
+            )
         }
-        entry["tnapf_shorter_than_astar_pct"] = 100.0 * float(np.mean(
-            [r["tnapf"]["length_cm"] < r[BASELINE]["length_cm"] - 1e-9 for r in pairs])) if pairs else 0.0
+        entry["tnapf_shorter_than_astar_pct"] = (
+            100.0 * float(np.mean([r["tnapf"]["length_cm"] < r[BASELINE]["length_cm"] - 1e-9 for r in pairs]))
+            if pairs
+            else 0.0
+        )
         entry["mean_draws_per_map"] = float(np.mean([r["draws"] for r in recs]))
         paper = [row for row in PAPER_ROWS.get(ratio, [])]
         if paper:
@@ -207,8 +237,11 @@ def format_table(summary: dict) -> str:
     def fmt(ci, scale=1.0, digits=2):
         return f"{ci['mean'] * scale:.{digits}f} ± {ci['ci'] * scale:.{digits}f}"
 
-    names = {"astar_manhattan": "A* (Manhattan, paper's)", "astar_octile": "A* (octile, optimal)",
-             "tnapf": "TNAPF (proposed)"}
+    names = {
+        "astar_manhattan": "A* (Manhattan, paper's)",
+        "astar_octile": "A* (octile, optimal)",
+        "tnapf": "TNAPF (proposed)",
+    }
     for entry in summary["ratios"]:
         lines.append(f"ratio {entry['ratio']:.2f}  ({entry['maps']} maps)")
         for label, name in names.items():
@@ -233,7 +266,9 @@ def format_table(summary: dict) -> str:
             lines.append(
                 f"  {'optimization effect % (paper)':<26}{po['time_pct']:>20.2f}{po['length_pct']:>20.2f}{po['nodes_pct']:>18.1f}"
             )
-        lines.append(f"  TNAPF shorter than Manhattan A* on {entry['tnapf_shorter_than_astar_pct']:.1f}% of maps")
+        lines.append(
+            f"  TNAPF shorter than Manhattan A* on {entry['tnapf_shorter_than_astar_pct']:.1f}% of maps"
+        )
     pa = summary["paper_averages"]
     lines.append(
         f"paper's stated averages: length -{pa['length_pct']}%, time -{pa['time_pct']}%, nodes -{pa['nodes_pct']}% "
@@ -248,8 +283,19 @@ def records_csv(records: Sequence[dict]) -> str:
     rows = [",".join(header)]
     for r in records:
         for label in RUNS:
-            rows.append(",".join(str(x) for x in [r["ratio"], r["map"], r["draws"], r["obstacles"], label,
-                                                  *(r[label][c] for c in cols)]))
+            rows.append(
+                ",".join(
+                    str(x)
+                    for x in [
+                        r["ratio"],
+                        r["map"],
+                        r["draws"],
+                        r["obstacles"],
+                        label,
+                        *(r[label][c] for c in cols),
+                    ]
+                )
+            )
     return "\n".join(rows) + "\n"
 
 

@@ -10,9 +10,7 @@ import numpy as np
 from scipy import ndimage
 
 #: (d_row, d_col) for direction k = 0..7, counter-clockwise from east.
-DIRECTIONS = np.array(
-    [(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)], dtype=np.int64
-)
+DIRECTIONS = np.array([(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)], dtype=np.int64)
 
 #: Corner-cutting policies by name, with the codes the compiled kernels use.
 CORNER_CUTTING = {

@@ -40,8 +40,20 @@ COUNTERS = (
     "loops_removed",
     "iterations",
 )
-(_APF, _TN_SEARCHES, _TN_EXPANSIONS, _ROT, _FALLBACK, _REG, _FILLED, _REJ_COVER, _REJ_CUT,
- _APF_BLOCKED, _LOOPS, _ITER) = range(12)
+(
+    _APF,
+    _TN_SEARCHES,
+    _TN_EXPANSIONS,
+    _ROT,
+    _FALLBACK,
+    _REG,
+    _FILLED,
+    _REJ_COVER,
+    _REJ_CUT,
+    _APF_BLOCKED,
+    _LOOPS,
+    _ITER,
+) = range(12)
 
 # Three-neighbour candidates relative to the pose direction: along it first, then left, then
 # right, so equal F values are broken the same way on every run.
@@ -181,8 +193,28 @@ def _reachable(work, sr, sc, gr, gc, eight, queue, mark, stamp):
 
 @njit(cache=True)
 def _process_region(
-    original, work, processed, virtual, switching, on_path, seed_r, seed_c, cr, cc, gr, gc,
-    radius, margin, use_rectangles, policy, counters, scratch_r, scratch_c, queue, mark, stamp,
+    original,
+    work,
+    processed,
+    virtual,
+    switching,
+    on_path,
+    seed_r,
+    seed_c,
+    cr,
+    cc,
+    gr,
+    gc,
+    radius,
+    margin,
+    use_rectangles,
+    policy,
+    counters,
+    scratch_r,
+    scratch_c,
+    queue,
+    mark,
+    stamp,
 ):
     """Algorithm I and eq. 7-8 for one local region, plus its switching area. Returns the stamp."""
     h, w = original.shape
@@ -266,8 +298,7 @@ def _remove_loops(buf, length, n_cells, width):
 
 
 @njit(cache=True)
-def _generate(work, ur, uc, k, gr, gc, heur, policy, search_id, searched, g, parent, g_u,
-              evals, heap, size):
+def _generate(work, ur, uc, k, gr, gc, heur, policy, search_id, searched, g, parent, g_u, evals, heap, size):
     """Evaluate neighbour k of u once per search; returns (heap size, generated)."""
     h, w = work.shape
     vr = ur + DR[k]
@@ -287,8 +318,25 @@ def _generate(work, ur, uc, k, gr, gc, heur, policy, search_id, searched, g, par
 
 
 @njit(cache=True)
-def _three_neighbor_search(work, switching, er, ec, gr, gc, heur, policy, search_id, searched,
-                           g, parent, deferred, heap, evals, counters, max_iter):
+def _three_neighbor_search(
+    work,
+    switching,
+    er,
+    ec,
+    gr,
+    gc,
+    heur,
+    policy,
+    search_id,
+    searched,
+    g,
+    parent,
+    deferred,
+    heap,
+    evals,
+    counters,
+    max_iter,
+):
     """Three-neighbour A* from the entry cell until it leaves the switching area nearer the goal.
 
     Each expanded cell generates only the cell along its pose vector (towards the goal) and that
@@ -319,8 +367,23 @@ def _three_neighbor_search(work, switching, er, ec, gr, gc, heur, policy, search
                 uc = u - ur * w
                 for k in range(8):
                     size, _ = _generate(
-                        work, ur, uc, k, gr, gc, heur, policy, search_id, searched, g, parent,
-                        g[u], evals, heap, size)
+                        work,
+                        ur,
+                        uc,
+                        k,
+                        gr,
+                        gc,
+                        heur,
+                        policy,
+                        search_id,
+                        searched,
+                        g,
+                        parent,
+                        g[u],
+                        evals,
+                        heap,
+                        size,
+                    )
             n_deferred = 0
             continue
         if counters[_ITER] >= max_iter:
@@ -344,8 +407,23 @@ def _three_neighbor_search(work, switching, er, ec, gr, gc, heur, policy, search
             for j in range(3):
                 k = (kc + _CANDIDATE_OFFSETS[j]) % 8
                 size, new = _generate(
-                    work, ur, uc, k, gr, gc, heur, policy, search_id, searched, g, parent, g[u],
-                    evals, heap, size)
+                    work,
+                    ur,
+                    uc,
+                    k,
+                    gr,
+                    gc,
+                    heur,
+                    policy,
+                    search_id,
+                    searched,
+                    g,
+                    parent,
+                    g[u],
+                    evals,
+                    heap,
+                    size,
+                )
                 any_new = any_new or new
             if any_new:
                 counters[_ROT] += rot
@@ -407,9 +485,28 @@ def tnapf_kernel(
         br, bc = _first_blocked_on_line(work, cr, cc, gr, gc)
         if br >= 0 and original[br, bc] != 0 and not processed[br, bc]:
             stamp = _process_region(
-                original, work, processed, virtual, switching, on_path, br, bc, cr, cc, gr, gc,
-                radius, margin, use_rectangles, policy, counters, scratch_r, scratch_c, queue,
-                mark, stamp,
+                original,
+                work,
+                processed,
+                virtual,
+                switching,
+                on_path,
+                br,
+                bc,
+                cr,
+                cc,
+                gr,
+                gc,
+                radius,
+                margin,
+                use_rectangles,
+                policy,
+                counters,
+                scratch_r,
+                scratch_c,
+                queue,
+                mark,
+                stamp,
             )
 
         if use_field and not switching[cr, cc]:
@@ -437,14 +534,49 @@ def tnapf_kernel(
                 sr2, sc2 = (nr, cc) if original[nr, cc] != 0 else (cr, nc)
             if original[sr2, sc2] != 0 and not processed[sr2, sc2]:
                 stamp = _process_region(
-                    original, work, processed, virtual, switching, on_path, sr2, sc2, cr, cc,
-                    gr, gc, radius, margin, use_rectangles, policy, counters, scratch_r,
-                    scratch_c, queue, mark, stamp,
+                    original,
+                    work,
+                    processed,
+                    virtual,
+                    switching,
+                    on_path,
+                    sr2,
+                    sc2,
+                    cr,
+                    cc,
+                    gr,
+                    gc,
+                    radius,
+                    margin,
+                    use_rectangles,
+                    policy,
+                    counters,
+                    scratch_r,
+                    scratch_c,
+                    queue,
+                    mark,
+                    stamp,
                 )
 
         end = _three_neighbor_search(
-            work, switching, cr, cc, gr, gc, heur, policy, counters[_TN_SEARCHES] + 1, searched,
-            g, parent, deferred, heap, evals, counters, max_iter)
+            work,
+            switching,
+            cr,
+            cc,
+            gr,
+            gc,
+            heur,
+            policy,
+            counters[_TN_SEARCHES] + 1,
+            searched,
+            g,
+            parent,
+            deferred,
+            heap,
+            evals,
+            counters,
+            max_iter,
+        )
         if end == -2:
             status = BOUND_HIT
             break
@@ -466,8 +598,7 @@ def tnapf_kernel(
         cc = end - cr * w
 
     if status != FOUND:
-        return (status, np.empty((0, 2), np.int64), np.inf, evals, 0, virtual, switching,
-                counters)
+        return (status, np.empty((0, 2), np.int64), np.inf, evals, 0, virtual, switching, counters)
     path, loops = _remove_loops(buf, length, n, w)
     counters[_LOOPS] = loops
     total = 0.0

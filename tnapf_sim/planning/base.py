@@ -120,7 +120,9 @@ class PlannerSpec:
 _REGISTRY: dict[str, PlannerSpec] = {}
 
 
-def register_planner(name: str, options: Mapping[str, Option], summary: str) -> Callable[[PlannerFn], PlannerFn]:
+def register_planner(
+    name: str, options: Mapping[str, Option], summary: str
+) -> Callable[[PlannerFn], PlannerFn]:
     """Decorator: make ``func(blocked, start, goal, resolution, **options)`` findable as ``name``."""
 
     def deco(func: PlannerFn) -> PlannerFn:
@@ -162,9 +164,7 @@ def resolve_options(name: str, options: Mapping[str, Any]) -> dict[str, Any]:
             hint = difflib.get_close_matches(key, list(spec.options), n=1)
             extra = f"; did you mean {hint[0]!r}?" if hint else ""
             valid = ", ".join(sorted(spec.options)) or "none"
-            raise UnknownOptionError(
-                f"planner {name!r} has no option {key!r} (options: {valid}){extra}"
-            )
+            raise UnknownOptionError(f"planner {name!r} has no option {key!r} (options: {valid}){extra}")
         try:
             resolved[key] = spec.options[key].convert(value)
         except ValueError as exc:

@@ -58,8 +58,14 @@ def _result(status, path, length_cells, evals, expanded, resolution, details=Non
 
 def _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expansions, diagonal_cost):
     status, path, length, evals, expanded = astar_kernel(
-        blocked, start[0], start[1], goal[0], goal[1], HEURISTICS[heuristic],
-        CORNER_CUTTING[corner_cutting], _NO_LIMIT if max_expansions is None else max_expansions,
+        blocked,
+        start[0],
+        start[1],
+        goal[0],
+        goal[1],
+        HEURISTICS[heuristic],
+        CORNER_CUTTING[corner_cutting],
+        _NO_LIMIT if max_expansions is None else max_expansions,
         diagonal_cost,
     )
     return _result(status, path, length, evals, expanded, resolution, {"heuristic": heuristic})
@@ -104,22 +110,44 @@ def dijkstra(blocked, start, goal, resolution, corner_cutting, max_expansions, d
         "switch_margin": Option(1, non_negative_int, "width (cells) of the switching area around a region"),
         "rectangles": Option(True, boolean, "fill each region's bounding rectangle (eq. 7-8)"),
         "potential_field": Option(True, boolean, "attraction steps outside switching areas (eq. 13-14)"),
-        "gain": Option(5.0, positive_float, "attractive gain m1 (eq. 13); scales the force, not its direction"),
+        "gain": Option(
+            5.0, positive_float, "attractive gain m1 (eq. 13); scales the force, not its direction"
+        ),
         "max_iterations": _BOUND,
     },
     "three-neighbour A* with an attraction-only potential field (the paper's planner)",
 )
 def tnapf(
-    blocked, start, goal, resolution, heuristic, corner_cutting, region_radius, switch_margin,
-    rectangles, potential_field, gain, max_iterations,
+    blocked,
+    start,
+    goal,
+    resolution,
+    heuristic,
+    corner_cutting,
+    region_radius,
+    switch_margin,
+    rectangles,
+    potential_field,
+    gain,
+    max_iterations,
 ):
     # A local search pops each cell at most once and ends nearer the goal than it began, and an
     # attraction step always gets nearer: at most cells * (cells + 1) iterations in all.
     bound = blocked.size * (blocked.size + 1) if max_iterations is None else max_iterations
     status, path, length, evals, expanded, virtual, switching, counters = tnapf_kernel(
-        blocked, start[0], start[1], goal[0], goal[1], HEURISTICS[heuristic],
-        CORNER_CUTTING[corner_cutting], region_radius, switch_margin, rectangles, potential_field,
-        gain, bound,
+        blocked,
+        start[0],
+        start[1],
+        goal[0],
+        goal[1],
+        HEURISTICS[heuristic],
+        CORNER_CUTTING[corner_cutting],
+        region_radius,
+        switch_margin,
+        rectangles,
+        potential_field,
+        gain,
+        bound,
     )
     details = {name: int(v) for name, v in zip(COUNTERS, counters, strict=True)}
     details["iteration_bound"] = int(bound)
