@@ -3,6 +3,7 @@ import pytest
 from tnapf_sim.errors import InputFileError
 from tnapf_sim.grid.movingai import read_map, read_scen
 from tnapf_sim.planning import plan
+from tnapf_sim.planning.validate import path_problem
 
 FILES = [("arena", 49, 49), ("den312d", 81, 65), ("Boston_0_256", 256, 256)]
 
@@ -17,6 +18,9 @@ def test_optimal_astar_reproduces_every_sampled_optimum(movingai_dir, name, heig
         r = plan(grid, s.start, s.goal, planner="astar", heuristic="octile")
         assert r.success
         assert r.length_cells == pytest.approx(s.optimal_length, abs=1e-6), s
+        tn = plan(grid, s.start, s.goal, planner="tnapf")
+        assert tn.success and path_problem(grid.blocked(), tn.path, s.start, s.goal) is None
+        assert tn.length_cells >= s.optimal_length - 1e-6
 
 
 def test_both_scen_header_forms(movingai_dir):
