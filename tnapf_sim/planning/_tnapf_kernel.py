@@ -162,6 +162,52 @@ def _ring_free_runs(work, r0, r1, c0, c1):
 
 
 @njit(cache=True)
+def _ring_connected_nearby(work, r0, r1, c0, c1, pad, eight, queue, mark, stamp):
+    """Whether all free ring cells around the rectangle connect within a window ``pad`` cells wider.
+
+    Sufficient for a safe fill (any path through the rectangle can then go round it) and cheap,
+    so the map-wide search is needed only when this fails.
+    """
+    h, w = work.shape
+    wr0 = max(r0 - pad, 0)
+    wr1 = min(r1 + pad, h - 1)
+    wc0 = max(c0 - pad, 0)
+    wc1 = min(c1 + pad, w - 1)
+    tail = 0
+    for r in range(r0 - 1, r1 + 2):
+        for c in range(c0 - 1, c1 + 2):
+            on_ring = r == r0 - 1 or r == r1 + 1 or c == c0 - 1 or c == c1 + 1
+            if on_ring and _ring_cell_free(work, r, c):
+                if tail == 0:
+                    queue[0] = r * w + c
+                    mark[queue[0]] = stamp
+                    tail = 1
+    head = 0
+    step = 1 if eight else 2
+    while head < tail:
+        u = queue[head]
+        head += 1
+        ur = u // w
+        uc = u - ur * w
+        for k in range(0, 8, step):
+            vr = ur + DR[k]
+            vc = uc + DC[k]
+            if vr < wr0 or vr > wr1 or vc < wc0 or vc > wc1 or work[vr, vc] != 0:
+                continue
+            v = vr * w + vc
+            if mark[v] != stamp:
+                mark[v] = stamp
+                queue[tail] = v
+                tail += 1
+    for r in range(r0 - 1, r1 + 2):
+        for c in range(c0 - 1, c1 + 2):
+            on_ring = r == r0 - 1 or r == r1 + 1 or c == c0 - 1 or c == c1 + 1
+            if on_ring and _ring_cell_free(work, r, c) and mark[r * w + c] != stamp:
+                return False
+    return True
+
+
+@njit(cache=True)
 def _reachable(work, sr, sc, gr, gc, eight, queue, mark, stamp):
     """Breadth-first reachability on the working grid; ``mark == stamp`` flags this call's visits."""
     h, w = work.shape
@@ -243,7 +289,12 @@ def _process_region(
             safe = True
             if filled > 0 and _ring_free_runs(work, r0, r1, c0, c1) > 1:
                 stamp += 1
-                safe = _reachable(work, cr, cc, gr, gc, policy == 2, queue, mark, stamp)
+                safe = _ring_connected_nearby(
+                    work, r0, r1, c0, c1, radius + 2, policy == 2, queue, mark, stamp
+                )
+                if not safe:
+                    stamp += 1
+                    safe = _reachable(work, cr, cc, gr, gc, policy == 2, queue, mark, stamp)
             if safe:
                 for i in range(filled):
                     virtual[scratch_r[i], scratch_c[i]] = 1
