@@ -195,7 +195,7 @@ def summarize(cfg: Table1Config, records: Sequence[dict]) -> dict:
             else 0.0
         )
         entry["mean_draws_per_map"] = float(np.mean([r["draws"] for r in recs]))
-        paper = [row for row in PAPER_ROWS.get(ratio, [])]
+        paper = PAPER_ROWS.get(ratio, [])
         if paper:
             entry["paper"] = _paper_summary(paper)
         by_ratio.append(entry)
