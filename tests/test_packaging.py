@@ -26,7 +26,12 @@ def test_wheel_ships_data_and_finds_it_outside_the_checkout(tmp_path):
         check=True,
         capture_output=True,
     )
-    code = "import tnapf_sim.resources as r; print(r.data_dir('worlds')); print(r.__file__)"
+    code = (
+        "import tnapf_sim.resources as r; print(r.data_dir('worlds')); print(r.__file__)\n"
+        "from tnapf_sim.world import load_world, resolve_world\n"
+        "from tnapf_sim.sim import Simulation\n"
+        "with Simulation(load_world(resolve_world('corridor'))) as sim: print(sim.last_scan.scan.valid.sum())"
+    )
     out = subprocess.run(
         [sys.executable, "-c", code],
         cwd=tmp_path,
@@ -36,3 +41,4 @@ def test_wheel_ships_data_and_finds_it_outside_the_checkout(tmp_path):
         check=True,
     ).stdout.split()
     assert out[0].startswith(str(site)) and out[1].startswith(str(site))
+    assert int(out[-1]) > 300  # the installed URDF and world load and the lidar sees the walls

@@ -1,0 +1,21 @@
+"""PyBullet simulation: the only package that imports pybullet (the video camera excepted)."""
+
+from tnapf_sim.sim.config import LidarConfig, OdometryConfig, RobotConfig, SimConfig
+from tnapf_sim.sim.contacts import CollisionEpisode
+from tnapf_sim.sim.scripted import DriveLog, drive_route, play_twists
+from tnapf_sim.sim.simulation import ScanRecord, SimStep, Simulation, StartPoseError
+
+__all__ = [
+    "CollisionEpisode",
+    "DriveLog",
+    "LidarConfig",
+    "OdometryConfig",
+    "RobotConfig",
+    "ScanRecord",
+    "SimConfig",
+    "SimStep",
+    "Simulation",
+    "StartPoseError",
+    "drive_route",
+    "play_twists",
+]
