@@ -92,6 +92,8 @@ def test_lidar_rate_is_rounded_to_whole_physics_steps():
     assert SimConfig(lidar=LidarConfig(rate_hz=10.0)).scan_steps == 24
     with pytest.raises(ValueError, match="not within 1 %"):
         SimConfig(lidar=LidarConfig(rate_hz=9.7))
+    with pytest.raises(ValueError, match="1-10 Hz"):
+        LidarConfig(rate_hz=12.0)
 
 
 def test_time_is_counted_in_physics_steps():

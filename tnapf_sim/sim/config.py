@@ -102,7 +102,8 @@ class LidarConfig:
         _positive("lidar", "range_max", self.range_max)
         if self.range_max <= self.range_min:
             raise ValueError(f"lidar.range_max ({self.range_max}) must exceed range_min ({self.range_min})")
-        _positive("lidar", "rate_hz", self.rate_hz)
+        if not (math.isfinite(self.rate_hz) and 1.0 <= self.rate_hz <= 10.0):
+            raise ValueError(f"lidar.rate_hz must be within the A1's 1-10 Hz, got {self.rate_hz}")
         _non_negative("lidar", "noise_fraction", self.noise_fraction)
         _non_negative("lidar", "noise_min", self.noise_min)
         if not 0.0 <= self.dropout < 1.0:
