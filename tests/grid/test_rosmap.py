@@ -1,0 +1,112 @@
+import numpy as np
+import pytest
+
+from tnapf_sim.errors import InputFileError
+from tnapf_sim.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from tnapf_sim.grid.rosmap import load_map, map_files, read_ros_map, save_map
+
+YAML = (
+    "image: m.pgm\nresolution: 0.05\norigin: [-1.0, 2.0, 0.0]\nnegate: 0\n"
+    "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+)
+
+
+def pgm(pixels: np.ndarray) -> bytes:
+    h, w = pixels.shape
+    return f"P5\n# a comment\n{w} {h}\n255\n".encode() + pixels.astype(np.uint8).tobytes()
+
+
+def write_map(tmp_path, pixels, yaml_text=YAML, image=None):
+    (tmp_path / "m.pgm").write_bytes(image if image is not None else pgm(pixels))
+    (tmp_path / "m.yaml").write_text(yaml_text)
+    return tmp_path / "m.yaml"
+
+
+def test_round_trip_keeps_cells_geometry_and_row_order(tmp_path):
+    rng = np.random.default_rng(0)
+    cells = rng.choice(np.array([FREE, OCCUPIED, UNKNOWN], np.uint8), size=(7, 9))
+    cells[0, 0] = OCCUPIED  # bottom-left cell
+    grid = OccupancyGrid(cells, 0.05, (1.5, -2.0, 0.25))
+    save_map(grid, tmp_path / "map.yaml")
+    back = load_map(tmp_path / "map.yaml")
+    assert np.array_equal(back.cells, grid.cells)
+    assert back.origin == grid.origin and back.resolution == grid.resolution
+    raw = (tmp_path / "map.pgm").read_bytes()
+    body = np.frombuffer(raw[-63:], np.uint8).reshape(7, 9)
+    assert body[-1, 0] == 0  # ROS images store the top row first: our row 0 is the last image row
+    assert set(np.unique(body)) <= {0, 205, 254}
+
+
+def test_trinary_thresholds_and_negate_follow_map_server(tmp_path):
+    # occupancy p = (255 - v) / 255: 0 -> 1.0, 100 -> 0.61, 205 -> 0.196.., 220 -> 0.137, 254 -> 0.004
+    pixels = np.array([[0, 100, 205, 220, 254]])
+    m = read_ros_map(write_map(tmp_path, pixels))
+    assert m.data.tolist() == [[100, -1, -1, 0, 0]]
+    negated = read_ros_map(write_map(tmp_path, pixels, YAML.replace("negate: 0", "negate: 1")))
+    # negate: p = v / 255 instead: 0, 0.39, 0.80, 0.86, 0.996
+    assert negated.data.tolist() == [[0, -1, 100, 100, 100]]
+
+
+def test_scale_and_raw_modes(tmp_path):
+    pixels = np.array([[0, 128, 254, 60]])
+    scale = read_ros_map(write_map(tmp_path, pixels, YAML + "mode: scale\n"))
+    # 128 -> p 0.498: between the thresholds -> 1 + 98 * (0.498 - 0.196) / (0.65 - 0.196) = 66
+    assert scale.data.tolist() == [[100, 66, 0, 100]]
+    assert scale.to_grid().cells.tolist() == [[OCCUPIED, UNKNOWN, FREE, OCCUPIED]]
+    raw = read_ros_map(write_map(tmp_path, np.array([[0, 100, 255, 70]]), YAML + "mode: raw\n"))
+    assert raw.data.tolist() == [[0, 100, -1, 70]]
+    assert raw.to_grid().cells.tolist() == [[FREE, OCCUPIED, UNKNOWN, OCCUPIED]]
+
+
+def test_ascii_pgm_and_maxval(tmp_path):
+    image = b"P2\n3 1\n15\n0 15 8\n"
+    m = read_ros_map(write_map(tmp_path, None, image=image))
+    assert m.data.tolist() == [[100, 0, -1]]
+
+
+@pytest.mark.parametrize(
+    ("yaml_edit", "image", "message"),
+    [
+        (None, b"", "map image not found"),
+        (None, b"P6\n1 1\n255\n\x00\x00\x00", "not a PGM image (starts with b'P6"),
+        (None, b"\x89PNG\r\n\x1a\n" + b"\x00" * 20, "not a PGM image (starts with b'\\x89PNG'"),
+        (None, b"P5\n4 4\n255\n\x00\x00", "PGM data holds 2 bytes, the header promises 16"),
+        (None, b"P5\n4 four\n255\n", "PGM header has non-numeric fields"),
+        (None, b"P5\n2 1\n65535\n\x00\x00\x00\x00", "need 8-bit"),
+        (
+            ("free_thresh: 0.196", "free_thresh: 0.7"),
+            None,
+            "free_thresh: must be below occupied_thresh (0.65), got 0.7",
+        ),
+        (
+            ("occupied_thresh: 0.65", "occupied_thresh: 1.5"),
+            None,
+            "occupied_thresh: expected a number <= 1, got 1.5",
+        ),
+        (("negate: 0", "negate: 2"), None, "negate: expected 0 or 1, got 2"),
+        (("origin: [-1.0, 2.0, 0.0]", "origin: [1, 2]"), None, "origin: expected an origin [x, y, yaw]"),
+        (("resolution: 0.05\n", ""), None, "missing required key 'resolution'"),
+        (("negate: 0", "negate: 0\nmodes: raw"), None, "unknown key 'modes'; did you mean 'mode'?"),
+        (("negate: 0", "negate: 0\nmode: binary"), None, "mode: expected one of trinary, scale, raw"),
+    ],
+)
+def test_bad_map_files_give_one_clear_line(tmp_path, yaml_edit, image, message):
+    text = YAML.replace(*yaml_edit) if yaml_edit else YAML
+    if image == b"":
+        (tmp_path / "m.yaml").write_text(text)
+        path = tmp_path / "m.yaml"
+    else:
+        path = write_map(tmp_path, np.zeros((2, 2)), text, image=image)
+    with pytest.raises(InputFileError) as info:
+        read_ros_map(path)
+    assert message in str(info.value) and "\n" not in str(info.value)
+
+
+def test_map_files_are_written_whole_or_not_at_all(tmp_path):
+    grid = OccupancyGrid(np.zeros((2, 2), np.uint8))
+    blocker = tmp_path / "out"
+    blocker.write_text("a file where the directory should be")
+    with pytest.raises(Exception, match="cannot write"):
+        save_map(grid, blocker / "map.yaml")
+    assert blocker.read_text().startswith("a file")
+    assert set(map_files(grid, tmp_path / "x.yaml")) == {tmp_path / "x.yaml", tmp_path / "x.pgm"}

@@ -1,0 +1,206 @@
+"""ROS map_server files: ``map.yaml`` plus a PGM image, read and written as ROS defines them.
+
+Reading follows map_server's image loader: a pixel's value ``v`` (inverted first when
+``negate: 1``) gives an occupancy ``p = (255 - v) / 255``; in ``trinary`` mode p > occupied_thresh
+is occupied, p < free_thresh free and anything between unknown; ``scale`` mode keeps the values
+between the thresholds as 1-99 and ``raw`` mode takes pixel values as they are. Image row 0 is the
+*top* of the map, while grid row 0 is the bottom, so rows are flipped. ``origin`` is the pose of
+the lower-left pixel. Writing produces what map_saver writes: trinary, 254 free, 0 occupied, 205
+unknown, thresholds 0.65 / 0.196.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from tnapf_sim.atomic import write_files
+from tnapf_sim.config import Node, load_yaml
+from tnapf_sim.errors import InputFileError
+from tnapf_sim.grid.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+
+MODES = ("trinary", "scale", "raw")
+_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode")
+
+
+@dataclass(frozen=True, eq=False)
+class RosMap:
+    """A map as map_server would publish it.
+
+    Attributes:
+        data: int8 ``[row, col]`` (row 0 at the bottom): 0-100 occupancy, -1 unknown (raw mode:
+            the pixel values as int8, as map_server publishes them).
+        resolution, origin: as in the YAML file.
+        mode, occupied_thresh, free_thresh: as in the YAML file (mode defaulted to trinary).
+    """
+
+    data: np.ndarray
+    resolution: float
+    origin: tuple[float, float, float]
+    mode: str
+    occupied_thresh: float
+    free_thresh: float
+
+    def to_grid(self) -> OccupancyGrid:
+        """The three-state grid: 100 occupied, 0 free, everything else unknown.
+
+        Scale-mode values 1-99 lie between the two thresholds, which is what unknown means in
+        trinary mode, so they become unknown too. Raw-mode values are read as occupancy
+        percentages against the file's thresholds.
+        """
+        d = self.data.astype(np.int16)
+        if self.mode == "raw":
+            v = d.astype(np.uint8).astype(np.int16)  # undo the int8 wrap of values above 127
+            occupied = (v <= 100) & (v > self.occupied_thresh * 100)
+            free = v < self.free_thresh * 100
+        else:
+            occupied = d == 100
+            free = d == 0
+        cells = np.full(d.shape, UNKNOWN, dtype=np.uint8)
+        cells[occupied] = OCCUPIED
+        cells[free] = FREE
+        return OccupancyGrid(cells, self.resolution, self.origin)
+
+
+def _read_pgm(path: Path) -> np.ndarray:
+    """A binary (P5) or ASCII (P2) PGM with maxval <= 255, as uint8 rows top first."""
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise InputFileError(f"{path}: map image not found") from None
+    except OSError as exc:
+        raise InputFileError(f"{path}: cannot read map image: {exc.strerror or exc}") from None
+    magic = raw[:2]
+    if magic not in (b"P5", b"P2"):
+        raise InputFileError(f"{path}: not a PGM image (starts with {raw[:4]!r}; expected P5 or P2)")
+    tokens: list[bytes] = []
+    pos = 2
+    while len(tokens) < 3:
+        while pos < len(raw) and raw[pos : pos + 1].isspace():
+            pos += 1
+        if pos < len(raw) and raw[pos : pos + 1] == b"#":
+            while pos < len(raw) and raw[pos : pos + 1] not in (b"\n", b"\r"):
+                pos += 1
+            continue
+        start = pos
+        while pos < len(raw) and not raw[pos : pos + 1].isspace():
+            pos += 1
+        if start == pos:
+            raise InputFileError(f"{path}: PGM header is incomplete (expected width, height and maxval)")
+        tokens.append(raw[start:pos])
+    try:
+        width, height, maxval = (int(t) for t in tokens)
+    except ValueError:
+        raise InputFileError(f"{path}: PGM header has non-numeric fields {tokens!r}") from None
+    if width <= 0 or height <= 0 or not 0 < maxval <= 255:
+        raise InputFileError(f"{path}: PGM header gives {width}x{height} with maxval {maxval}; need 8-bit")
+    if magic == b"P5":
+        body = raw[pos + 1 :]  # exactly one whitespace byte ends the header
+        if len(body) < width * height:
+            raise InputFileError(
+                f"{path}: PGM data holds {len(body)} bytes, the header promises {width * height}"
+            )
+        pixels = np.frombuffer(body[: width * height], dtype=np.uint8)
+    else:
+        try:
+            values = [int(t) for t in raw[pos:].split()]
+        except ValueError:
+            raise InputFileError(f"{path}: ASCII PGM data holds non-numeric values") from None
+        if len(values) < width * height:
+            raise InputFileError(
+                f"{path}: PGM data holds {len(values)} values, the header promises {width * height}"
+            )
+        pixels = np.array(values[: width * height], dtype=np.int64)
+        if pixels.max(initial=0) > maxval:
+            raise InputFileError(f"{path}: PGM value above maxval {maxval}")
+        pixels = pixels.astype(np.uint8)
+    if maxval != 255:
+        pixels = np.round(pixels.astype(np.float64) * 255.0 / maxval).astype(np.uint8)
+    return pixels.reshape(height, width)
+
+
+def _threshold(node: Node) -> float:
+    return node.as_float(minimum=0.0, maximum=1.0)
+
+
+def read_ros_map(yaml_path: str | Path) -> RosMap:
+    """Read a map_server ``map.yaml`` and its image.
+
+    Raises:
+        InputFileError: missing or unknown keys, thresholds out of [0, 1] or inconsistent, a
+            missing image, or an image that is not an 8-bit PGM (one line naming the file).
+    """
+    yaml_path = Path(yaml_path)
+    keys = load_yaml(yaml_path).as_mapping(
+        _KEYS, required=("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
+    )
+    resolution = keys["resolution"].as_float(positive=True)
+    origin_node = keys["origin"]
+    origin_items = origin_node.as_list()
+    if len(origin_items) != 3:
+        raise origin_node.expected("an origin [x, y, yaw]")
+    origin = tuple(n.as_float() for n in origin_items)
+    negate_node = keys["negate"]
+    negate = negate_node.value
+    if isinstance(negate, bool):
+        negate = int(negate)
+    if negate not in (0, 1):
+        raise negate_node.expected("0 or 1")
+    occ_th, free_th = _threshold(keys["occupied_thresh"]), _threshold(keys["free_thresh"])
+    if free_th >= occ_th:
+        raise keys["free_thresh"].error(f"must be below occupied_thresh ({occ_th:g}), got {free_th:g}")
+    mode = keys["mode"].as_str(MODES) if "mode" in keys else "trinary"
+    image_name = keys["image"].as_str()
+    image = Path(image_name)
+    if not image.is_absolute():
+        image = yaml_path.parent / image  # map_server resolves it next to the YAML file
+    pixels = _read_pgm(image).astype(np.int16)
+    if negate:
+        pixels = 255 - pixels
+    if mode == "raw":
+        data = pixels.astype(np.uint8).view(np.int8)
+    else:
+        occ = (255 - pixels) / 255.0
+        data = np.full(pixels.shape, -1, dtype=np.int8)
+        data[occ > occ_th] = 100
+        data[occ < free_th] = 0
+        if mode == "scale":
+            between = (occ <= occ_th) & (occ >= free_th)
+            data[between] = (1 + 98 * (occ[between] - free_th) / (occ_th - free_th)).astype(np.int8)
+    return RosMap(np.ascontiguousarray(data[::-1]), resolution, origin, mode, occ_th, free_th)  # type: ignore[arg-type]
+
+
+def load_map(yaml_path: str | Path) -> OccupancyGrid:
+    """Read a map_server map straight into an :class:`OccupancyGrid`."""
+    return read_ros_map(yaml_path).to_grid()
+
+
+def map_files(grid: OccupancyGrid, yaml_path: str | Path) -> dict[Path, bytes]:
+    """The bytes of ``map.yaml`` and its PGM for ``grid``, as map_saver writes them (trinary)."""
+    yaml_path = Path(yaml_path)
+    pgm_path = yaml_path.with_suffix(".pgm")
+    pixels = np.full(grid.shape, 205, dtype=np.uint8)
+    pixels[grid.free] = 254
+    pixels[grid.occupied] = 0
+    header = (
+        f"P5\n# CREATOR: tnapf_sim {grid.resolution:.3f} m/pix\n{grid.width} {grid.height}\n255\n".encode()
+    )
+    pgm = header + pixels[::-1].tobytes()
+    x, y, yaw = grid.origin
+    yaml_text = (
+        f"image: {pgm_path.name}\n"
+        "mode: trinary\n"
+        f"resolution: {grid.resolution!r}\n"
+        f"origin: [{x!r}, {y!r}, {yaw!r}]\n"
+        "negate: 0\n"
+        "occupied_thresh: 0.65\n"
+        "free_thresh: 0.196\n"
+    )
+    return {yaml_path: yaml_text.encode(), pgm_path: pgm}
+
+
+def save_map(grid: OccupancyGrid, yaml_path: str | Path) -> None:
+    """Write ``map.yaml`` and ``map.pgm`` whole or not at all."""
+    write_files(map_files(grid, yaml_path))
