@@ -11,7 +11,7 @@ PACKAGE = ROOT / "tnapf_sim"
 #: third-party module -> the only package directories allowed to import it
 CONFINED = {"pybullet": ("sim",), "gymnasium": ("envs",), "matplotlib": ("viz",)}
 #: the pure layers: they must not import the simulator, orchestration or faces
-PURE = ("grid", "planning", "mapping", "control", "localization", "world")
+PURE = ("grid", "planning", "slam", "control", "localization", "world")
 HIGHER = ("tnapf_sim.sim", "tnapf_sim.nav", "tnapf_sim.experiments", "tnapf_sim.envs", "tnapf_sim.viz")
 
 

@@ -1,5 +1,10 @@
 """PyBullet simulation: the only package that imports pybullet (the video camera excepted)."""
 
+# isort: off
+from tnapf_sim.sim import _quiet_import  # noqa: F401  (first: keeps pybullet's banner off stderr)
+
+# isort: on
+
 from tnapf_sim.sim.config import LidarConfig, OdometryConfig, RobotConfig, SimConfig
 from tnapf_sim.sim.contacts import CollisionEpisode
 from tnapf_sim.sim.scripted import DriveLog, drive_route, play_twists

@@ -30,6 +30,21 @@ def rasterize(world: WorldSpec, resolution: float = 0.05, margin: float = 0.0) -
     x0, y0 = b.xmin - margin, b.ymin - margin
     width = max(1, math.ceil((b.width + 2 * margin) / resolution - 1e-9))
     height = max(1, math.ceil((b.height + 2 * margin) / resolution - 1e-9))
+    return _rasterize(world, resolution, x0, y0, width, height)
+
+
+def rasterize_like(world: WorldSpec, template: OccupancyGrid) -> OccupancyGrid:
+    """Ground truth on exactly the cells of ``template`` (for comparing a built map cell by cell)."""
+    if template.origin[2] != 0.0:
+        raise ValueError("ground truth can only be rasterised on an unrotated grid (origin yaw 0)")
+    return _rasterize(
+        world, template.resolution, template.origin[0], template.origin[1], template.width, template.height
+    )
+
+
+def _rasterize(
+    world: WorldSpec, resolution: float, x0: float, y0: float, width: int, height: int
+) -> OccupancyGrid:
     occupied = np.zeros((height, width), dtype=bool)
     half = resolution / 2.0
     for piece in world.pieces:

@@ -1,0 +1,94 @@
+"""gmapping-lite on the simulated corridor: the issue's quality floors, determinism and the CLI."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from tnapf_sim.grid.rosmap import load_map, map_files
+from tnapf_sim.nav.mapping_run import run_mapping
+from tnapf_sim.sim import OdometryConfig, SimConfig
+from tnapf_sim.slam import GmappingConfig
+from tnapf_sim.world import load_world, resolve_world
+
+SEEDS = range(5)
+
+
+@pytest.fixture(scope="module")
+def corridor():
+    return load_world(resolve_world("corridor"))
+
+
+@pytest.fixture(scope="module")
+def default_runs(corridor):
+    return [run_mapping(corridor, seed=s) for s in SEEDS]
+
+
+def test_default_noise_floors_over_five_seeds(default_runs):
+    for run in default_runs:
+        q = run.quality
+        assert run.finished and run.collisions == 0
+        assert q["occupied_f1"] >= 0.90
+        assert q["ate_m"] <= 0.05
+        assert q["ate_m"] < q["odometry_ate_m"]
+        assert q["updates"] >= 25  # about one per 0.5 m of the 14 m route
+        assert len(run.estimate) == len(run.truth_poses) == len(run.odometry) == q["updates"] + 1
+
+
+def test_ten_times_the_odometry_noise_still_beats_raw_odometry(corridor):
+    base = OdometryConfig()
+    noisy = SimConfig(
+        odometry=OdometryConfig(
+            wheel_noise=10 * base.wheel_noise, wheel_scale_error=tuple(10 * e for e in base.wheel_scale_error)
+        )
+    )
+    for seed in SEEDS:
+        q = run_mapping(
+            corridor, seed=seed, sim_config=noisy, slam_config=GmappingConfig().scaled_noise(10)
+        ).quality
+        # raw odometry is metres off by the end of the loop; the filter stays within centimetres
+        assert q["ate_m"] < q["odometry_ate_m"] / 10
+
+
+def test_same_seed_gives_identical_map_bytes(corridor, default_runs):
+    again = run_mapping(corridor, seed=0)
+    first = map_files(default_runs[0].grid, "m.yaml")
+    second = map_files(again.grid, "m.yaml")
+    assert first == second
+    assert np.array_equal(default_runs[0].estimate, again.estimate)
+
+
+def test_mapping_cli_writes_a_ros_map_and_quality(tmp_path):
+    out = tmp_path / "office"
+    done = subprocess.run(
+        [sys.executable, "-m", "tnapf_sim.mapping", "--world", "office", "--out", str(out), "--seed", "2"],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "occupied F1" in done.stdout
+    report = json.loads((out / "quality.json").read_text())
+    assert report["world"] == "office" and report["seed"] == 2 and report["route_finished"]
+    assert report["quality"]["occupied_f1"] >= 0.9 and report["gmapping"]["particles"] == 30
+    grid = load_map(out / "map.yaml")
+    assert grid.shape == tuple(report["shape"]) and grid.occupied.any() and grid.free.any()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--world", "coridor"], "unknown world 'coridor'"),
+        (["--param", "particle=3"], "did you mean 'particles'?"),
+        (["--param", "srr=-1"], "srr must be a non-negative number"),
+    ],
+)
+def test_mapping_cli_errors_are_one_line_and_write_nothing(tmp_path, args, message):
+    out = tmp_path / "out"
+    done = subprocess.run(
+        [sys.executable, "-m", "tnapf_sim.mapping", "--out", str(out), *args], capture_output=True, text=True
+    )
+    assert done.returncode == 2
+    assert message in done.stderr and len(done.stderr.strip().splitlines()) == 1
+    assert not out.exists()

@@ -1,0 +1,1 @@
+"""Orchestration: runs mapping, planning and driving end to end and collects their metrics."""

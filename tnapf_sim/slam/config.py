@@ -1,0 +1,133 @@
+"""gmapping-lite settings, under gmapping's own parameter names."""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass, fields, replace
+from typing import Any
+
+
+@dataclass(frozen=True)
+class GmappingConfig:
+    """Parameters of the filter, named as slam_gmapping names them (so the camelCase is on purpose).
+
+    Defaults are the ROS slam_gmapping defaults, except where the TurtleBot's gmapping launch file
+    (the paper's robot) sets its own: linearUpdate 0.5 m, angularUpdate 0.436 rad and the odometry
+    noise srr/srt/str/stt 0.01/0.02/0.01/0.02, which match the simulated Kobuki's wheel odometry.
+
+    Attributes:
+        particles: number of particles.
+        linearUpdate / angularUpdate: travel (m) / turn (rad) since the last update that triggers
+            the next one.
+        resampleThreshold: resample when Neff falls below this fraction of ``particles``.
+        srr, srt, str, stt: odometry noise: translation from translation, translation from
+            rotation... as gmapping's motion model uses them (standard deviations per unit).
+        sigma: width of the match score kernel exp(-d^2 / sigma) (m^2, as gmapping).
+        kernelSize: half-width (cells) of the window searched for a matching occupied cell.
+        lstep / astep: initial hill-climb steps (m / rad); iterations: how many halvings.
+        lsigma: log-likelihood width: each beam contributes -d^2 / lsigma.
+        ogain: weight tempering: w ~ exp((l - l_max) / (ogain * particles)).
+        lskip: use every (lskip + 1)-th beam for matching.
+        minimumScore: a match scoring below this is rejected and odometry kept.
+        maxUrange: beams longer than this (m) only clear free space up to it; 0 = the sensor's range_max.
+        delta: map resolution (m).
+        occupied_thresh / free_thresh: a published cell is occupied above, free below these
+            occupancy probabilities, unknown between (map_saver's 0.65 / 0.196). gmapping's own
+            occ_thresh applies to its hit-ratio map, which this log-odds map is not.
+        p_occ / p_free: inverse sensor model (hit / pass-through probability, as log-odds steps).
+        clamp_min / clamp_max: log-odds clamping (OctoMap's -2 / 3.5), so cells stay changeable.
+    """
+
+    particles: int = 30
+    linearUpdate: float = 0.5
+    angularUpdate: float = 0.436
+    resampleThreshold: float = 0.5
+    srr: float = 0.01
+    srt: float = 0.02
+    str: float = 0.01
+    stt: float = 0.02
+    sigma: float = 0.05
+    kernelSize: int = 1
+    lstep: float = 0.05
+    astep: float = 0.05
+    iterations: int = 5
+    lsigma: float = 0.075
+    ogain: float = 3.0
+    lskip: int = 0
+    minimumScore: float = 0.0
+    maxUrange: float = 0.0
+    delta: float = 0.05
+    occupied_thresh: float = 0.65
+    free_thresh: float = 0.196
+    p_occ: float = 0.7
+    p_free: float = 0.4
+    clamp_min: float = -2.0
+    clamp_max: float = 3.5
+
+    def __post_init__(self) -> None:
+        def bad(name: str, what: str) -> ValueError:
+            return ValueError(f"gmapping parameter {name} must be {what}, got {getattr(self, name)!r}")
+
+        for name in ("particles", "kernelSize", "iterations"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool) or v < (1 if name != "kernelSize" else 0):
+                raise bad(name, "a positive integer" if name != "kernelSize" else "a non-negative integer")
+        if not isinstance(self.lskip, int) or self.lskip < 0:
+            raise bad("lskip", "a non-negative integer")
+        for name in (
+            "linearUpdate",
+            "angularUpdate",
+            "srr",
+            "srt",
+            "str",
+            "stt",
+            "minimumScore",
+            "maxUrange",
+        ):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+                raise bad(name, "a non-negative number")
+        for name in ("sigma", "lstep", "astep", "lsigma", "ogain", "delta"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+                raise bad(name, "a positive number")
+        for name in ("resampleThreshold", "occupied_thresh", "free_thresh", "p_occ", "p_free"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not 0.0 < v < 1.0:
+                raise bad(name, "a number strictly between 0 and 1")
+        if self.p_occ <= 0.5 or self.p_free >= 0.5:
+            raise ValueError(f"p_occ ({self.p_occ}) must exceed 0.5 and p_free ({self.p_free}) stay below it")
+        if self.free_thresh >= self.occupied_thresh:
+            raise ValueError(
+                f"free_thresh ({self.free_thresh}) must be below occupied_thresh ({self.occupied_thresh})"
+            )
+        if not self.clamp_min < 0.0 < self.clamp_max:
+            raise ValueError(
+                "log-odds clamp must satisfy clamp_min < 0 < clamp_max, "
+                f"got {self.clamp_min}, {self.clamp_max}"
+            )
+
+    @property
+    def l_occ(self) -> float:
+        return math.log(self.p_occ / (1.0 - self.p_occ))
+
+    @property
+    def l_free(self) -> float:
+        return math.log(self.p_free / (1.0 - self.p_free))
+
+    def scaled_noise(self, factor: float) -> GmappingConfig:
+        """The same filter with srr/srt/str/stt multiplied by ``factor``."""
+        return replace(
+            self, srr=self.srr * factor, srt=self.srt * factor, str=self.str * factor, stt=self.stt * factor
+        )
+
+    def with_overrides(self, overrides: dict[str, Any]) -> GmappingConfig:
+        """A copy with some parameters changed; unknown names suggest the closest one."""
+        names = [f.name for f in fields(self)]
+        for key in overrides:
+            if key not in names:
+                close = difflib.get_close_matches(key, names, n=1)
+                hint = f"; did you mean {close[0]!r}?" if close else ""
+                raise ValueError(f"unknown gmapping parameter {key!r}{hint}")
+        return replace(self, **overrides)
