@@ -15,6 +15,10 @@ class GmappingConfig:
     Defaults are the ROS slam_gmapping defaults, except where the TurtleBot's gmapping launch file
     (the paper's robot) sets its own: linearUpdate 0.5 m, angularUpdate 0.436 rad and the odometry
     noise srr/srt/str/stt 0.01/0.02/0.01/0.02, which match the simulated Kobuki's wheel odometry.
+    Three matcher settings differ from gmapping's, on measurement (docs/mapping.md): sigma 0.01
+    instead of 0.05, kernelSize 2 instead of 1 and iterations 6 instead of 5. Together they took
+    the corridor's trajectory error from 3.7 cm to about 2 cm (mean of five seeds) and its worst
+    seeds from 6 cm to under 3 cm; a map a few centimetres off is a goal missed by as much.
 
     Attributes:
         particles: number of particles.
@@ -47,11 +51,11 @@ class GmappingConfig:
     srt: float = 0.02
     str: float = 0.01
     stt: float = 0.02
-    sigma: float = 0.05
-    kernelSize: int = 1
+    sigma: float = 0.01
+    kernelSize: int = 2
     lstep: float = 0.05
     astep: float = 0.05
-    iterations: int = 5
+    iterations: int = 6
     lsigma: float = 0.075
     ogain: float = 3.0
     lskip: int = 0
