@@ -1,0 +1,31 @@
+"""Regenerate the golden metrics of the headless Table 3 regression (tests/nav/test_table3_golden.py).
+
+    python scripts/regen_golden.py
+
+Run it only on purpose: when a change is meant to move the corridor figures (a new controller
+default, a mapping fix). Review the diff of tests/golden/corridor_seed0.json like code, and say in
+the commit message why the figures moved.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from tnapf_sim.atomic import write_files
+from tnapf_sim.nav.pipeline import run_navigation
+from tnapf_sim.world import load_world, resolve_world
+
+GOLDEN = Path(__file__).resolve().parent.parent / "tests" / "golden" / "corridor_seed0.json"
+
+
+def main() -> int:
+    run = run_navigation(load_world(resolve_world("corridor")), seed=0)
+    write_files({GOLDEN: json.dumps(run.metrics, indent=2, sort_keys=True) + "\n"})
+    print(f"wrote {GOLDEN}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

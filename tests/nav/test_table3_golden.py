@@ -1,0 +1,117 @@
+"""The headless regression of the paper's Table 3: the corridor pipeline against a golden file.
+
+The golden file is regenerated on purpose only, with ``python scripts/regen_golden.py`` (see its
+docstring). Everything the run decides is deterministic for a seed and compared exactly (counts,
+flags, reasons) or to 1e-6 relative (floats that depend on floating-point paths, in case another
+CPU rounds differently); wall-clock figures are not compared at all.
+"""
+
+import dataclasses
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from tests.conftest import ROOT
+from tnapf_sim.nav.pipeline import run_navigation
+from tnapf_sim.types import Pose2D
+from tnapf_sim.world import load_world, resolve_world
+
+GOLDEN = ROOT / "tests" / "golden" / "corridor_seed0.json"
+WALL_CLOCK = {"planning_time_s", "mapping_wall_time_s", "time"}  # "time" inside optimization_pct
+
+
+@pytest.fixture(scope="module")
+def corridor_run():
+    return run_navigation(load_world(resolve_world("corridor")), seed=0)
+
+
+def compare(actual, expected, path="metrics"):
+    if isinstance(expected, dict):
+        assert isinstance(actual, dict) and set(actual) == set(expected), f"{path}: keys differ"
+        for key in expected:
+            if key not in WALL_CLOCK:
+                compare(actual[key], expected[key], f"{path}.{key}")
+    elif isinstance(expected, list):
+        assert isinstance(actual, (list, tuple)) and len(actual) == len(expected), f"{path}: lengths differ"
+        for i, (a, e) in enumerate(zip(actual, expected, strict=True)):
+            compare(a, e, f"{path}[{i}]")
+    elif isinstance(expected, float) and not isinstance(actual, bool):
+        assert math.isclose(actual, expected, rel_tol=1e-6, abs_tol=1e-9), f"{path}: {actual} != {expected}"
+    else:
+        assert actual == expected, f"{path}: {actual!r} != {expected!r}"
+
+
+def test_corridor_metrics_match_the_golden_file(corridor_run):
+    expected = json.loads(GOLDEN.read_text())
+    actual = json.loads(json.dumps(corridor_run.metrics))
+    compare(actual, expected)
+
+
+def test_corridor_floors(corridor_run):
+    planners = corridor_run.metrics["planners"]
+    for name in ("astar", "tnapf"):
+        d = planners[name]["drive"]
+        assert d["reached_goal"] and d["collisions"] == 0
+        assert d["final_position_error_m"] <= 0.05
+        assert d["mean_localization_error_m"] <= 0.05
+    # the paper's direction of effect on nodes searched holds
+    assert planners["tnapf"]["nodes_searched"] < planners["astar"]["nodes_searched"]
+
+
+@pytest.mark.xfail(
+    strict=True, reason="not reproduced: TNAPF's path on the built corridor map is longer than A*'s"
+)
+def test_paper_direction_of_effect_on_path_length(corridor_run):
+    planners = corridor_run.metrics["planners"]
+    assert planners["tnapf"]["path_length_cm"] <= planners["astar"]["path_length_cm"]
+
+
+def test_a_non_corridor_world_runs_end_to_end():
+    run = run_navigation(load_world(resolve_world("office")), seed=1)
+    for name, entry in run.metrics["planners"].items():
+        assert entry["success"], name
+        d = entry["drive"]
+        assert d["reached_goal"] and d["collisions"] == 0, name
+        assert d["final_position_error_m"] <= 0.05, name
+
+
+def test_unreachable_goal_is_a_reported_failure_not_a_hang(corridor_run):
+    world = load_world(resolve_world("corridor"))
+    inside_rooms = dataclasses.replace(world, goal=Pose2D(2.8, 2.3, 0.0))  # free, but in a closed room
+    run = run_navigation(inside_rooms, seed=0, grid=corridor_run.grid, map_source="built map")
+    for entry in run.metrics["planners"].values():
+        assert entry["success"] is False and entry["drive"] is None
+        assert "goal" in entry["reason"]  # the goal cell is unknown on the map, so blocked
+
+
+def test_goal_inside_an_obstacle_or_a_map_that_does_not_fit_end_with_one_line(tmp_path, corridor_run):
+    bad_world = tmp_path / "w.yaml"
+    text = (
+        (ROOT / "worlds" / "corridor.yaml")
+        .read_text()
+        .replace("goal: {x: 4.6, y: 4.95", "goal: {x: 0.55, y: 3.2")
+    )
+    bad_world.write_text(text)
+    out = tmp_path / "out"
+    done = subprocess.run(
+        [sys.executable, "-m", "tnapf_sim.run", "--world", str(bad_world), "--out", str(out)],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 2 and "goal (0.55, 3.2) lies inside obstacles[0] (pillar)" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1 and not out.exists()
+    # a 2 m x 2 m crop of the corridor's map does not reach its start
+    from tnapf_sim.grid.rosmap import save_map
+
+    small = corridor_run.grid.with_cells(corridor_run.grid.cells[:40, :40])
+    save_map(small, tmp_path / "small.yaml")
+    done = subprocess.run(
+        [sys.executable, "-m", "tnapf_sim.run", "--map", str(tmp_path / "small.yaml"), "--out", str(out)],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 2 and "the map does not cover the world's start (1, 1.05)" in done.stderr
+    assert not out.exists()

@@ -1,0 +1,155 @@
+"""The paper's Table 3 from navigation runs: the table, and statistics over seeds."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tnapf_sim.experiments.stats import mean_ci
+from tnapf_sim.nav.pipeline import PAPER_TABLE3
+
+ROW_NAMES = {"astar": "A* (Manhattan)", "tnapf": "proposed (TNAPF)"}
+
+
+def _f(value, fmt: str, missing: str = "-") -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return missing
+    return format(value, fmt)
+
+
+def format_run(metrics: dict) -> str:
+    """One run laid out like the paper's Table 3, our extra columns in a second block."""
+    lines = []
+    m = metrics["map"]
+    lines.append(
+        f"Table 3 - world {metrics['world']}, seed {metrics['seed']} (paper: TurtleBot 2, 5.5 x 6 m corridor)"
+    )
+    lines.append(f"{'':26}{'path length (cm)':>24}{'search time (s)':>24}{'nodes searched':>16}")
+    lines.append(f"{'':26}{'paper':>12}{'ours':>12}{'paper':>12}{'ours':>12}{'ours':>16}")
+    for name, p in metrics["planners"].items():
+        paper = PAPER_TABLE3.get(name, {})
+        lines.append(
+            f"{ROW_NAMES.get(name, name):26}{_f(paper.get('path_length_cm'), '.3f'):>12}"
+            f"{_f(p.get('path_length_cm'), '.3f'):>12}{_f(paper.get('planning_time_s'), '.3f'):>12}"
+            f"{_f(p.get('planning_time_s'), '.6f'):>12}{_f(p.get('nodes_searched'), 'd'):>16}"
+        )
+    opt = metrics.get("optimization_pct")
+    if opt:
+        po = PAPER_TABLE3["optimization_pct"]
+        lines.append(
+            f"{'optimization effect (%)':26}{po['length']:>12.3f}{_f(opt['length'], '.3f'):>12}"
+            f"{po['time']:>12.3f}{_f(opt['time'], '.3f'):>12}{_f(opt['nodes'], '.1f'):>16}"
+        )
+    lines.append("")
+    lines.append(
+        f"{'drive':26}{'reached':>8}{'collisions':>11}{'final err (m)':>14}{'loc err mean/max (m)':>22}"
+        f"{'x-track (m)':>12}{'driven (cm)':>12}{'time (s)':>9}{'clearance (m)':>14}"
+    )
+    for name, p in metrics["planners"].items():
+        d = p.get("drive")
+        if not d:
+            lines.append(f"{ROW_NAMES.get(name, name):26}  not driven: {p.get('reason') or 'no path'}")
+            continue
+        reached = "yes" if d["reached_goal"] else f"no ({d['reason']})"
+        lines.append(
+            f"{ROW_NAMES.get(name, name):26}{reached:>8}{d['collisions']:>11d}"
+            f"{d['final_position_error_m']:>14.3f}"
+            f"{d['mean_localization_error_m']:>12.3f} / {d['max_localization_error_m']:.3f}"
+            f"{d['cross_track_rmse_m']:>12.3f}{d['driven_length_cm']:>12.1f}"
+            f"{_f(d['time_to_goal_s'], '.2f'):>9}{d['min_clearance_m']:>14.3f}"
+        )
+    lines.append("")
+    ate = (
+        f", ATE {m['ate_m']:.3f} m (raw odometry {m['odometry_ate_m']:.3f} m)"
+        if m.get("ate_m") is not None
+        else ""
+    )
+    f1 = (
+        f"occupied F1 {m['f1']:.3f}, free IoU {m['iou_free']:.3f}"
+        if m.get("f1") is not None
+        else "no ground truth"
+    )
+    lines.append(f"map: {m['source']} at {m['resolution']:g} m, {f1}{ate}")
+    c = metrics["costmap"]
+    lines.append(
+        f"planning grid {c['resolution']:g} m, inflation {c['inflation_radius_m']:g} m, "
+        f"smoothing {metrics['smoothing']}; times are medians of repeated calls after a warm-up"
+    )
+    lines.append(
+        "the paper's times are ROS global_planner seconds on a netbook, ours compiled: compare the % only"
+    )
+    return "\n".join(lines)
+
+
+def summarize_runs(runs: list[dict]) -> dict:
+    """Statistics over seeds, per planner: counts, and means with 95 % t intervals."""
+    summary: dict = {"seeds": [r["seed"] for r in runs], "planners": {}}
+    names = list(runs[0]["planners"])
+    for name in names:
+        entries = [r["planners"][name] for r in runs]
+        drives = [e["drive"] for e in entries if e.get("drive")]
+        summary["planners"][name] = {
+            "runs": len(entries),
+            "planned": sum(bool(e["success"]) for e in entries),
+            "reached_goal": sum(bool(d["reached_goal"]) for d in drives),
+            "collisions": sum(d["collisions"] for d in drives),
+            "path_length_cm": mean_ci(
+                [e["path_length_cm"] for e in entries if e["path_length_cm"] is not None]
+            ),
+            "planning_time_s": mean_ci(
+                [e["planning_time_s"] for e in entries if e["planning_time_s"] is not None]
+            ),
+            "nodes_searched": mean_ci(
+                [e["nodes_searched"] for e in entries if e["nodes_searched"] is not None]
+            ),
+            "final_position_error_m": mean_ci([d["final_position_error_m"] for d in drives]),
+            "max_final_position_error_m": max((d["final_position_error_m"] for d in drives), default=None),
+            "mean_localization_error_m": mean_ci([d["mean_localization_error_m"] for d in drives]),
+            "max_localization_error_m": max((d["max_localization_error_m"] for d in drives), default=None),
+            "time_to_goal_s": mean_ci(
+                [d["time_to_goal_s"] for d in drives if d["time_to_goal_s"] is not None]
+            ),
+            "min_clearance_m": min((d["min_clearance_m"] for d in drives), default=None),
+        }
+    summary["map"] = {
+        "f1": mean_ci([r["map"]["f1"] for r in runs if r["map"].get("f1") is not None]),
+        "ate_m": mean_ci([r["map"]["ate_m"] for r in runs if r["map"].get("ate_m") is not None]),
+    }
+    opts = [r["optimization_pct"] for r in runs if r.get("optimization_pct")]
+    if opts:
+        summary["optimization_pct"] = {
+            k: mean_ci([o[k] for o in opts if o[k] is not None]) for k in ("length", "time", "nodes")
+        }
+    return summary
+
+
+def format_summary(summary: dict) -> str:
+    n = len(summary["seeds"])
+    lines = [f"over {n} seeds ({summary['seeds'][0]}..{summary['seeds'][-1]}): mean +- 95 % CI"]
+    lines.append(
+        f"{'':26}{'reached':>9}{'collisions':>11}{'path (cm)':>18}{'nodes':>14}{'final err (m)':>18}"
+        f"{'max final':>10}{'loc err (m)':>18}{'max loc':>9}"
+    )
+    for name, s in summary["planners"].items():
+
+        def ci(d, fmt):
+            return f"{d['mean']:{fmt}} +- {d['ci']:{fmt}}" if d["n"] else "-"
+
+        lines.append(
+            f"{ROW_NAMES.get(name, name):26}{s['reached_goal']:>4d}/{s['runs']:<4d}{s['collisions']:>11d}"
+            f"{ci(s['path_length_cm'], '.1f'):>18}{ci(s['nodes_searched'], '.1f'):>14}"
+            f"{ci(s['final_position_error_m'], '.3f'):>18}{_f(s['max_final_position_error_m'], '.3f'):>10}"
+            f"{ci(s['mean_localization_error_m'], '.3f'):>18}{_f(s['max_localization_error_m'], '.3f'):>9}"
+        )
+    if "optimization_pct" in summary:
+        o = summary["optimization_pct"]
+        lines.append(
+            "optimization effect of TNAPF vs A* (%): "
+            + ", ".join(f"{k} {o[k]['mean']:.2f} +- {o[k]['ci']:.2f}" for k in ("length", "time", "nodes"))
+        )
+    return "\n".join(lines)
+
+
+def finite_or_none(x):
+    return None if x is None or (isinstance(x, float) and not np.isfinite(x)) else x

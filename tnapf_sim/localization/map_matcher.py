@@ -1,0 +1,178 @@
+"""Localisation on a known map: wheel odometry corrected by matching each scan to the map.
+
+This takes the place AMCL has on the TurtleBot. The map's occupied cells become a likelihood field
+(the distance from any point to the nearest obstacle, interpolated between cell centres); each
+scan's beam ends are scored by ``exp(-d^2 / (2 sigma^2))`` and the pose predicted by odometry is
+refined by a hill climb like gmapping's. A match that explains too few beams is rejected and the
+odometry prediction kept, so a scan of something the map does not know cannot throw the estimate.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from scipy import ndimage
+
+from tnapf_sim.grid.occupancy import OccupancyGrid
+from tnapf_sim.types import Pose2D, Scan, wrap_angle
+
+
+@dataclass(frozen=True)
+class MatcherConfig:
+    """Attributes:
+    sigma: width (m) of the beam likelihood.
+    max_range: beams longer than this (m) are not used (their error is largest).
+    lstep / astep / iterations: hill-climb steps (m / rad) and how many halvings.
+    min_inlier_fraction: share of used beams that must end within 2 sigma of an obstacle at the
+        matched pose for the match to be accepted.
+    max_correction: largest jump (m) from the odometry prediction a match may make.
+    """
+
+    sigma: float = 0.05
+    max_range: float = 8.0
+    lstep: float = 0.05
+    astep: float = 0.05
+    iterations: int = 6
+    min_inlier_fraction: float = 0.5
+    max_correction: float = 0.3
+
+    def __post_init__(self) -> None:
+        for name in ("sigma", "max_range", "lstep", "astep", "max_correction"):
+            v = getattr(self, name)
+            if not math.isfinite(v) or v <= 0:
+                raise ValueError(f"matcher.{name} must be a positive number, got {v}")
+        if not isinstance(self.iterations, int) or self.iterations < 1:
+            raise ValueError(f"matcher.iterations must be a positive integer, got {self.iterations}")
+        if not 0.0 <= self.min_inlier_fraction <= 1.0:
+            raise ValueError(f"matcher.min_inlier_fraction must be in [0, 1], got {self.min_inlier_fraction}")
+
+
+@njit(cache=True)
+def _field_distance(field, x0, y0, res, x, y):
+    """Bilinear interpolation of the distance field between cell centres (clamped at the border)."""
+    h, w = field.shape
+    gx = (x - x0) / res - 0.5
+    gy = (y - y0) / res - 0.5
+    c0 = int(math.floor(gx))
+    r0 = int(math.floor(gy))
+    fx = gx - c0
+    fy = gy - r0
+    c0 = min(max(c0, 0), w - 2)
+    r0 = min(max(r0, 0), h - 2)
+    fx = min(max(fx, 0.0), 1.0)
+    fy = min(max(fy, 0.0), 1.0)
+    a = field[r0, c0] * (1 - fx) + field[r0, c0 + 1] * fx
+    b = field[r0 + 1, c0] * (1 - fx) + field[r0 + 1, c0 + 1] * fx
+    return a * (1 - fy) + b * fy
+
+
+@njit(cache=True)
+def _score(field, x0, y0, res, px, py, pa, ranges, angles, inv2s2, inlier_d):
+    s = 0.0
+    inliers = 0
+    for i in range(ranges.shape[0]):
+        a = pa + angles[i]
+        d = _field_distance(field, x0, y0, res, px + ranges[i] * math.cos(a), py + ranges[i] * math.sin(a))
+        s += math.exp(-d * d * inv2s2)
+        if d <= inlier_d:
+            inliers += 1
+    return s, inliers
+
+
+@njit(cache=True)
+def _hill_climb(field, x0, y0, res, px, py, pa, ranges, angles, inv2s2, inlier_d, lstep, astep, iterations):
+    best, _ = _score(field, x0, y0, res, px, py, pa, ranges, angles, inv2s2, inlier_d)
+    bx, by, ba = px, py, pa
+    ls, as_ = lstep, astep
+    halvings = 0
+    for _ in range(64 * (iterations + 1)):
+        if halvings >= iterations:
+            break
+        moved = False
+        cx, cy, ca, cs = bx, by, ba, best
+        for m in range(6):
+            tx, ty, ta = bx, by, ba
+            if m == 0:
+                tx += ls
+            elif m == 1:
+                tx -= ls
+            elif m == 2:
+                ty += ls
+            elif m == 3:
+                ty -= ls
+            elif m == 4:
+                ta += as_
+            else:
+                ta -= as_
+            s, _ = _score(field, x0, y0, res, tx, ty, ta, ranges, angles, inv2s2, inlier_d)
+            if s > cs:
+                cx, cy, ca, cs = tx, ty, ta, s
+                moved = True
+        if moved:
+            bx, by, ba, best = cx, cy, ca, cs
+        else:
+            ls *= 0.5
+            as_ *= 0.5
+            halvings += 1
+    _, inliers = _score(field, x0, y0, res, bx, by, ba, ranges, angles, inv2s2, inlier_d)
+    return bx, by, ba, inliers
+
+
+class MapLocalizer:
+    """Keeps a pose estimate in the map frame from odometry and scans.
+
+    Call :meth:`reset` once with the initial pose, :meth:`predict` with each new odometry pose
+    (dead reckoning since the last correction) and :meth:`correct` with each scan.
+    """
+
+    def __init__(self, grid: OccupancyGrid, config: MatcherConfig | None = None) -> None:
+        if grid.origin[2] != 0.0:
+            raise ValueError("the localisation map must be unrotated (origin yaw 0)")
+        self.config = config or MatcherConfig()
+        self.grid = grid
+        occupied = grid.occupied
+        if not occupied.any():
+            raise ValueError("the localisation map has no obstacles to match scans against")
+        self.field = np.ascontiguousarray(ndimage.distance_transform_edt(~occupied, sampling=grid.resolution))
+        self.estimate = Pose2D(0.0, 0.0, 0.0)
+        self._odom = Pose2D(0.0, 0.0, 0.0)
+        self.corrections = 0
+        self.rejections = 0
+
+    def reset(self, pose: Pose2D, odom: Pose2D) -> None:
+        self.estimate = pose
+        self._odom = odom
+
+    def predict(self, odom: Pose2D) -> Pose2D:
+        """The estimate moved by the odometry increment since the last call."""
+        self.estimate = self.estimate.compose(odom.relative_to(self._odom))
+        self._odom = odom
+        return self.estimate
+
+    def correct(self, scan: Scan, odom: Pose2D) -> Pose2D:
+        """Predict to ``odom``, then refine the pose by matching ``scan`` to the map."""
+        cfg = self.config
+        pred = self.predict(odom)
+        use = scan.valid & (scan.ranges <= cfg.max_range)
+        if use.sum() < 20:
+            self.rejections += 1
+            return pred
+        ranges = np.ascontiguousarray(scan.ranges[use], dtype=np.float64)
+        angles = np.ascontiguousarray(scan.angles[use], dtype=np.float64)
+        g = self.grid
+        x, y, a, inliers = _hill_climb(
+            self.field, g.origin[0], g.origin[1], g.resolution, pred.x, pred.y, pred.yaw, ranges, angles,
+            1.0 / (2 * cfg.sigma**2), 2 * cfg.sigma, cfg.lstep, cfg.astep, cfg.iterations,
+        )  # fmt: skip
+        if (
+            inliers < cfg.min_inlier_fraction * len(ranges)
+            or math.hypot(x - pred.x, y - pred.y) > cfg.max_correction
+        ):
+            self.rejections += 1
+            return pred
+        self.estimate = Pose2D(x, y, wrap_angle(a))
+        self.corrections += 1
+        return self.estimate

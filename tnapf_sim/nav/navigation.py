@@ -1,0 +1,267 @@
+"""Driving a planned path in the simulator: localisation on the built map, pure pursuit, the
+collision monitor, a bounded recovery, and the figures of the drive."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tnapf_sim.control.collision_monitor import CollisionMonitorConfig, must_stop
+from tnapf_sim.control.pure_pursuit import GoalChecker, PurePursuitConfig, RegulatedPurePursuit
+from tnapf_sim.grid.occupancy import OccupancyGrid
+from tnapf_sim.localization.map_matcher import MapLocalizer, MatcherConfig
+from tnapf_sim.planning import plan
+from tnapf_sim.planning.smoothing import smooth
+from tnapf_sim.sim import SimConfig, Simulation
+from tnapf_sim.types import Pose2D, Twist2D, wrap_angle
+from tnapf_sim.world import WorldSpec
+
+
+@dataclass(frozen=True)
+class NavConfig:
+    """Everything between the map and the wheels.
+
+    Attributes:
+        planning_resolution: planning grid cell (m); the paper's Figure 16 uses 0.1.
+        inflation_radius: obstacles grow by this (m): the Kobuki's 0.176 m radius plus a margin.
+        unknown_is_blocked: plan only through cells the map knows to be free.
+        smoothing: "none" or "shortcut" (line-of-sight pruning), applied to every planner alike.
+        planning_repeats: timed calls per planner after one warm-up; the median is reported.
+        max_drive_time: simulated seconds a drive may take before it is given up.
+        max_recoveries: how many back-off-and-replan recoveries before giving up.
+        backoff_distance / backoff_speed: the recovery's reverse move.
+    """
+
+    planning_resolution: float = 0.1
+    inflation_radius: float = 0.25
+    unknown_is_blocked: bool = True
+    smoothing: str = "none"
+    planning_repeats: int = 5
+    max_drive_time: float = 120.0
+    max_recoveries: int = 3
+    backoff_distance: float = 0.15
+    backoff_speed: float = 0.1
+    controller: PurePursuitConfig = field(default_factory=PurePursuitConfig)
+    goal: GoalChecker = field(default_factory=GoalChecker)
+    matcher: MatcherConfig = field(default_factory=MatcherConfig)
+    monitor: CollisionMonitorConfig = field(default_factory=CollisionMonitorConfig)
+
+    def __post_init__(self) -> None:
+        from tnapf_sim.planning.smoothing import SMOOTHING
+
+        if self.smoothing not in SMOOTHING:
+            raise ValueError(f"smoothing must be one of {', '.join(SMOOTHING)}, got {self.smoothing!r}")
+        for name in (
+            "planning_resolution",
+            "inflation_radius",
+            "max_drive_time",
+            "backoff_distance",
+            "backoff_speed",
+        ):
+            v = getattr(self, name)
+            if not math.isfinite(v) or v <= 0:
+                raise ValueError(f"navigation.{name} must be a positive number, got {v}")
+        for name in ("planning_repeats", "max_recoveries"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or v < (1 if name == "planning_repeats" else 0):
+                raise ValueError(f"navigation.{name} must be a non-negative integer, got {v!r}")
+
+
+def cells_to_waypoints(costmap: OccupancyGrid, cells: np.ndarray, start: Pose2D, goal: Pose2D) -> np.ndarray:
+    """World waypoints of a cell path: the exact start and goal at the ends, cell centres between."""
+    pts = costmap.cells_to_world(cells)
+    if len(pts):
+        pts[0] = (start.x, start.y)
+        pts[-1] = (goal.x, goal.y)
+    return pts
+
+
+def polyline_distance(points: np.ndarray, path: np.ndarray) -> np.ndarray:
+    """Distance from each point to the nearest point of a polyline."""
+    a = path[:-1]
+    b = path[1:]
+    ab = b - a
+    denom = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12)
+    out = np.empty(len(points))
+    for k, p in enumerate(points):
+        t = np.clip(np.einsum("ij,ij->i", p - a, ab) / denom, 0.0, 1.0)
+        q = a + t[:, None] * ab
+        out[k] = np.min(np.hypot(q[:, 0] - p[0], q[:, 1] - p[1]))
+    return out
+
+
+@dataclass
+class DriveOutcome:
+    reached_goal: bool
+    reason: str
+    collisions: int
+    final_position_error_m: float
+    mean_localization_error_m: float
+    max_localization_error_m: float
+    cross_track_rmse_m: float
+    driven_length_cm: float
+    time_to_goal_s: float | None
+    min_clearance_m: float
+    recoveries: int
+    replans: int
+    scan_corrections: int
+    scan_rejections: int
+    trajectory: np.ndarray = field(repr=False)
+    estimates: np.ndarray = field(repr=False)
+
+    def metrics(self) -> dict:
+        return {
+            "reached_goal": self.reached_goal,
+            "reason": self.reason,
+            "collisions": self.collisions,
+            "final_position_error_m": self.final_position_error_m,
+            "mean_localization_error_m": self.mean_localization_error_m,
+            "max_localization_error_m": self.max_localization_error_m,
+            "cross_track_rmse_m": self.cross_track_rmse_m,
+            "driven_length_cm": self.driven_length_cm,
+            "time_to_goal_s": self.time_to_goal_s,
+            "min_clearance_m": self.min_clearance_m,
+            "recoveries": self.recoveries,
+            "replans": self.replans,
+            "scan_corrections": self.scan_corrections,
+            "scan_rejections": self.scan_rejections,
+        }
+
+
+def drive(
+    world: WorldSpec,
+    grid: OccupancyGrid,
+    costmap: OccupancyGrid,
+    waypoints: np.ndarray,
+    planner: str,
+    planner_options: dict,
+    config: NavConfig,
+    sim_config: SimConfig,
+    seed: int,
+) -> DriveOutcome:
+    """Drive from the world's start along ``waypoints`` to its goal; every loop is bounded."""
+    goal = world.goal
+    controller = RegulatedPurePursuit(config.controller, dt=1.0 / sim_config.control_hz)
+    controller.set_path(waypoints)
+    planned = np.asarray(waypoints, dtype=float)
+    localizer = MapLocalizer(grid, config.matcher)
+    blocked = costmap.blocked(config.unknown_is_blocked)
+    true_xy, est_xy, errors = [], [], []
+    recoveries = replans = 0
+    reason = "timeout"
+    reached = False
+    time_to_goal = None
+    backoff_steps = 0
+    with Simulation(world, sim_config, seed=seed) as sim:
+        # the operator gives the initial pose, as one does for AMCL; the first scan refines it
+        localizer.reset(world.start, sim.odom_pose())
+        record = sim.last_scan
+        estimate = localizer.correct(record.scan, record.odom_pose)
+        last_scan = record.scan
+        velocity = Twist2D()
+        max_steps = round(config.max_drive_time * sim_config.control_hz)
+        for _ in range(max_steps):
+            if backoff_steps > 0:
+                command = Twist2D(-config.backoff_speed, 0.0)
+                backoff_steps -= 1
+                if backoff_steps == 0:
+                    new = _replan(costmap, estimate, goal, planner, planner_options, config, blocked)
+                    replans += 1
+                    if new is None:
+                        reason = "replanning_failed"
+                        break
+                    controller.set_path(new)
+            elif config.goal.position_reached(estimate, goal):
+                error = wrap_angle(goal.yaw - estimate.yaw)
+                if not config.goal.check_yaw or abs(error) <= config.goal.yaw_goal_tolerance:
+                    reached = True
+                    reason = ""
+                    time_to_goal = sim.time
+                    break
+                command = Twist2D(0.0, max(-1.0, min(1.0, 2.0 * error)))
+            else:
+                command = controller.compute_command(estimate, velocity)
+                if must_stop(last_scan, command, config.monitor):
+                    if recoveries >= config.max_recoveries:
+                        reason = "blocked"
+                        break
+                    recoveries += 1
+                    backoff_steps = max(
+                        1, round(config.backoff_distance / config.backoff_speed * sim_config.control_hz)
+                    )
+                    command = Twist2D()
+            step = sim.step(command)
+            velocity = step.command
+            for rec in step.scans:
+                localizer.correct(rec.scan, rec.odom_pose)
+                last_scan = rec.scan
+            estimate = localizer.predict(step.odom_pose)
+            truth = step.true_pose
+            true_xy.append((truth.x, truth.y))
+            est_xy.append((estimate.x, estimate.y))
+            errors.append(truth.distance_to(estimate))
+        # come to rest so the final pose is a standing one (bounded: 2 s)
+        for _ in range(2 * sim_config.control_hz):
+            if abs(sim.robot.executed.v) < 1e-9 and abs(sim.robot.executed.omega) < 1e-9:
+                break
+            step = sim.step(Twist2D())
+            true_xy.append((step.true_pose.x, step.true_pose.y))
+        final = sim.true_pose()
+        collisions = len(sim.collisions)
+        min_clearance = sim.min_clearance
+        corrections, rejections = localizer.corrections, localizer.rejections
+    traj = np.array(true_xy) if true_xy else np.zeros((0, 2))
+    driven = float(np.sum(np.hypot(*np.diff(traj, axis=0).T))) if len(traj) > 1 else 0.0
+    xtrack = polyline_distance(traj, planned) if len(traj) and len(planned) > 1 else np.zeros(1)
+    return DriveOutcome(
+        reached_goal=reached,
+        reason=reason,
+        collisions=collisions,
+        final_position_error_m=float(math.hypot(final.x - goal.x, final.y - goal.y)),
+        mean_localization_error_m=float(np.mean(errors)) if errors else 0.0,
+        max_localization_error_m=float(np.max(errors)) if errors else 0.0,
+        cross_track_rmse_m=float(np.sqrt(np.mean(xtrack**2))),
+        driven_length_cm=100.0 * driven,
+        time_to_goal_s=time_to_goal,
+        min_clearance_m=float(min_clearance),
+        recoveries=recoveries,
+        replans=replans,
+        scan_corrections=corrections,
+        scan_rejections=rejections,
+        trajectory=traj,
+        estimates=np.array(est_xy) if est_xy else np.zeros((0, 2)),
+    )
+
+
+def nearest_free_cell(blocked: np.ndarray, cell: tuple[int, int], max_cells: int) -> tuple[int, int] | None:
+    """The free cell nearest to ``cell`` (itself if free) within ``max_cells``, or None.
+
+    After backing off, the robot may stand inside the inflated band of the obstacle it stopped
+    for; like ROS planners given a start in the inflation, start from the nearest free cell.
+    """
+    r, c = cell
+    h, w = blocked.shape
+    best, best_d = None, math.inf
+    for dr in range(-max_cells, max_cells + 1):
+        for dc in range(-max_cells, max_cells + 1):
+            rr, cc = r + dr, c + dc
+            if 0 <= rr < h and 0 <= cc < w and not blocked[rr, cc]:
+                d = dr * dr + dc * dc
+                if d < best_d:
+                    best, best_d = (rr, cc), d
+    return best
+
+
+def _replan(costmap, estimate, goal, planner, options, config, blocked) -> np.ndarray | None:
+    """A new path from the estimated pose; None when there is none."""
+    start = nearest_free_cell(blocked, costmap.world_to_cell(estimate.x, estimate.y), 3)
+    goal_cell = costmap.world_to_cell(goal.x, goal.y)
+    if start is None:
+        return None
+    result = plan(costmap, start, goal_cell, planner=planner, **options)
+    if not result.success:
+        return None
+    cells = smooth(result.path, blocked, config.smoothing)
+    return cells_to_waypoints(costmap, cells, estimate, goal)

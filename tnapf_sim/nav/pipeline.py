@@ -1,0 +1,186 @@
+"""The whole navigation experiment of the paper's Table 3: map, costmap, plan, localise, drive, measure."""
+
+from __future__ import annotations
+
+import statistics
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tnapf_sim.errors import PlanningError, TnapfError
+from tnapf_sim.grid.costmap import make_costmap
+from tnapf_sim.grid.occupancy import OccupancyGrid
+from tnapf_sim.nav.mapping_run import run_mapping
+from tnapf_sim.nav.navigation import DriveOutcome, NavConfig, cells_to_waypoints, drive
+from tnapf_sim.planning import available_planners, plan
+from tnapf_sim.planning.smoothing import smooth
+from tnapf_sim.sim import SimConfig
+from tnapf_sim.slam import GmappingConfig
+from tnapf_sim.slam.quality import map_quality
+from tnapf_sim.world import WorldSpec, rasterize_like
+
+DEFAULT_PLANNERS = ("astar", "tnapf")
+
+#: The paper's Table 3 (TurtleBot 2 in its 5.5 x 6 m corridor, ROS global_planner, 0.1 m grid).
+PAPER_TABLE3 = {
+    "astar": {"path_length_cm": 686.140, "planning_time_s": 6.785},
+    "tnapf": {"path_length_cm": 658.698, "planning_time_s": 6.018},
+    "optimization_pct": {"length": 3.999, "time": 11.304},
+}
+
+
+class MapMismatchError(TnapfError, ValueError):
+    """A loaded map does not cover the world it is used in."""
+
+
+@dataclass
+class NavigationRun:
+    """One run's figures (``metrics``) and the arrays behind them, for figures and videos."""
+
+    metrics: dict
+    grid: OccupancyGrid
+    costmap: OccupancyGrid
+    paths: dict[str, np.ndarray] = field(default_factory=dict)
+    drives: dict[str, DriveOutcome] = field(default_factory=dict)
+
+
+def optimization_pct(base: dict, proposed: dict) -> dict:
+    """The paper's "optimization effect": how much lower the proposed figure is, in % of the base."""
+
+    def pct(key: str) -> float | None:
+        b, p = base.get(key), proposed.get(key)
+        if b is None or p is None or not np.isfinite(b) or not np.isfinite(p) or b == 0:
+            return None
+        return 100.0 * (b - p) / b
+
+    return {"length": pct("path_length_cm"), "time": pct("planning_time_s"), "nodes": pct("nodes_searched")}
+
+
+def _check_map_fits(grid: OccupancyGrid, world: WorldSpec, source: str) -> None:
+    for what, pose in (("start", world.start), ("goal", world.goal)):
+        r, c = grid.world_to_cell(pose.x, pose.y)
+        if not grid.contains(r, c):
+            raise MapMismatchError(
+                f"{source}: the map does not cover the world's {what} ({pose.x:g}, {pose.y:g}); "
+                f"it spans x from {grid.origin[0]:g}, y from {grid.origin[1]:g}, "
+                f"{grid.width * grid.resolution:g} x {grid.height * grid.resolution:g} m"
+            )
+        if grid.occupied[r, c]:
+            raise MapMismatchError(f"{source}: the world's {what} lies on an occupied cell of the map")
+
+
+def plan_and_time(costmap: OccupancyGrid, start, goal, planner: str, repeats: int, **options):
+    """One planning result and the median wall time of ``repeats`` calls after a warm-up call."""
+    result = plan(costmap, start, goal, planner=planner, **options)
+    times = []
+    for _ in range(repeats):
+        again = plan(costmap, start, goal, planner=planner, **options)
+        times.append(again.time_s)
+    return result, statistics.median(times)
+
+
+def run_navigation(
+    world: WorldSpec,
+    planners: tuple[str, ...] = DEFAULT_PLANNERS,
+    seed: int = 0,
+    grid: OccupancyGrid | None = None,
+    map_source: str = "",
+    config: NavConfig | None = None,
+    sim_config: SimConfig | None = None,
+    slam_config: GmappingConfig | None = None,
+) -> NavigationRun:
+    """Map (unless ``grid`` is given), then plan and drive with each planner; every figure in one dict.
+
+    Raises:
+        UnknownPlannerError: a planner name is not registered.
+        MapMismatchError: a given map does not cover the world's start and goal.
+    """
+    config = config or NavConfig()
+    sim_config = sim_config or SimConfig()
+    for name in planners:
+        available = available_planners()
+        if name not in available:
+            plan(
+                OccupancyGrid(np.zeros((1, 2), np.uint8)), (0, 0), (0, 1), planner=name
+            )  # raises, with a hint
+    if grid is None:
+        mapping = run_mapping(world, seed=seed, sim_config=sim_config, slam_config=slam_config)
+        grid = mapping.grid
+        map_info = {
+            "source": "gmapping-lite",
+            "resolution": grid.resolution,
+            "f1": mapping.quality["occupied_f1"],
+            "iou_free": mapping.quality["iou_free"],
+            "ate_m": mapping.quality["ate_m"],
+            "odometry_ate_m": mapping.quality["odometry_ate_m"],
+            "mapping_wall_time_s": mapping.wall_seconds,
+        }
+    else:
+        _check_map_fits(grid, world, map_source or "map")
+        truth = rasterize_like(world, grid) if grid.origin[2] == 0.0 else None
+        quality = map_quality(grid, truth, truth.world_to_cell(world.start.x, world.start.y)) if truth else {}
+        map_info = {
+            "source": map_source or "given",
+            "resolution": grid.resolution,
+            "f1": quality.get("occupied_f1"),
+            "iou_free": quality.get("iou_free"),
+            "ate_m": None,
+        }
+    costmap = make_costmap(
+        grid, config.planning_resolution, config.inflation_radius, config.unknown_is_blocked
+    )
+    blocked = costmap.blocked(config.unknown_is_blocked)
+    start = costmap.world_to_cell(world.start.x, world.start.y)
+    goal = costmap.world_to_cell(world.goal.x, world.goal.y)
+    metrics: dict = {
+        "world": world.name,
+        "seed": seed,
+        "map": map_info,
+        "costmap": {
+            "resolution": costmap.resolution,
+            "inflation_radius_m": config.inflation_radius,
+            "unknown_is_blocked": config.unknown_is_blocked,
+            "shape": list(costmap.shape),
+        },
+        "smoothing": config.smoothing,
+        "planners": {},
+    }
+    run = NavigationRun(metrics, grid, costmap)
+    for name in planners:
+        entry: dict = {"planner": name}
+        try:
+            result, median_time = plan_and_time(costmap, start, goal, name, config.planning_repeats)
+        except PlanningError as exc:  # start or goal blocked on the costmap, outside it...
+            entry.update(success=False, reason=str(exc), path_length_cm=None, planning_time_s=None,
+                         nodes_searched=None, drive=None)  # fmt: skip
+            metrics["planners"][name] = entry
+            continue
+        entry.update(
+            success=bool(result.success),
+            reason=result.reason,
+            path_length_cm=100.0 * result.length_m if result.success else None,
+            planning_time_s=median_time,
+            nodes_searched=int(result.nodes_searched),
+            nodes_expanded=int(result.nodes_expanded),
+        )
+        if not result.success:
+            entry["drive"] = None
+            metrics["planners"][name] = entry
+            continue
+        cells = smooth(result.path, blocked, config.smoothing)
+        waypoints = cells_to_waypoints(costmap, cells, world.start, world.goal)
+        entry["waypoints"] = len(waypoints)
+        entry["smoothed_length_cm"] = 100.0 * float(
+            np.sum(np.hypot(*np.diff(costmap.cells_to_world(cells), axis=0).T))
+        )
+        outcome = drive(world, grid, costmap, waypoints, name, {}, config, sim_config, seed)
+        entry["drive"] = outcome.metrics()
+        run.paths[name] = waypoints
+        run.drives[name] = outcome
+        metrics["planners"][name] = entry
+    if "astar" in metrics["planners"] and "tnapf" in metrics["planners"]:
+        metrics["optimization_pct"] = optimization_pct(
+            metrics["planners"]["astar"], metrics["planners"]["tnapf"]
+        )
+    metrics["paper"] = PAPER_TABLE3
+    return run

@@ -1,0 +1,131 @@
+"""``python -m tnapf_sim.run --world corridor``: the paper's Table 3, end to end in simulation.
+
+Maps the world with gmapping-lite (or loads ``--map``), plans with each planner on the inflated
+0.1 m grid, drives each path with pure pursuit while localising on the map, and prints a table laid
+out like the paper's Table 3 with the paper's figures beside ours. Writes ``DIR/metrics.json`` and
+``DIR/paths.png`` (the map with every path, like the paper's Figure 16), all or nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from tnapf_sim.atomic import write_files
+from tnapf_sim.errors import TnapfError
+
+
+def _planners(text: str) -> tuple[str, ...]:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names:
+        raise argparse.ArgumentTypeError("expected a comma-separated list of planner names")
+    return names
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m tnapf_sim.run", description=__doc__)
+    ap.add_argument(
+        "--world", default="corridor", help="a shipped world's name or a world file (default corridor)"
+    )
+    ap.add_argument(
+        "--planners", type=_planners, default=("astar", "tnapf"), help="comma-separated (default astar,tnapf)"
+    )
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--seeds", type=int, default=1, help="runs with seeds seed, seed+1, ... and statistics over them"
+    )
+    ap.add_argument(
+        "--map", type=Path, default=None, help="a ROS map_server map.yaml to use instead of mapping"
+    )
+    ap.add_argument("--out", type=Path, default=Path("out/run"), help="output directory")
+    ap.add_argument(
+        "--smoothing", default="none", help="none (default) or shortcut, applied to every planner"
+    )
+    ap.add_argument("--inflation", type=float, default=0.25, help="inflation radius in metres (default 0.25)")
+    ap.add_argument("--gui", action="store_true", help="show the PyBullet window")
+    return ap
+
+
+def _clean(obj):
+    """JSON-safe: non-finite floats become null."""
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if args.seeds < 1:
+            raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
+        from tnapf_sim.experiments.table3 import format_run, format_summary, summarize_runs
+        from tnapf_sim.nav.navigation import NavConfig
+        from tnapf_sim.nav.pipeline import run_navigation
+        from tnapf_sim.sim import SimConfig
+        from tnapf_sim.world import load_world, resolve_world
+
+        world = load_world(resolve_world(args.world))
+        grid = None
+        if args.map is not None:
+            from tnapf_sim.grid.rosmap import load_map
+
+            grid = load_map(args.map)
+        config = NavConfig(smoothing=args.smoothing, inflation_radius=args.inflation)
+        sim_config = SimConfig(gui=args.gui)
+        runs = []
+        first = None
+        for k in range(args.seeds):
+            run = run_navigation(
+                world, args.planners, seed=args.seed + k, grid=grid, map_source=str(args.map or ""),
+                config=config, sim_config=sim_config,
+            )  # fmt: skip
+            runs.append(run.metrics)
+            if first is None:
+                first = run
+            if args.seeds > 1:
+                print(f"seed {args.seed + k}: " + ", ".join(
+                    f"{n} {'reached' if (p.get('drive') or {}).get('reached_goal') else 'FAILED'}"
+                    for n, p in run.metrics["planners"].items()), flush=True)  # fmt: skip
+        metrics = dict(runs[0])
+        text = format_run(metrics)
+        if args.seeds > 1:
+            metrics["runs"] = runs
+            metrics["summary"] = summarize_runs(runs)
+            text += "\n\n" + format_summary(metrics["summary"])
+        from tnapf_sim.viz.figures import map_with_paths
+
+        png = map_with_paths(
+            first.grid,
+            first.costmap,
+            first.paths,
+            {name: d.trajectory for name, d in first.drives.items()},
+            (world.start.x, world.start.y),
+            (world.goal.x, world.goal.y),
+            title=f"{world.name}, seed {args.seed}: planned (solid) and driven (dotted)",
+        )
+        write_files(
+            {
+                args.out / "metrics.json": json.dumps(_clean(metrics), indent=2) + "\n",
+                args.out / "paths.png": png,
+            }
+        )
+    except (TnapfError, ValueError) as exc:
+        print(f"run: error: {exc}", file=sys.stderr)
+        return 2
+    print(text)
+    print(f"wrote {args.out}/metrics.json, {args.out}/paths.png")
+    failed = [
+        n for r in runs for n, p in r["planners"].items() if not (p.get("drive") or {}).get("reached_goal")
+    ]
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Figures (matplotlib) and, later, videos: the only package that imports matplotlib."""
