@@ -17,7 +17,7 @@ class GmappingConfig:
     noise srr/srt/str/stt 0.01/0.02/0.01/0.02, which match the simulated Kobuki's wheel odometry.
     Three matcher settings differ from gmapping's, on measurement (docs/mapping.md): sigma 0.01
     instead of 0.05, kernelSize 2 instead of 1 and iterations 6 instead of 5. Together they took
-    the corridor's trajectory error from 3.7 cm to about 2 cm (mean of five seeds) and its worst
+    the corridor's trajectory error from 3.8 cm to about 2 cm (mean of five seeds) and its worst
     seeds from 6 cm to under 3 cm; a map a few centimetres off is a goal missed by as much.
 
     Attributes:
