@@ -10,6 +10,15 @@ from pathlib import Path
 from tnapf_sim.errors import TnapfError
 
 
+def _default_mode() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
+_FILE_MODE = _default_mode()
+
+
 def write_files(files: Mapping[str | Path, bytes | str]) -> None:
     """Write every file to a temporary sibling, then rename them all into place.
 
@@ -28,6 +37,7 @@ def write_files(files: Mapping[str | Path, bytes | str]) -> None:
             staged.append((tmp, path))
             with os.fdopen(fd, "wb") as fh:
                 fh.write(data.encode() if isinstance(data, str) else data)
+            os.chmod(tmp, _FILE_MODE)  # mkstemp makes files private; outputs are ordinary files
         for tmp, path in staged:
             os.replace(tmp, path)
         staged.clear()

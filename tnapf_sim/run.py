@@ -46,7 +46,25 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument("--inflation", type=float, default=0.25, help="inflation radius in metres (default 0.25)")
     ap.add_argument("--gui", action="store_true", help="show the PyBullet window")
+    ap.add_argument(
+        "--record",
+        type=Path,
+        default=None,
+        help="record the drives (of the first seed) to a .mp4 or .gif, headless",
+    )
+    ap.add_argument("--fps", type=int, default=10, help="video frames per simulated second (default 10)")
+    ap.add_argument("--frame-size", default="640x320", help="video frame WIDTHxHEIGHT, multiples of 16")
     return ap
+
+
+def _frame_size(text: str):
+    from tnapf_sim.viz.frames import FrameSize
+
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ValueError(f"--frame-size must look like 640x320, got {text!r}") from None
+    return FrameSize(w, h)
 
 
 def _clean(obj):
@@ -62,6 +80,7 @@ def _clean(obj):
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    recorder = None
     try:
         if args.seeds < 1:
             raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
@@ -79,12 +98,16 @@ def main(argv: list[str] | None = None) -> int:
             grid = load_map(args.map)
         config = NavConfig(smoothing=args.smoothing, inflation_radius=args.inflation)
         sim_config = SimConfig(gui=args.gui)
+        if args.record is not None:
+            from tnapf_sim.viz.recorder import RunRecorder
+
+            recorder = RunRecorder(args.record, args.fps, _frame_size(args.frame_size), sim_config.control_hz)
         runs = []
         first = None
         for k in range(args.seeds):
             run = run_navigation(
                 world, args.planners, seed=args.seed + k, grid=grid, map_source=str(args.map or ""),
-                config=config, sim_config=sim_config,
+                config=config, sim_config=sim_config, recorder=recorder if k == 0 else None,
             )  # fmt: skip
             runs.append(run.metrics)
             if first is None:
@@ -110,17 +133,30 @@ def main(argv: list[str] | None = None) -> int:
             (world.goal.x, world.goal.y),
             title=f"{world.name}, seed {args.seed}: planned (solid) and driven (dotted)",
         )
-        write_files(
-            {
-                args.out / "metrics.json": json.dumps(_clean(metrics), indent=2) + "\n",
-                args.out / "paths.png": png,
-            }
-        )
+        files = {
+            args.out / "metrics.json": json.dumps(_clean(metrics), indent=2) + "\n",
+            args.out / "paths.png": png,
+        }
+        if first.mapping is not None:
+            from tnapf_sim.viz.figures import mapping_result
+
+            mp = first.mapping
+            files[args.out / "mapping.png"] = mapping_result(
+                mp.grid, mp.truth, mp.estimate, mp.odometry, mp.truth_poses
+            )
+        write_files(files)
+        if recorder is not None:
+            recorder.close()
+            recorder = None
     except (TnapfError, ValueError) as exc:
         print(f"run: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        if recorder is not None:  # a run that failed leaves no half-written video
+            recorder.abort()
     print(text)
-    print(f"wrote {args.out}/metrics.json, {args.out}/paths.png")
+    written = ", ".join(str(p) for p in files) + (f", {args.record}" if args.record else "")
+    print(f"wrote {written}")
     failed = [
         n for r in runs for n, p in r["planners"].items() if not (p.get("drive") or {}).get("reached_goal")
     ]

@@ -33,6 +33,25 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _figures(cfg, summary: dict, out: Path) -> dict[Path, bytes]:
+    """Figure 10 analogue for the first map of each ratio, and the Figure 11 analogue."""
+    from tnapf_sim.experiments.table1 import RUNS, make_map
+    from tnapf_sim.planning import plan
+    from tnapf_sim.viz.figures import optimization_effects, search_comparison
+
+    files = {out / "figure11_effects.png": optimization_effects(summary)}
+    for i, ratio in enumerate(cfg.ratios):
+        grid, start, goal, _ = make_map(cfg, i, 0)
+        results = {
+            label: plan(grid, start, goal, planner=name, **opts)
+            for label, (name, opts) in RUNS.items()
+            if label in ("astar_manhattan", "tnapf")
+        }
+        title = f"obstacle ratio {ratio:g}, map 0 (seed {cfg.seed}): darker red = searched more often"
+        files[out / f"figure10_ratio{ratio:g}.png"] = search_comparison(grid, results, start, goal, title)
+    return files
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
@@ -61,12 +80,12 @@ def main(argv: list[str] | None = None) -> int:
         summary = summarize(cfg, records)
         summary["wall_time_s"] = wall
         text = format_table(summary)
-        write_files(
-            {
-                args.out / "table1.json": json.dumps(summary, indent=2) + "\n",
-                args.out / "table1.csv": records_csv(records),
-            }
-        )
+        files = {
+            args.out / "table1.json": json.dumps(summary, indent=2) + "\n",
+            args.out / "table1.csv": records_csv(records),
+        }
+        files.update(_figures(cfg, summary, args.out))
+        write_files(files)
     except TnapfError as exc:
         print(f"table1: error: {exc}", file=sys.stderr)
         return 2
@@ -74,7 +93,10 @@ def main(argv: list[str] | None = None) -> int:
         if bar:
             bar.close()
     print(text)
-    print(f"{cfg.maps * len(cfg.ratios)} maps in {wall:.1f} s wall; wrote {args.out}/table1.json, table1.csv")
+    print(
+        f"{cfg.maps * len(cfg.ratios)} maps in {wall:.1f} s wall; wrote {args.out}/table1.json, table1.csv, "
+        "figure10_ratio*.png, figure11_effects.png"
+    )
     return 0
 
 

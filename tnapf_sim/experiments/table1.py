@@ -85,15 +85,22 @@ def _timed_plan(grid, start, goal, name, options, repeats):
     return results[0], statistics.median(r.time_s for r in results)
 
 
-def run_map(cfg: Table1Config, ratio_index: int, map_index: int) -> dict:
-    """Generate one map and run every planner on it; returns one record."""
+def make_map(cfg: Table1Config, ratio_index: int, map_index: int) -> tuple[OccupancyGrid, tuple, tuple, int]:
+    """The map a run uses (grid, start, goal, generator draws): the same for any worker count."""
     ratio = cfg.ratios[ratio_index]
     rng = np.random.default_rng([cfg.seed, ratio_index, map_index])
     start, goal = (0, 0), (cfg.size - 1, cfg.size - 1)
     blocked, draws = random_map(
         (cfg.size, cfg.size), ratio, rng, start, goal, generator=cfg.generator, blob_size=cfg.blob_size
     )
-    grid = OccupancyGrid.from_blocked(blocked, resolution=cfg.resolution)
+    return OccupancyGrid.from_blocked(blocked, resolution=cfg.resolution), start, goal, draws
+
+
+def run_map(cfg: Table1Config, ratio_index: int, map_index: int) -> dict:
+    """Generate one map and run every planner on it; returns one record."""
+    ratio = cfg.ratios[ratio_index]
+    grid, start, goal, draws = make_map(cfg, ratio_index, map_index)
+    blocked = grid.occupied
     record = {"ratio": ratio, "map": map_index, "draws": draws, "obstacles": int(blocked.sum())}
     for label, (name, options) in RUNS.items():
         opts = {**options, **cfg.tnapf_options} if name == "tnapf" else options

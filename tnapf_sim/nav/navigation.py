@@ -140,8 +140,14 @@ def drive(
     config: NavConfig,
     sim_config: SimConfig,
     seed: int,
+    observer=None,
 ) -> DriveOutcome:
-    """Drive from the world's start along ``waypoints`` to its goal; every loop is bounded."""
+    """Drive from the world's start along ``waypoints`` to its goal; every loop is bounded.
+
+    ``observer``, if given, is called after every control step as
+    ``observer(sim, true_pose, estimate, last_scan, command)``; it must only look (a video
+    recorder does), so a run's figures are the same with or without one.
+    """
     goal = world.goal
     controller = RegulatedPurePursuit(config.controller, dt=1.0 / sim_config.control_hz)
     controller.set_path(waypoints)
@@ -202,6 +208,8 @@ def drive(
             true_xy.append((truth.x, truth.y))
             est_xy.append((estimate.x, estimate.y))
             errors.append(truth.distance_to(estimate))
+            if observer is not None:
+                observer(sim, truth, estimate, last_scan, step.command)
         # come to rest so the final pose is a standing one (bounded: 2 s)
         for _ in range(2 * sim_config.control_hz):
             if abs(sim.robot.executed.v) < 1e-9 and abs(sim.robot.executed.omega) < 1e-9:

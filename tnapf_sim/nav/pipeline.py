@@ -42,6 +42,7 @@ class NavigationRun:
     costmap: OccupancyGrid
     paths: dict[str, np.ndarray] = field(default_factory=dict)
     drives: dict[str, DriveOutcome] = field(default_factory=dict)
+    mapping: object | None = None  # the MappingResult when the map was built in this run
 
 
 def optimization_pct(base: dict, proposed: dict) -> dict:
@@ -88,6 +89,7 @@ def run_navigation(
     config: NavConfig | None = None,
     sim_config: SimConfig | None = None,
     slam_config: GmappingConfig | None = None,
+    recorder=None,
 ) -> NavigationRun:
     """Map (unless ``grid`` is given), then plan and drive with each planner; every figure in one dict.
 
@@ -103,6 +105,7 @@ def run_navigation(
             plan(
                 OccupancyGrid(np.zeros((1, 2), np.uint8)), (0, 0), (0, 1), planner=name
             )  # raises, with a hint
+    mapping = None
     if grid is None:
         mapping = run_mapping(world, seed=seed, sim_config=sim_config, slam_config=slam_config)
         grid = mapping.grid
@@ -145,7 +148,7 @@ def run_navigation(
         "smoothing": config.smoothing,
         "planners": {},
     }
-    run = NavigationRun(metrics, grid, costmap)
+    run = NavigationRun(metrics, grid, costmap, mapping=mapping)
     for name in planners:
         entry: dict = {"planner": name}
         try:
@@ -173,7 +176,11 @@ def run_navigation(
         entry["smoothed_length_cm"] = 100.0 * float(
             np.sum(np.hypot(*np.diff(costmap.cells_to_world(cells), axis=0).T))
         )
-        outcome = drive(world, grid, costmap, waypoints, name, {}, config, sim_config, seed)
+        observer = None
+        if recorder is not None:  # anything with begin_drive() and on_step(), e.g. viz.RunRecorder
+            recorder.begin_drive(name, grid, costmap, waypoints, dict(result.details))
+            observer = recorder.on_step
+        outcome = drive(world, grid, costmap, waypoints, name, {}, config, sim_config, seed, observer)
         entry["drive"] = outcome.metrics()
         run.paths[name] = waypoints
         run.drives[name] = outcome

@@ -60,3 +60,94 @@ def map_with_paths(
     fig.savefig(buf, format="png")
     plt.close(fig)
     return buf.getvalue()
+
+
+def _png(fig) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def search_comparison(grid: OccupancyGrid, results: dict, start, goal, title: str = "") -> bytes:
+    """Figure 10 analogue: one panel per planner; cells shaded by how often their cost was
+    evaluated (darker = more often), tnapf's virtual obstacles and switching area, the path."""
+    fig, axes = plt.subplots(1, len(results), figsize=(4.2 * len(results), 4.4), dpi=110)
+    axes = np.atleast_1d(axes)
+    for ax, (label, res) in zip(axes, results.items(), strict=True):
+        img = np.ones(grid.shape + (3,))
+        counts = res.search_counts if res.search_counts is not None else np.zeros(grid.shape)
+        if counts.max() > 0:
+            shade = np.clip(counts / max(counts.max(), 1), 0, 1)[..., None]
+            red = np.array([0.95, 0.55, 0.55]) * (1 - shade) + np.array([0.55, 0.05, 0.05]) * shade
+            img = np.where(counts[..., None] > 0, red, img)
+        for key, colour in (("switching_area", (0.55, 0.85, 0.55)), ("virtual_obstacles", (0.6, 0.6, 0.85))):
+            mask = res.details.get(key) if res.details else None
+            if mask is not None:
+                img[np.asarray(mask, bool)] = colour
+        img[grid.occupied] = (0.1, 0.1, 0.1)
+        ax.imshow(img, origin="lower", interpolation="nearest")
+        if res.success:
+            ax.plot(
+                res.path[:, 1], res.path[:, 0], "-", color="#1f5fbf" if "astar" in label else "#2e9e44", lw=2
+            )
+        ax.plot(start[1], start[0], "o", color="#d62728")
+        ax.plot(goal[1], goal[0], "*", color="#d62728", ms=12)
+        ax.set_title(
+            f"{label}: {res.length_m * 100:.1f} cm, {res.nodes_searched} searched"
+            if res.success
+            else f"{label}: no path",
+            fontsize=9,
+        )
+        ax.set_xticks([])
+        ax.set_yticks([])
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return _png(fig)
+
+
+def optimization_effects(summary: dict) -> bytes:
+    """Figure 11 analogue: TNAPF's optimisation effect against Manhattan A* per obstacle ratio
+    (time, length, nodes), means with 95 % intervals, the paper's figures as markers."""
+    ratios = summary["ratios"]
+    keys = (("time_pct", "search time"), ("length_pct", "path length"), ("nodes_pct", "nodes searched"))
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=110)
+    width = 0.25
+    x = np.arange(len(ratios))
+    for k, (key, label) in enumerate(keys):
+        means = [r["optimization_pct"][key]["mean"] for r in ratios]
+        cis = [r["optimization_pct"][key]["ci"] for r in ratios]
+        ax.bar(x + (k - 1) * width, means, width, yerr=cis, capsize=3, label=f"ours: {label}")
+        paper = [r.get("paper", {}).get("optimization_pct", {}).get(key) for r in ratios]
+        px = [xi + (k - 1) * width for xi, v in zip(x, paper, strict=True) if v is not None]
+        pv = [v for v in paper if v is not None]
+        if pv:
+            ax.plot(px, pv, "k^", ms=6, label="paper" if k == 0 else None)
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_xticks(x, [f"{r['ratio']:g}" for r in ratios])
+    ax.set_xlabel("obstacle ratio")
+    ax.set_ylabel("optimization effect of TNAPF vs A* (%)\n(positive: TNAPF lower)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return _png(fig)
+
+
+def mapping_result(grid: OccupancyGrid, truth: OccupancyGrid, estimate, odometry, truth_poses) -> bytes:
+    """The built map beside the ground-truth raster, with the SLAM, odometry and true trajectories."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 5), dpi=110)
+    for ax, g, title in ((axes[0], grid, "built map (gmapping-lite)"), (axes[1], truth, "ground truth")):
+        x0, y0 = g.origin[0], g.origin[1]
+        extent = (x0, x0 + g.width * g.resolution, y0, y0 + g.height * g.resolution)
+        img = np.full(g.shape + (3,), 0.55)
+        img[g.free] = (0.9, 0.9, 0.9)
+        img[g.occupied] = (0.05, 0.05, 0.05)
+        ax.imshow(img, origin="lower", extent=extent, interpolation="nearest")
+        ax.plot(truth_poses[:, 0], truth_poses[:, 1], "-", color="#2ca02c", lw=1.5, label="true")
+        ax.plot(estimate[:, 0], estimate[:, 1], "--", color="#1f5fbf", lw=1.5, label="SLAM (best particle)")
+        ax.plot(odometry[:, 0], odometry[:, 1], ":", color="#d62728", lw=1.5, label="wheel odometry")
+        ax.set_title(title, fontsize=10)
+        ax.set_aspect("equal")
+    axes[0].legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    return _png(fig)

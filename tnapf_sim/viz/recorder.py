@@ -1,0 +1,59 @@
+"""Records a navigation run: one frame every 1/fps simulated seconds of each drive."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tnapf_sim.sim.camera import chase_view
+from tnapf_sim.viz.frames import SWITCHING_RGB, VIRTUAL_RGB, FrameSize, TopDownPanel, compose
+from tnapf_sim.viz.video import VideoWriter
+
+
+class RunRecorder:
+    """Pass to ``run_navigation(recorder=...)``; call :meth:`close` when the run is done."""
+
+    #: The camera renders at 1/CAMERA_DOWNSCALE of its panel and is enlarged by pixel repetition:
+    #: TinyRenderer took 35 ms for a 320 x 320 view and 9 ms for 160 x 160, and at full size the
+    #: recording tripled the run's time.
+    CAMERA_DOWNSCALE = 2
+
+    def __init__(self, path, fps: int = 10, size: FrameSize | None = None, control_hz: int = 20) -> None:
+        if not isinstance(fps, int) or fps < 1 or control_hz % fps:
+            raise ValueError(f"--fps must be a whole divisor of the {control_hz} Hz control rate, got {fps}")
+        self.size = size or FrameSize()
+        self.every = control_hz // fps
+        self.writer = VideoWriter(path, fps)
+        self._panel: TopDownPanel | None = None
+        self._paths: dict[str, np.ndarray] = {}
+        self._track: list[tuple[float, float]] = []
+        self._planner = ""
+        self._count = 0
+
+    def begin_drive(self, planner: str, grid, costmap, waypoints: np.ndarray, details: dict) -> None:
+        self._panel = TopDownPanel(grid, costmap, self.size.panel)
+        for key, rgb in (("virtual_obstacles", VIRTUAL_RGB), ("switching_area", SWITCHING_RGB)):
+            mask = details.get(key)
+            if mask is not None and np.shape(mask) == costmap.shape:
+                self._panel.add_overlay(np.asarray(mask, dtype=bool), costmap, rgb)
+        self._paths = {planner: np.asarray(waypoints)}
+        self._track = []
+        self._planner = planner
+        self._count = 0
+
+    def on_step(self, sim, true_pose, estimate, scan, command) -> None:
+        self._track.append((true_pose.x, true_pose.y))
+        self._count += 1
+        if (self._count - 1) % self.every or self._panel is None:
+            return
+        w, h = self.size.panel
+        k = self.CAMERA_DOWNSCALE
+        camera = chase_view(sim.cid, true_pose, w // k, h // k).repeat(k, axis=0).repeat(k, axis=1)
+        text = f"{self._planner}  t={sim.time:5.1f} s  v={command.v:4.2f} m/s  w={command.omega:+5.2f} rad/s"
+        panel = self._panel.draw(self._paths, np.array(self._track), true_pose, estimate, scan, text)
+        self.writer.append(compose(camera, panel))
+
+    def close(self) -> None:
+        self.writer.close()
+
+    def abort(self) -> None:
+        self.writer.abort()
