@@ -1,0 +1,102 @@
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pybullet as p
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import tnapf_sim  # noqa: F401
+from tnapf_sim.envs import ENV_ID
+from tnapf_sim.envs.classical import ClassicalPolicy, run_episode
+
+ACTIONS = [np.array([0.3, 0.2 * np.sin(k / 5)], np.float32) for k in range(40)]
+
+
+def rollout(env, seed):
+    obs, _ = env.reset(seed=seed)
+    out = [obs["scan"].copy()]
+    rewards = []
+    for a in ACTIONS:
+        obs, r, term, trunc, _ = env.step(a)
+        out.append(np.concatenate([obs["scan"], obs["goal"], obs["twist"]]))
+        rewards.append(r)
+    return out, rewards
+
+
+def test_registered_on_import_and_passes_the_env_checker():
+    assert ENV_ID in gym.registry and gym.registry[ENV_ID].max_episode_steps == 1200
+    env = gym.make(ENV_ID, render_mode="rgb_array")
+    check_env(env.unwrapped, skip_render_check=False)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (320, 640, 3) and frame.dtype == np.uint8 and frame.std() > 5
+    env.close()
+
+
+def test_same_seed_same_observations_and_rewards():
+    a, b = gym.make(ENV_ID), gym.make(ENV_ID)
+    (oa, ra), (ob, rb) = rollout(a, 7), rollout(b, 7)
+    assert all(np.array_equal(x, y) for x, y in zip(oa, ob, strict=True)) and ra == rb
+    oc, _ = rollout(a, 8)
+    assert not np.array_equal(oa[0], oc[0])  # another seed: other start jitter and sensor noise
+    a.close()
+    b.close()
+
+
+def test_spaces_hold_what_they_say():
+    env = gym.make(ENV_ID)
+    obs, info = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    assert obs["scan"].dtype == np.float32 and env.action_space.dtype == np.float32
+    assert np.all(obs["scan"] <= 12.0) and np.all(obs["scan"] >= 0.15)
+    assert set(info) >= {"true_pose", "odom_pose", "distance_to_goal", "collisions", "reached_goal"}
+    env.close()
+
+
+def test_reset_options_and_bad_input():
+    env = gym.make(ENV_ID)
+    obs, info = env.reset(seed=0, options={"start": (1.1, 1.0, 0.0), "goal": (1.1, 3.0)})
+    assert np.allclose(info["true_pose"][:2], (1.1, 1.0), atol=0.01)
+    assert obs["goal"][0] == pytest.approx(2.0, abs=0.02)
+    _, info = env.reset(seed=0, options={"world": "office"})
+    assert env.unwrapped.world.name == "office"
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"goals": (1, 1)})
+    with pytest.raises(ValueError, match="inside a solid"):
+        env.reset(options={"world": "corridor", "goal": (0.55, 3.2)})
+    with pytest.raises(ValueError, match="did you mean 'corridor'"):
+        gym.make(ENV_ID, world="coridor")
+    env.close()
+
+
+def test_close_releases_the_client_and_a_pickled_env_starts_afresh():
+    env = gym.make(ENV_ID).unwrapped
+    env.reset(seed=1)
+    cid = env.sim.cid
+    clone = pickle.loads(pickle.dumps(env))
+    assert clone.sim is None
+    clone.reset(seed=1)
+    assert clone.sim.cid != cid
+    env.close()
+    assert p.getConnectionInfo(physicsClientId=cid)["isConnected"] == 0
+    clone.close()
+
+
+@pytest.mark.parametrize("mode", ["sync", "async"])
+def test_vector_envs_step(mode):
+    venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode=mode)
+    obs, _ = venv.reset(seed=3)
+    assert obs["scan"].shape == (2, 360)
+    obs, rewards, term, trunc, _ = venv.step(np.tile(np.array([0.2, 0.0], np.float32), (2, 1)))
+    assert rewards.shape == (2,) and not term.any()
+    venv.close()
+
+
+@pytest.mark.parametrize("planner", ["astar", "tnapf"])
+def test_classical_policy_reaches_the_corridor_goal(planner):
+    env = gym.make(ENV_ID)
+    result = run_episode(env, ClassicalPolicy(planner), seed=0)
+    assert result["reached_goal"] and result["collisions"] == 0
+    assert result["steps"] < 1200 and result["return"] > 40
+    env.close()

@@ -1,0 +1,263 @@
+"""``tnapf_sim/Nav-v0``: drive the simulated Kobuki to a goal from its lidar and odometry.
+
+Observation (a ``Dict`` of float32 boxes):
+    ``scan``: the 360 lidar ranges (m). Dropped beams and beams with no return within range are
+    reported as range_max; returns closer than range_min as range_min, so a policy never reads a
+    near obstacle as a far one.
+    ``goal``: (distance m, bearing rad) of the goal in the robot frame, from wheel odometry (what
+    the robot knows; its odom frame starts at the true start pose).
+    ``twist``: the (v, omega) the base is executing.
+Action: a twist (v m/s, omega rad/s) within the base's top speeds; the base's acceleration limits
+apply underneath, as on the robot.
+Reward per 50 ms step: ``progress_gain`` x (metres closer to the goal, from ground truth)
+- ``time_cost``; + ``goal_reward`` on arrival; - ``collision_penalty`` on touching a solid.
+``terminated``: within ``goal_tolerance`` of the goal (ground truth) or a collision;
+``truncated``: by the registered ``max_episode_steps`` (1200 steps, 60 s).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from tnapf_sim.errors import TnapfError
+from tnapf_sim.sim import SimConfig, Simulation
+from tnapf_sim.types import Pose2D, Twist2D, wrap_angle
+from tnapf_sim.world import WorldSpec, load_world, rasterize, resolve_world
+
+_OPTION_KEYS = ("start", "goal", "world")
+#: bound of the observed goal distance (m); any world the robot can cross fits well within it
+MAX_GOAL_DISTANCE = 100.0
+
+
+def _pose(value: Any, what: str) -> Pose2D:
+    try:
+        vals = [float(v) for v in value]
+    except (TypeError, ValueError):
+        raise ValueError(f"option {what!r} must be (x, y) or (x, y, yaw), got {value!r}") from None
+    if len(vals) not in (2, 3) or not all(math.isfinite(v) for v in vals):
+        raise ValueError(f"option {what!r} must be (x, y) or (x, y, yaw) finite numbers, got {value!r}")
+    return Pose2D(*vals)
+
+
+class NavEnv(gym.Env):
+    """See the module docstring for the spaces, the reward and the episode ends."""
+
+    # "human" opens PyBullet's window, so it is only offered where there is a display to open it on
+    metadata = {
+        "render_modes": ["rgb_array"]
+        + (["human"] if os.environ.get("DISPLAY") or sys.platform != "linux" else []),
+        "render_fps": 10,
+    }
+
+    def __init__(
+        self,
+        world: str | WorldSpec = "corridor",
+        render_mode: str | None = None,
+        sim_config: SimConfig | None = None,
+        start_jitter: float = 0.1,
+        yaw_jitter: float = 0.3,
+        goal_tolerance: float = 0.25,
+        progress_gain: float = 10.0,
+        time_cost: float = 0.01,
+        goal_reward: float = 10.0,
+        collision_penalty: float = 10.0,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
+            )
+        self.render_mode = render_mode
+        self.sim_config = sim_config or SimConfig()
+        if render_mode == "human":
+            self.sim_config = SimConfig(**{**vars(self.sim_config), "gui": True})
+        for name, v in (
+            ("start_jitter", start_jitter),
+            ("yaw_jitter", yaw_jitter),
+            ("goal_tolerance", goal_tolerance),
+        ):
+            if not math.isfinite(v) or v < 0:
+                raise ValueError(f"{name} must be a non-negative number, got {v}")
+        self.start_jitter, self.yaw_jitter, self.goal_tolerance = start_jitter, yaw_jitter, goal_tolerance
+        self.progress_gain, self.time_cost = progress_gain, time_cost
+        self.goal_reward, self.collision_penalty = goal_reward, collision_penalty
+        self._set_world(world)
+        lidar = self.sim_config.lidar
+        limits = self.sim_config.robot.limits
+        self.observation_space = spaces.Dict(
+            {
+                "scan": spaces.Box(lidar.range_min, lidar.range_max, shape=(lidar.beams,), dtype=np.float32),
+                "goal": spaces.Box(
+                    np.array([0.0, -math.pi], np.float32),
+                    np.array([MAX_GOAL_DISTANCE, math.pi], np.float32),
+                    dtype=np.float32,
+                ),
+                "twist": spaces.Box(
+                    np.array([-limits.max_linear, -limits.max_angular], np.float32),
+                    np.array([limits.max_linear, limits.max_angular], np.float32),
+                    dtype=np.float32,
+                ),
+            }
+        )
+        self.action_space = spaces.Box(
+            np.array([-limits.max_linear, -limits.max_angular], np.float32),
+            np.array([limits.max_linear, limits.max_angular], np.float32),
+            dtype=np.float32,
+        )
+        self.sim: Simulation | None = None
+        self._renderer = None
+
+    # -- setup ----------------------------------------------------------------------------------
+
+    def _set_world(self, world: str | WorldSpec) -> None:
+        if isinstance(world, WorldSpec):
+            self.world = world
+        else:
+            try:
+                self.world = load_world(resolve_world(world))
+            except TnapfError as exc:
+                raise ValueError(str(exc)) from None
+        self._truth = None
+        self._renderer = None
+
+    @property
+    def truth(self):
+        """The world's ground-truth raster (0.05 m), e.g. for a classical planner's costmap."""
+        if self._truth is None:
+            self._truth = rasterize(self.world, 0.05)
+        return self._truth
+
+    def _free_pose(self, base: Pose2D, jitter: float, yaw_jitter: float) -> Pose2D:
+        """``base`` moved by a seeded random jitter where the robot still fits (bounded tries)."""
+        radius = self.sim_config.robot.base_radius
+        for _ in range(100):
+            dx, dy = self.np_random.uniform(-jitter, jitter, size=2) if jitter else (0.0, 0.0)
+            dyaw = self.np_random.uniform(-yaw_jitter, yaw_jitter) if yaw_jitter else 0.0
+            pose = Pose2D(base.x + dx, base.y + dy, wrap_angle(base.yaw + dyaw))
+            if self.world.clearance(pose.x, pose.y) >= radius + 0.02:
+                return pose
+        return base
+
+    # -- gymnasium API --------------------------------------------------------------------------
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = set(options) - set(_OPTION_KEYS)
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid: {', '.join(_OPTION_KEYS)}")
+        if "world" in options:
+            self._set_world(options["world"])
+        start = _pose(options["start"], "start") if "start" in options else None
+        goal = _pose(options["goal"], "goal") if "goal" in options else self.world.goal
+        if self.world.clearance(goal.x, goal.y) <= 0.0 or not self.world.bounds.contains(goal.x, goal.y):
+            raise ValueError(f"goal ({goal.x:g}, {goal.y:g}) is outside the world or inside a solid")
+        if start is None:
+            start = self._free_pose(self.world.start, self.start_jitter, self.yaw_jitter)
+        self.goal = goal
+        if self.sim is not None:
+            self.sim.close()
+        sim_seed = int(self.np_random.integers(2**31 - 1))  # sensor noise, from the env's generator
+        try:
+            self.sim = Simulation(self.world, self.sim_config, seed=sim_seed, start=start)
+        except TnapfError as exc:
+            raise ValueError(str(exc)) from None
+        self._scan = self.sim.last_scan.scan
+        self._scan_odom = self.sim.last_scan.odom_pose
+        self._twist = Twist2D()
+        self._distance = self.sim.true_pose().distance_to(goal)
+        self._collisions = 0
+        self._track: list[tuple[float, float]] = []
+        return self._observation(), self._info(False)
+
+    def step(self, action):
+        if self.sim is None:
+            raise RuntimeError("call reset() before step()")
+        a = np.asarray(action, dtype=np.float64).reshape(2)
+        a = np.clip(a, self.action_space.low, self.action_space.high)
+        step = self.sim.step(Twist2D(float(a[0]), float(a[1])))
+        if step.scans:
+            self._scan = step.scans[-1].scan
+            self._scan_odom = step.scans[-1].odom_pose
+        self._twist = step.command
+        truth = step.true_pose
+        self._track.append((truth.x, truth.y))
+        distance = truth.distance_to(self.goal)
+        reward = self.progress_gain * (self._distance - distance) - self.time_cost
+        self._distance = distance
+        collided = len(self.sim.collisions) > self._collisions
+        self._collisions = len(self.sim.collisions)
+        reached = distance <= self.goal_tolerance
+        if reached:
+            reward += self.goal_reward
+        if collided:
+            reward -= self.collision_penalty
+        return self._observation(), float(reward), bool(reached or collided), False, self._info(reached)
+
+    def _observation(self) -> dict:
+        lidar = self.sim_config.lidar
+        r = np.array(self._scan.ranges, dtype=np.float64)
+        r = np.where(r == -np.inf, lidar.range_min, r)
+        r = np.where(np.isfinite(r), r, lidar.range_max)
+        odom = self.sim.odom_pose()
+        dx, dy = self.goal.x - odom.x, self.goal.y - odom.y
+        bearing = wrap_angle(math.atan2(dy, dx) - odom.yaw)
+        return {
+            "scan": np.clip(r, lidar.range_min, lidar.range_max).astype(np.float32),
+            "goal": np.array([min(math.hypot(dx, dy), MAX_GOAL_DISTANCE), bearing], dtype=np.float32),
+            "twist": np.clip(
+                np.array([self._twist.v, self._twist.omega], dtype=np.float32),
+                self.observation_space["twist"].low,
+                self.observation_space["twist"].high,
+            ),
+        }
+
+    def _info(self, reached: bool) -> dict:
+        t, o = self.sim.true_pose(), self.sim.odom_pose()
+        return {
+            "true_pose": np.array([t.x, t.y, t.yaw]),
+            "odom_pose": np.array([o.x, o.y, o.yaw]),
+            "distance_to_goal": self._distance,
+            "collisions": self._collisions,
+            "reached_goal": reached,
+            "time": self.sim.time,
+            # when the current scan was taken and the odometry then, for a localiser
+            "scan_time": self._scan.time,
+            "scan_odom_pose": np.array([self._scan_odom.x, self._scan_odom.y, self._scan_odom.yaw]),
+        }
+
+    def render(self):
+        if self.render_mode != "rgb_array" or self.sim is None:
+            return None  # "human": the PyBullet window shows the run by itself
+        from tnapf_sim.sim.camera import chase_view
+        from tnapf_sim.viz.frames import FrameSize, TopDownPanel, compose
+
+        size = FrameSize()
+        w, h = size.panel
+        if self._renderer is None:
+            self._renderer = TopDownPanel(self.truth, None, (w, h))
+        truth = self.sim.true_pose()
+        camera = chase_view(self.sim.cid, truth, w // 2, h // 2).repeat(2, axis=0).repeat(2, axis=1)
+        text = f"t={self.sim.time:5.1f} s  v={self._twist.v:4.2f} m/s  goal {self._distance:4.2f} m"
+        goal_marker = {"goal": np.array([[self.goal.x, self.goal.y], [self.goal.x, self.goal.y]])}
+        odom = self.sim.odom_pose()
+        panel = self._renderer.draw(goal_marker, np.array(self._track), truth, odom, self._scan, text)
+        return compose(camera, panel)
+
+    def close(self) -> None:
+        if self.sim is not None:
+            self.sim.close()
+            self.sim = None
+
+    # a PyBullet client cannot be pickled: a pickled env carries its settings and needs reset()
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state["sim"] = None
+        state["_renderer"] = None
+        return state
