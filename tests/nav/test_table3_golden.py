@@ -115,3 +115,22 @@ def test_goal_inside_an_obstacle_or_a_map_that_does_not_fit_end_with_one_line(tm
     )
     assert done.returncode == 2 and "the map does not cover the world's start (1, 1.05)" in done.stderr
     assert not out.exists()
+
+
+def test_an_obstacle_missing_from_the_map_stops_the_robot_and_it_replans_round(corridor_run):
+    """A box the map does not know blocks the right corridor: the collision monitor stops the robot,
+    the recovery backs off, adds what the lidar saw to the planning grid and replans round the
+    rooms; no collision, and the goal is still reached."""
+    from tnapf_sim.world.spec import Box
+
+    world = load_world(resolve_world("corridor"))
+    blocked_world = dataclasses.replace(
+        world,
+        obstacles=(*world.obstacles, Box((4.55, 1.9), (0.9, 0.3), height=0.6, name="trolley")),
+        pieces=(),
+    )
+    run = run_navigation(blocked_world, ("astar",), seed=0, grid=corridor_run.grid, map_source="built map")
+    d = run.metrics["planners"]["astar"]["drive"]
+    assert d["collisions"] == 0
+    assert d["recoveries"] >= 1 and d["replans"] >= 1
+    assert d["reached_goal"], d["reason"]

@@ -20,11 +20,17 @@ class CollisionMonitorConfig:
         it passes a door does not stop it.
     min_points: returns needed inside the zone (Nav2's min_points), so a single noisy beam does
         not stop the robot.
+    slowdown_margin / slowdown_speed: Nav2's "slowdown" polygon: a return in the robot's way
+        closer than robot_radius + slowdown_margin caps the speed at slowdown_speed, so that the
+        stop zone is met slowly enough to stop in (0.15 m/s brakes in 3 cm at 0.36 m/s^2; from
+        the 0.5 m/s cruise the robot needs 35 cm and touched a box the map did not know).
     """
 
     robot_radius: float = 0.176
     stop_margin: float = 0.05
     min_points: int = 3
+    slowdown_margin: float = 0.6
+    slowdown_speed: float = 0.15
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.robot_radius) and self.robot_radius > 0 and self.stop_margin >= 0):
@@ -35,16 +41,29 @@ class CollisionMonitorConfig:
             )
 
 
+def _in_way(scan: Scan, command: Twist2D, config: CollisionMonitorConfig, reach: float) -> int:
+    pts = scan.points()
+    if len(pts) == 0:
+        return 0
+    ahead = pts[:, 0] * math.copysign(1.0, command.v) > 0.0
+    in_width = np.abs(pts[:, 1]) < config.robot_radius
+    near = np.hypot(pts[:, 0], pts[:, 1]) < reach
+    return int(np.count_nonzero(ahead & in_width & near))
+
+
+def slow_down(scan: Scan, command: Twist2D, config: CollisionMonitorConfig) -> Twist2D:
+    """The command, with its speed capped (curvature kept) when something is in the way ahead."""
+    if abs(command.v) <= config.slowdown_speed:
+        return command
+    if _in_way(scan, command, config, config.robot_radius + config.slowdown_margin) < config.min_points:
+        return command
+    scale = config.slowdown_speed / abs(command.v)
+    return Twist2D(command.v * scale, command.omega * scale)
+
+
 def must_stop(scan: Scan, command: Twist2D, config: CollisionMonitorConfig) -> bool:
     """Whether the command drives towards a return inside the stop zone (turning on the spot never
     does: the base is a disc)."""
     if abs(command.v) < 1e-6:
         return False
-    pts = scan.points()
-    if len(pts) == 0:
-        return False
-    zone = config.robot_radius + config.stop_margin
-    ahead = pts[:, 0] * math.copysign(1.0, command.v) > 0.0
-    in_width = np.abs(pts[:, 1]) < config.robot_radius
-    near = np.hypot(pts[:, 0], pts[:, 1]) < zone
-    return int(np.count_nonzero(ahead & in_width & near)) >= config.min_points
+    return _in_way(scan, command, config, config.robot_radius + config.stop_margin) >= config.min_points

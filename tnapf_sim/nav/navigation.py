@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tnapf_sim.control.collision_monitor import CollisionMonitorConfig, must_stop
+from tnapf_sim.control.collision_monitor import CollisionMonitorConfig, must_stop, slow_down
 from tnapf_sim.control.pure_pursuit import GoalChecker, PurePursuitConfig, RegulatedPurePursuit
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.localization.map_matcher import MapLocalizer, MatcherConfig
@@ -189,11 +189,15 @@ def drive(
                 command = Twist2D(0.0, max(-1.0, min(1.0, 2.0 * error)))
             else:
                 command = controller.compute_command(estimate, velocity)
+                command = slow_down(last_scan, command, config.monitor)
                 if must_stop(last_scan, command, config.monitor):
                     if recoveries >= config.max_recoveries:
                         reason = "blocked"
                         break
                     recoveries += 1
+                    # what stopped the robot goes into the planning grid, as a costmap's obstacle
+                    # layer would add it, so the replan does not lead back into it
+                    blocked = mark_obstacles(costmap, blocked, last_scan, estimate, config.inflation_radius)
                     backoff_steps = max(
                         1, round(config.backoff_distance / config.backoff_speed * sim_config.control_hz)
                     )
@@ -243,6 +247,36 @@ def drive(
     )
 
 
+def mark_obstacles(
+    costmap: OccupancyGrid,
+    blocked: np.ndarray,
+    scan,
+    pose: Pose2D,
+    inflation_radius: float,
+    reach: float = 1.5,
+) -> np.ndarray:
+    """``blocked`` with the scan's returns within ``reach`` of the robot added, inflated."""
+    pts = scan.points()
+    if len(pts) == 0:
+        return blocked
+    pts = pts[np.hypot(pts[:, 0], pts[:, 1]) <= reach]
+    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+    world = np.column_stack((pose.x + c * pts[:, 0] - s * pts[:, 1], pose.y + s * pts[:, 0] + c * pts[:, 1]))
+    out = blocked.copy()
+    res = costmap.resolution
+    k = int(math.ceil(inflation_radius / res))
+    for x, y in world:
+        r0, c0 = costmap.world_to_cell(x, y)
+        for dr in range(-k, k + 1):
+            for dc in range(-k, k + 1):
+                r, cc = r0 + dr, c0 + dc
+                if 0 <= r < out.shape[0] and 0 <= cc < out.shape[1]:
+                    cx, cy = costmap.cell_to_world(r, cc)
+                    if math.hypot(cx - x, cy - y) <= inflation_radius:
+                        out[r, cc] = True
+    return out
+
+
 def nearest_free_cell(blocked: np.ndarray, cell: tuple[int, int], max_cells: int) -> tuple[int, int] | None:
     """The free cell nearest to ``cell`` (itself if free) within ``max_cells``, or None.
 
@@ -268,7 +302,8 @@ def _replan(costmap, estimate, goal, planner, options, config, blocked) -> np.nd
     goal_cell = costmap.world_to_cell(goal.x, goal.y)
     if start is None:
         return None
-    result = plan(costmap, start, goal_cell, planner=planner, **options)
+    grid = OccupancyGrid.from_blocked(blocked, costmap.resolution, costmap.origin)
+    result = plan(grid, start, goal_cell, planner=planner, **options)
     if not result.success:
         return None
     cells = smooth(result.path, blocked, config.smoothing)
