@@ -69,10 +69,10 @@ class TopDownPanel:
         if costmap is not None:
             mask = self._mask_to_panel(costmap.occupied & ~self._coarse(costmap, grid.occupied), costmap)
             self._base[mask] = (0.5 * self._base[mask] + 0.5 * np.array(INFLATED_RGB)).astype(np.uint8)
-        self.costmap = costmap
         self._overlays: list[tuple[np.ndarray, tuple[int, int, int]]] = []
 
     def _coarse(self, costmap: OccupancyGrid, fine: np.ndarray) -> np.ndarray:
+        """Costmap cells holding a fine obstacle cell: left untinted, so only inflation is blue."""
         k = max(1, round(costmap.resolution / self.grid.resolution))
         h, w = costmap.shape
         pad = np.zeros((h * k, w * k), dtype=bool)
