@@ -22,8 +22,11 @@ def format_run(metrics: dict) -> str:
     """One run laid out like the paper's Table 3, our extra columns in a second block."""
     lines = []
     m = metrics["map"]
+    where = (
+        "" if metrics["world"] == "corridor" else "; the paper's columns are its corridor's, for reference"
+    )
     lines.append(
-        f"Table 3 - world {metrics['world']}, seed {metrics['seed']} (paper: TurtleBot 2, 5.5 x 6 m corridor)"
+        f"Table 3 - world {metrics['world']}, seed {metrics['seed']} (paper: TurtleBot 2, 5.5 x 6 m corridor{where})"
     )
     lines.append(f"{'':26}{'path length (cm)':>24}{'search time (s)':>24}{'nodes searched':>16}")
     lines.append(f"{'':26}{'paper':>12}{'ours':>12}{'paper':>12}{'ours':>12}{'ours':>16}")
