@@ -26,7 +26,8 @@ def format_run(metrics: dict) -> str:
         "" if metrics["world"] == "corridor" else "; the paper's columns are its corridor's, for reference"
     )
     lines.append(
-        f"Table 3 - world {metrics['world']}, seed {metrics['seed']} (paper: TurtleBot 2, 5.5 x 6 m corridor{where})"
+        f"Table 3 - world {metrics['world']}, seed {metrics['seed']} "
+        f"(paper: TurtleBot 2, 5.5 x 6 m corridor{where})"
     )
     lines.append(f"{'':26}{'path length (cm)':>24}{'search time (s)':>24}{'nodes searched':>16}")
     lines.append(f"{'':26}{'paper':>12}{'ours':>12}{'paper':>12}{'ours':>12}{'ours':>16}")
