@@ -118,45 +118,20 @@ def test_integrate_scan_marks_free_cells_then_the_hit():
     ranges = np.array([0.42, 0.3])
     angles = np.array([0.0, math.pi / 2])
     kinds = np.array([1, 2])  # a hit 0.42 m ahead; nothing along +y within 0.3 m
-    K.integrate_scan(
-        logodds,
-        np.zeros((0, 0, 3), np.float32),
-        0.0,
-        0.0,
-        0.1,
-        0.05,
-        0.05,
-        0.0,
-        ranges,
-        angles,
-        kinds,
-        0.85,
-        -0.4,
-        -2.0,
-        3.5,
-    )
+    no_hits = np.zeros((0, 0, 3), np.float32)
+
+    def integrate():
+        K.integrate_scan(
+            logodds, no_hits, 0.0, 0.0, 0.1, 0.05, 0.05, 0.0, ranges, angles, kinds, 0.85, -0.4, -2.0, 3.5
+        )
+
+    integrate()
     assert logodds[0, 4] == pytest.approx(0.85)  # end cell occupied
     assert np.allclose(logodds[0, 1:4], -0.4)  # cells before it free
     assert logodds[0, 0] == pytest.approx(-0.8)  # the robot's own cell: freed by both beams
     assert np.allclose(logodds[1:4, 0], -0.4) and (logodds > 0).sum() == 1
     for _ in range(10):
-        K.integrate_scan(
-            logodds,
-            np.zeros((0, 0, 3), np.float32),
-            0.0,
-            0.0,
-            0.1,
-            0.05,
-            0.05,
-            0.0,
-            ranges,
-            angles,
-            kinds,
-            0.85,
-            -0.4,
-            -2.0,
-            3.5,
-        )
+        integrate()
     assert logodds.max() == pytest.approx(3.5) and logodds.min() == pytest.approx(-2.0)  # clamped
 
 

@@ -235,20 +235,16 @@ class NavEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array" or self.sim is None:
             return None  # "human": the PyBullet window shows the run by itself
-        from tnapf_sim.sim.camera import chase_view
-        from tnapf_sim.viz.frames import FrameSize, TopDownPanel, compose
+        from tnapf_sim.viz.frames import FrameSize, TopDownPanel
+        from tnapf_sim.viz.recorder import render_frame
 
-        size = FrameSize()
-        w, h = size.panel
         if self._renderer is None:
-            self._renderer = TopDownPanel(self.truth, None, (w, h))
-        truth = self.sim.true_pose()
-        camera = chase_view(self.sim.cid, truth, w // 2, h // 2).repeat(2, axis=0).repeat(2, axis=1)
+            self._renderer = TopDownPanel(self.truth, None, FrameSize().panel)
         text = f"t={self.sim.time:5.1f} s  v={self._twist.v:4.2f} m/s  goal {self._distance:4.2f} m"
         goal_marker = {"goal": np.array([[self.goal.x, self.goal.y], [self.goal.x, self.goal.y]])}
-        odom = self.sim.odom_pose()
-        panel = self._renderer.draw(goal_marker, np.array(self._track), truth, odom, self._scan, text)
-        return compose(camera, panel)
+        track = np.array(self._track)
+        pose, odom = self.sim.true_pose(), self.sim.odom_pose()
+        return render_frame(self.sim.cid, self._renderer, pose, goal_marker, track, odom, self._scan, text)
 
     def close(self) -> None:
         if self.sim is not None:

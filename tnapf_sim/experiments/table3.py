@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from tnapf_sim.experiments.stats import mean_ci
 from tnapf_sim.nav.pipeline import PAPER_TABLE3
 
@@ -153,7 +151,3 @@ def format_summary(summary: dict) -> str:
             + ", ".join(f"{k} {o[k]['mean']:.2f} +- {o[k]['ci']:.2f}" for k in ("length", "time", "nodes"))
         )
     return "\n".join(lines)
-
-
-def finite_or_none(x):
-    return None if x is None or (isinstance(x, float) and not np.isfinite(x)) else x

@@ -17,6 +17,7 @@ from numba import njit
 from scipy import ndimage
 
 from tnapf_sim.grid.occupancy import OccupancyGrid
+from tnapf_sim.localization.hill_climb import pose_move
 from tnapf_sim.types import Pose2D, Scan, wrap_angle
 
 
@@ -94,19 +95,7 @@ def _hill_climb(field, x0, y0, res, px, py, pa, ranges, angles, inv2s2, inlier_d
         moved = False
         cx, cy, ca, cs = bx, by, ba, best
         for m in range(6):
-            tx, ty, ta = bx, by, ba
-            if m == 0:
-                tx += ls
-            elif m == 1:
-                tx -= ls
-            elif m == 2:
-                ty += ls
-            elif m == 3:
-                ty -= ls
-            elif m == 4:
-                ta += as_
-            else:
-                ta -= as_
+            tx, ty, ta = pose_move(bx, by, ba, m, ls, as_)
             s, _ = _score(field, x0, y0, res, tx, ty, ta, ranges, angles, inv2s2, inlier_d)
             if s > cs:
                 cx, cy, ca, cs = tx, ty, ta, s

@@ -12,7 +12,7 @@ from tnapf_sim.grid.costmap import make_costmap
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.mapping_run import run_mapping
 from tnapf_sim.nav.navigation import DriveOutcome, NavConfig, cells_to_waypoints, drive
-from tnapf_sim.planning import available_planners, plan
+from tnapf_sim.planning import plan, planner_options
 from tnapf_sim.planning.smoothing import smooth
 from tnapf_sim.sim import SimConfig
 from tnapf_sim.slam import GmappingConfig
@@ -100,11 +100,7 @@ def run_navigation(
     config = config or NavConfig()
     sim_config = sim_config or SimConfig()
     for name in planners:
-        available = available_planners()
-        if name not in available:
-            plan(
-                OccupancyGrid(np.zeros((1, 2), np.uint8)), (0, 0), (0, 1), planner=name
-            )  # raises, with a hint
+        planner_options(name)  # an unknown name raises here, with the closest registered one
     mapping = None
     if grid is None:
         mapping = run_mapping(world, seed=seed, sim_config=sim_config, slam_config=slam_config)

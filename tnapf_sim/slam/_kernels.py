@@ -11,6 +11,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from tnapf_sim.localization.hill_climb import pose_move
+
 #: cells short of a hit at which freeing stops (see integrate_scan)
 FREE_SHORT = 0.0
 
@@ -213,19 +215,7 @@ def hill_climb(
         cand_x, cand_y, cand_a = best_x, best_y, best_a
         cand = best
         for m in range(6):
-            tx, ty, ta = best_x, best_y, best_a
-            if m == 0:
-                tx += ls
-            elif m == 1:
-                tx -= ls
-            elif m == 2:
-                ty += ls
-            elif m == 3:
-                ty -= ls
-            elif m == 4:
-                ta += as_
-            else:
-                ta -= as_
+            tx, ty, ta = pose_move(best_x, best_y, best_a, m, ls, as_)
             s, _, _ = score_and_likelihood(
                 logodds, hits, x0, y0, res, tx, ty, ta, ranges, angles, use, kernel, sigma, lsigma, l_hit
             )

@@ -8,14 +8,25 @@ from tnapf_sim.sim.camera import chase_view
 from tnapf_sim.viz.frames import SWITCHING_RGB, VIRTUAL_RGB, FrameSize, TopDownPanel, compose
 from tnapf_sim.viz.video import VideoWriter
 
+#: The camera renders at 1/CAMERA_DOWNSCALE of its panel and is enlarged by pixel repetition:
+#: TinyRenderer took 35 ms for a 320 x 320 view and 9 ms for 160 x 160, and at full size the
+#: recording tripled the run's time.
+CAMERA_DOWNSCALE = 2
+
+
+def render_frame(
+    cid: int, panel: TopDownPanel, true_pose, paths, track, estimate, scan, text: str
+) -> np.ndarray:
+    """One frame: the chase camera beside the top-down panel (the video's and the env's)."""
+    k = CAMERA_DOWNSCALE
+    camera = (
+        chase_view(cid, true_pose, panel.width // k, panel.height // k).repeat(k, axis=0).repeat(k, axis=1)
+    )
+    return compose(camera, panel.draw(paths, track, true_pose, estimate, scan, text))
+
 
 class RunRecorder:
     """Pass to ``run_navigation(recorder=...)``; call :meth:`close` when the run is done."""
-
-    #: The camera renders at 1/CAMERA_DOWNSCALE of its panel and is enlarged by pixel repetition:
-    #: TinyRenderer took 35 ms for a 320 x 320 view and 9 ms for 160 x 160, and at full size the
-    #: recording tripled the run's time.
-    CAMERA_DOWNSCALE = 2
 
     def __init__(self, path, fps: int = 10, size: FrameSize | None = None, control_hz: int = 20) -> None:
         if not isinstance(fps, int) or fps < 1 or control_hz % fps:
@@ -45,12 +56,11 @@ class RunRecorder:
         self._count += 1
         if (self._count - 1) % self.every or self._panel is None:
             return
-        w, h = self.size.panel
-        k = self.CAMERA_DOWNSCALE
-        camera = chase_view(sim.cid, true_pose, w // k, h // k).repeat(k, axis=0).repeat(k, axis=1)
         text = f"{self._planner}  t={sim.time:5.1f} s  v={command.v:4.2f} m/s  w={command.omega:+5.2f} rad/s"
-        panel = self._panel.draw(self._paths, np.array(self._track), true_pose, estimate, scan, text)
-        self.writer.append(compose(camera, panel))
+        track = np.array(self._track)
+        self.writer.append(
+            render_frame(sim.cid, self._panel, true_pose, self._paths, track, estimate, scan, text)
+        )
 
     def close(self) -> None:
         self.writer.close()
