@@ -1,4 +1,4 @@
-"""Compiled 8-neighbour A* (eq. 9-12) with a binary heap, lazy deletion and no reopening."""
+"""Compiled 8-neighbour A* (eq. 9-12): an indexed binary heap with decrease-key, no reopening."""
 
 from __future__ import annotations
 
@@ -11,11 +11,16 @@ from tnapf_sim.planning._kernels_common import (
     DR,
     FOUND,
     NO_PATH,
-    diagonal_allowed,
-    heap_pop,
-    heap_push,
+    heap_before,
     heuristic,
 )
+
+# Cell states on the framed grid. g, parent and slot are read only for open cells, so the arrays
+# start uninitialised: on Boston_0_256 filling them took 8 % of the search.
+_FREE = 0
+_BLOCKED = 1
+_CLOSED = 2
+_OPEN = 3
 
 
 @njit(cache=True)
@@ -30,28 +35,74 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
         (status, path (L, 2), length in cells, evaluations per cell (H, W), cells expanded)
     """
     h, w = blocked.shape
-    n = h * w
-    g = np.full(n, np.inf)
-    parent = np.full(n, -1, np.int64)
-    closed = np.zeros(n, np.bool_)
+    # The grid gets a frame of blocked cells, so a neighbour needs no bounds test, and is flat, so
+    # a neighbour is one add. Flat indices keep the row-major order, so ties break as on the grid.
+    fw = w + 2
+    n = (h + 2) * fw
+    inv_fw = 1.0 / fw
+    state = np.full(n, _BLOCKED, np.uint8)
+    for r in range(h):
+        row = (r + 1) * fw + 1
+        for c in range(w):
+            if blocked[r, c] == 0:
+                state[row + c] = _FREE
+    offset = np.empty(8, np.int64)
+    for k in range(8):
+        offset[k] = DR[k] * fw + DC[k]
+    g = np.empty(n)
+    parent = np.empty(n, np.int32)
     evals = np.zeros(n, np.int32)
-    # Without reopening a cell is pushed at most once per improving neighbour: 8 n bounds it.
-    cap = 8 * n + 1
-    heap = np.empty((cap, 3), np.float64)
+    # The open list: heap slots (F, H, cell) in three arrays, and each open cell's slot.
+    # An improved cell moves up in place (decrease-key), so the heap never holds stale entries:
+    # lazy deletion popped about 0.6 stale entries per expansion on Boston_0_256.
+    hf = np.empty(h * w, np.float64)
+    hh = np.empty(h * w, np.float64)
+    hn = np.empty(h * w, np.int64)
+    slot = np.empty(n, np.int32)
 
-    start = sr * w + sc
-    goal = gr * w + gc
+    start = (sr + 1) * fw + sc + 1
+    goal = (gr + 1) * fw + gc + 1
     g[start] = 0.0
     h0 = heuristic(heur, sr, sc, gr, gc)
-    size = heap_push(heap, 0, h0, h0, start)
+    hf[0] = h0
+    hh[0] = h0
+    hn[0] = start
+    slot[start] = 0
+    state[start] = _OPEN
+    size = 1
     expanded = 0
     status = NO_PATH
+    # The heap's sift loops are written out here rather than called: a call that takes arrays
+    # pays atomic reference-count updates on each, measured at a third of the search time.
     while size > 0:
-        u = heap_pop(heap, size)
+        u = hn[0]
         size -= 1
-        if closed[u]:
-            continue
-        closed[u] = True
+        if size > 0:
+            xf = hf[size]
+            xh = hh[size]
+            xn = hn[size]
+            i = 0
+            while True:
+                child = 2 * i + 1
+                if child >= size:
+                    break
+                right = child + 1
+                if right < size and heap_before(
+                    hf[right], hh[right], hn[right], hf[child], hh[child], hn[child]
+                ):
+                    child = right
+                if not heap_before(hf[child], hh[child], hn[child], xf, xh, xn):
+                    break
+                hf[i] = hf[child]
+                hh[i] = hh[child]
+                hn[i] = hn[child]
+                slot[hn[i]] = i
+                i = child
+            hf[i] = xf
+            hh[i] = xh
+            hn[i] = xn
+            slot[xn] = i
+        state[u] = _CLOSED
         expanded += 1
         if u == goal:
             status = FOUND
@@ -59,30 +110,54 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
         if expanded >= max_expansions:
             status = BOUND_HIT
             break
-        ur = u // w
-        uc = u - ur * w
+        # Row by a multiply: exact, since (u + 0.5) / fw is never within rounding of an integer.
+        ur = int((u + 0.5) * inv_fw) - 1
+        uc = u - (ur + 1) * fw - 1
+        gu = g[u]
         for k in range(8):
-            vr = ur + DR[k]
-            vc = uc + DC[k]
-            if vr < 0 or vr >= h or vc < 0 or vc >= w:
+            v = u + offset[k]
+            sv = state[v]
+            if sv == _BLOCKED or sv == _CLOSED:
                 continue
-            if blocked[vr, vc] != 0:
-                continue
-            v = vr * w + vc
-            if closed[v]:
-                continue
-            if not diagonal_allowed(blocked, ur, uc, k, policy):
-                continue
+            if k & 1:
+                # The corner-cutting policy (see diagonal_allowed), on the framed grid.
+                if policy != 2:
+                    a = state[u + DR[k] * fw] == _BLOCKED
+                    b = state[u + DC[k]] == _BLOCKED
+                    if (a or b) if policy == 0 else (a and b):
+                        continue
+                ng = gu + diagonal_cost
+            else:
+                ng = gu + 1.0
             evals[v] += 1
-            ng = g[u] + (diagonal_cost if k & 1 else 1.0)
-            if ng < g[v]:
+            if sv == _FREE or ng < g[v]:
                 g[v] = ng
                 parent[v] = u
-                hv = heuristic(heur, vr, vc, gr, gc)
-                size = heap_push(heap, size, ng + hv, hv, v)
+                hv = heuristic(heur, ur + DR[k], uc + DC[k], gr, gc)
+                fv = ng + hv
+                if sv == _FREE:
+                    state[v] = _OPEN
+                    i = size
+                    size += 1
+                else:
+                    i = slot[v]
+                while i > 0:
+                    p = (i - 1) >> 1
+                    if heap_before(hf[p], hh[p], hn[p], fv, hv, v):
+                        break
+                    hf[i] = hf[p]
+                    hh[i] = hh[p]
+                    hn[i] = hn[p]
+                    slot[hn[i]] = i
+                    i = p
+                hf[i] = fv
+                hh[i] = hv
+                hn[i] = v
+                slot[v] = i
 
+    cell_evals = evals.reshape(h + 2, fw)[1:-1, 1:-1].copy()
     if status != FOUND:
-        return status, np.empty((0, 2), np.int64), np.inf, evals.reshape(h, w), expanded
+        return status, np.empty((0, 2), np.int64), np.inf, cell_evals, expanded
     count = 1
     v = goal
     while v != start:
@@ -91,7 +166,8 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
     path = np.empty((count, 2), np.int64)
     v = goal
     for i in range(count - 1, -1, -1):
-        path[i, 0] = v // w
-        path[i, 1] = v % w
+        r = v // fw
+        path[i, 0] = r - 1
+        path[i, 1] = v - r * fw - 1
         v = parent[v]
-    return status, path, g[goal], evals.reshape(h, w), expanded
+    return status, path, g[goal], cell_evals, expanded

@@ -64,57 +64,7 @@ def direction_towards(r: int, c: int, gr: int, gc: int) -> int:
 
 
 @njit(cache=True, inline="always")
-def _before(heap, i, f, h, node) -> bool:
-    # Order: lower F, then lower H (deeper nodes first), then lower cell index (deterministic).
-    if heap[i, 0] != f:
-        return heap[i, 0] < f
-    if heap[i, 1] != h:
-        return heap[i, 1] < h
-    return heap[i, 2] < node
-
-
-@njit(cache=True)
-def heap_push(heap, size, f, h, node):
-    """Push (f, h, node); one row of a (capacity, 3) float64 array per entry keeps it in one line."""
-    i = size
-    while i > 0:
-        p = (i - 1) >> 1
-        if _before(heap, p, f, h, node):
-            break
-        heap[i, 0] = heap[p, 0]
-        heap[i, 1] = heap[p, 1]
-        heap[i, 2] = heap[p, 2]
-        i = p
-    heap[i, 0] = f
-    heap[i, 1] = h
-    heap[i, 2] = node
-    return size + 1
-
-
-@njit(cache=True)
-def heap_pop(heap, size):
-    """Remove the first entry; returns its node (the caller decrements its size)."""
-    top = int(heap[0, 2])
-    size -= 1
-    f = heap[size, 0]
-    h = heap[size, 1]
-    node = heap[size, 2]
-    i = 0
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
-        right = child + 1
-        if right < size and _before(heap, right, heap[child, 0], heap[child, 1], heap[child, 2]):
-            child = right
-        if not _before(heap, child, f, h, node):
-            break
-        heap[i, 0] = heap[child, 0]
-        heap[i, 1] = heap[child, 1]
-        heap[i, 2] = heap[child, 2]
-        i = child
-    if size > 0:
-        heap[i, 0] = f
-        heap[i, 1] = h
-        heap[i, 2] = node
-    return top
+def heap_before(fa: float, ha: float, na: int, fb: float, hb: float, nb: int) -> bool:
+    """The open-list order of every search: lower F, then lower H (deeper nodes first), then lower
+    cell index (deterministic). Written without branches: F ties are common and unpredictable."""
+    return (fa < fb) | ((fa == fb) & ((ha < hb) | ((ha == hb) & (na < nb))))

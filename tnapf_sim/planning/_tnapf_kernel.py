@@ -17,10 +17,10 @@ from tnapf_sim.planning._kernels_common import (
     DR,
     FOUND,
     NO_PATH,
+    SQRT2,
     diagonal_allowed,
     direction_towards,
-    heap_pop,
-    heap_push,
+    heap_before,
     heuristic,
     step_cost,
 )
@@ -349,26 +349,6 @@ def _remove_loops(buf, length, n_cells, width):
 
 
 @njit(cache=True)
-def _generate(work, ur, uc, k, gr, gc, heur, policy, search_id, searched, g, parent, g_u, evals, heap, size):
-    """Evaluate neighbour k of u once per search; returns (heap size, generated)."""
-    h, w = work.shape
-    vr = ur + DR[k]
-    vc = uc + DC[k]
-    if vr < 0 or vr >= h or vc < 0 or vc >= w or work[vr, vc] != 0:
-        return size, False
-    v = vr * w + vc
-    if searched[v] == search_id or not diagonal_allowed(work, ur, uc, k, policy):
-        return size, False
-    searched[v] = search_id
-    evals[vr, vc] += 1
-    g[v] = g_u + step_cost(k)
-    parent[v] = ur * w + uc
-    hv = heuristic(heur, vr, vc, gr, gc)
-    size = heap_push(heap, size, g[v] + hv, hv, v)
-    return size, True
-
-
-@njit(cache=True)
 def _three_neighbor_search(
     work,
     switching,
@@ -383,7 +363,9 @@ def _three_neighbor_search(
     g,
     parent,
     deferred,
-    heap,
+    hf,
+    hh,
+    hn,
     evals,
     counters,
     max_iter,
@@ -395,90 +377,125 @@ def _three_neighbor_search(
     90 degrees counter-clockwise (up to three times). Should the open list run dry, every expanded
     cell is expanded again with all eight neighbours, which makes the search complete.
 
+    The open list is the heap of the A* kernel (same order, same arrays, sift loops written out
+    for the same reason); a cell is generated at most once per search, so it needs no slot index.
+
     Returns the cell index where the search ended (goal or exit), -1 if none, -2 on the bound.
     """
-    w = work.shape[1]
+    h, w = work.shape
     entry = er * w + ec
     d_entry = _euclid(er, ec, gr, gc)
     searched[entry] = search_id
     g[entry] = 0.0
     parent[entry] = -1
     h0 = heuristic(heur, er, ec, gr, gc)
-    size = heap_push(heap, 0, h0, h0, entry)
+    hf[0] = h0
+    hh[0] = h0
+    hn[0] = entry
+    size = 1
     n_deferred = 0
     counters[_TN_SEARCHES] += 1
+    u = entry
+    k0 = 0
     while True:
-        if size == 0:
+        # Either one cell taken from the open list, to be expanded by up to four groups of three
+        # candidates, or (the fallback) every cell expanded so far, one group of eight each.
+        fallback = size == 0
+        if fallback:
             if n_deferred == 0:
                 return -1
             counters[_FALLBACK] += 1
-            for i in range(n_deferred):
-                u = deferred[i]
-                ur = u // w
-                uc = u - ur * w
-                for k in range(8):
-                    size, _ = _generate(
-                        work,
-                        ur,
-                        uc,
-                        k,
-                        gr,
-                        gc,
-                        heur,
-                        policy,
-                        search_id,
-                        searched,
-                        g,
-                        parent,
-                        g[u],
-                        evals,
-                        heap,
-                        size,
-                    )
-            n_deferred = 0
-            continue
-        if counters[_ITER] >= max_iter:
-            return -2
-        counters[_ITER] += 1
-        u = heap_pop(heap, size)
-        size -= 1
-        ur = u // w
-        uc = u - ur * w
-        counters[_TN_EXPANSIONS] += 1
-        if ur == gr and uc == gc:
-            return u
-        if u != entry and not switching[ur, uc] and _euclid(ur, uc, gr, gc) < d_entry:
-            return u
-        deferred[n_deferred] = u
-        n_deferred += 1
-        k0 = direction_towards(ur, uc, gr, gc)
-        for rot in range(4):
-            kc = (k0 + 2 * rot) % 8
+            n_groups = n_deferred
+            group_size = 8
+        else:
+            if counters[_ITER] >= max_iter:
+                return -2
+            counters[_ITER] += 1
+            u = hn[0]
+            size -= 1
+            if size > 0:
+                xf = hf[size]
+                xh = hh[size]
+                xn = hn[size]
+                i = 0
+                while True:
+                    child = 2 * i + 1
+                    if child >= size:
+                        break
+                    right = child + 1
+                    if right < size and heap_before(
+                        hf[right], hh[right], hn[right], hf[child], hh[child], hn[child]
+                    ):
+                        child = right
+                    if not heap_before(hf[child], hh[child], hn[child], xf, xh, xn):
+                        break
+                    hf[i] = hf[child]
+                    hh[i] = hh[child]
+                    hn[i] = hn[child]
+                    i = child
+                hf[i] = xf
+                hh[i] = xh
+                hn[i] = xn
+            ur = u // w
+            uc = u - ur * w
+            counters[_TN_EXPANSIONS] += 1
+            if ur == gr and uc == gc:
+                return u
+            if u != entry and not switching[ur, uc] and _euclid(ur, uc, gr, gc) < d_entry:
+                return u
+            deferred[n_deferred] = u
+            n_deferred += 1
+            k0 = direction_towards(ur, uc, gr, gc)
+            n_groups = 4
+            group_size = 3
+        for group in range(n_groups):
+            if fallback:
+                u = deferred[group]
+            ur = u // w
+            uc = u - ur * w
+            g_u = g[u]
             any_new = False
-            for j in range(3):
-                k = (kc + _CANDIDATE_OFFSETS[j]) % 8
-                size, new = _generate(
-                    work,
-                    ur,
-                    uc,
-                    k,
-                    gr,
-                    gc,
-                    heur,
-                    policy,
-                    search_id,
-                    searched,
-                    g,
-                    parent,
-                    g[u],
-                    evals,
-                    heap,
-                    size,
-                )
-                any_new = any_new or new
-            if any_new:
-                counters[_ROT] += rot
+            for j in range(group_size):
+                k = j if fallback else (k0 + 2 * group + _CANDIDATE_OFFSETS[j]) % 8
+                vr = ur + DR[k]
+                vc = uc + DC[k]
+                if vr < 0 or vr >= h or vc < 0 or vc >= w or work[vr, vc] != 0:
+                    continue
+                v = vr * w + vc
+                if searched[v] == search_id:
+                    continue
+                if (k & 1) and policy != 2:
+                    # The corner-cutting policy (see diagonal_allowed), written out as in A*.
+                    a = work[vr, uc] != 0
+                    b = work[ur, vc] != 0
+                    if (a or b) if policy == 0 else (a and b):
+                        continue
+                searched[v] = search_id
+                evals[vr, vc] += 1
+                gv = g_u + (SQRT2 if k & 1 else 1.0)
+                g[v] = gv
+                parent[v] = u
+                hv = heuristic(heur, vr, vc, gr, gc)
+                fv = gv + hv
+                i = size
+                size += 1
+                while i > 0:
+                    p = (i - 1) >> 1
+                    if heap_before(hf[p], hh[p], hn[p], fv, hv, v):
+                        break
+                    hf[i] = hf[p]
+                    hh[i] = hh[p]
+                    hn[i] = hn[p]
+                    i = p
+                hf[i] = fv
+                hh[i] = hv
+                hn[i] = v
+                any_new = True
+            if any_new and not fallback:
+                counters[_ROT] += group
                 break
+        if fallback:
+            n_deferred = 0
 
 
 @njit(cache=True)
@@ -512,8 +529,10 @@ def tnapf_kernel(
     g = np.empty(n, np.float64)
     parent = np.empty(n, np.int64)
     deferred = np.empty(n, np.int64)
-    # A cell is generated at most once per local search, so n + 1 heap slots suffice.
-    heap = np.empty((n + 1, 3), np.float64)
+    # A cell is generated at most once per local search, so n heap slots suffice.
+    hf = np.empty(n, np.float64)
+    hh = np.empty(n, np.float64)
+    hn = np.empty(n, np.int64)
     segment = np.empty(n, np.int64)
     counters = np.zeros(len(COUNTERS), np.int64)
 
@@ -623,7 +642,9 @@ def tnapf_kernel(
             g,
             parent,
             deferred,
-            heap,
+            hf,
+            hh,
+            hn,
             evals,
             counters,
             max_iter,
