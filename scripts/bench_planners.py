@@ -12,6 +12,7 @@ of repeated calls after a warm-up; the figures printed are ratios against our op
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import statistics
 import sys
 import time
@@ -71,27 +72,31 @@ def pathfinding_run(blocked, s, g):
 
 def bench_problem(name, blocked, queries, repeats, pf_queries):
     weights = np.where(blocked, np.inf, 1.0).astype(np.float32)
-    rows = {}
-    for label, make, qs in (
-        ("ours astar octile", lambda s, g: ours(blocked, s, g, "astar", heuristic="octile"), queries),
-        ("ours astar manhattan", lambda s, g: ours(blocked, s, g, "astar", heuristic="manhattan"), queries),
-        ("ours tnapf", lambda s, g: ours(blocked, s, g, "tnapf"), queries),
-        (
-            "ours astar, pyastar2d's problem",
-            lambda s, g: ours(
-                blocked, s, g, "astar", heuristic="chebyshev", diagonal_cost=1.0, corner_cutting="allow"
-            ),
-            queries,
+    contenders = {
+        "ours astar octile": lambda s, g: ours(blocked, s, g, "astar", heuristic="octile"),
+        "ours astar manhattan": lambda s, g: ours(blocked, s, g, "astar", heuristic="manhattan"),
+        "ours tnapf": lambda s, g: ours(blocked, s, g, "tnapf"),
+        "ours astar, pyastar2d's problem": lambda s, g: ours(
+            blocked, s, g, "astar", heuristic="chebyshev", diagonal_cost=1.0, corner_cutting="allow"
         ),
-        ("pyastar2d (C++)", lambda s, g: pyastar(weights, s, g), queries),
-        ("pathfinding (Python)", lambda s, g: pathfinding_run(blocked, s, g), queries[:pf_queries]),
-    ):
-        try:
-            t = [median_time(make(s, g), repeats if "pathfinding" not in label else 1) for s, g in qs]
-        except ImportError:
+        "pyastar2d (C++)": lambda s, g: pyastar(weights, s, g),
+        "pathfinding (Python)": lambda s, g: pathfinding_run(blocked, s, g),
+    }
+    for label, module in (("pyastar2d (C++)", "pyastar2d"), ("pathfinding (Python)", "pathfinding")):
+        if importlib.util.find_spec(module) is None:
             print(f"  {label}: not installed (pip install -e '.[bench]')")
-            continue
-        rows[label] = (t, len(qs))
+            del contenders[label]
+    times = {label: [] for label in contenders}
+    # Every contender is timed on a query before the next query starts, so a slow spell of a
+    # shared machine falls on all of them alike instead of on whichever ran then.
+    for i, (s, g) in enumerate(queries):
+        for label, make in contenders.items():
+            if "pathfinding" in label:
+                if i < pf_queries:
+                    times[label].append(median_time(make(s, g), 1))
+            else:
+                times[label].append(median_time(make(s, g), repeats))
+    rows = {label: (t, len(t)) for label, t in times.items()}
     base = rows["ours astar octile"][0]
     print(f"\n{name}: {blocked.shape[0]} x {blocked.shape[1]}, {len(queries)} queries")
     for label, (t, n) in rows.items():
@@ -143,9 +148,8 @@ def main() -> int:
     for m, rows in summary.items():
         if "pathfinding (Python)" in rows:
             t, n = rows["pathfinding (Python)"]
-            print(
-                f"  {m}: pathfinding / ours = {sum(t) / sum(rows['ours astar octile'][0][:n]):.1f} (floor: >= 30)"
-            )
+            ratio = sum(t) / sum(rows["ours astar octile"][0][:n])
+            print(f"  {m}: pathfinding / ours = {ratio:.1f} (floor: >= 30)")
     return 0
 
 
