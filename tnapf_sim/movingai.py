@@ -37,8 +37,8 @@ def run(map_path: Path, scen_path: Path, limit: int | None = None, stride: int =
             )
         opt = plan(grid, s.start, s.goal, planner="astar", heuristic="octile")
         tn = plan(grid, s.start, s.goal, planner="tnapf")
-        t_opt += opt.time_s
-        t_tn += tn.time_s
+        t_opt += opt.search_time_s
+        t_tn += tn.search_time_s
         err = abs(opt.length_cells - s.optimal_length)
         worst = max(worst, err)
         mismatches += err > TOLERANCE
@@ -78,7 +78,8 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"{r['map']}: {r['scenarios']} scenarios in {time.perf_counter() - t0:.1f} s\n"
         f"  optimal A* (octile): {r['scenarios'] - r['optimal_mismatches']}/{r['scenarios']} optima "
-        f"reproduced within {TOLERANCE:g} (max error {r['max_abs_error']:.2e}), {r['astar_octile_time_s']:.3f} s searching\n"
+        f"reproduced within {TOLERANCE:g} (max error {r['max_abs_error']:.2e}), "
+        f"{r['astar_octile_time_s']:.3f} s searching\n"
         f"  TNAPF: {r['scenarios'] - r['tnapf_invalid']}/{r['scenarios']} valid paths, suboptimality "
         f"mean {r['tnapf_mean_suboptimality_pct']:.2f}% / max {r['tnapf_max_suboptimality_pct']:.2f}%, "
         f"{r['tnapf_time_s']:.3f} s searching"

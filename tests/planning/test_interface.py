@@ -95,3 +95,10 @@ def test_same_input_same_output():
         a, c = plan(b, (0, 0), (39, 39), planner=name), plan(b, (0, 0), (39, 39), planner=name)
         assert (a.path == c.path).all() and a.nodes_searched == c.nodes_searched
         assert (a.search_counts == c.search_counts).all()
+
+
+@pytest.mark.parametrize("planner", ["astar", "dijkstra", "tnapf"])
+def test_search_time_is_part_of_the_call_time(planner):
+    # The search is timed inside the call, so it is positive and never more than the whole call.
+    r = plan(np.zeros((8, 8), bool), (0, 0), (7, 7), planner=planner)
+    assert 0.0 < r.search_time_s <= r.time_s

@@ -82,7 +82,7 @@ class Table1Config:
 def _timed_plan(grid, start, goal, name, options, repeats):
     plan(grid, start, goal, planner=name, **options)  # warm-up: caches, branch predictors
     results = [plan(grid, start, goal, planner=name, **options) for _ in range(repeats)]
-    return results[0], statistics.median(r.time_s for r in results)
+    return results[0], statistics.median(r.search_time_s for r in results)
 
 
 def make_map(cfg: Table1Config, ratio_index: int, map_index: int) -> tuple[OccupancyGrid, tuple, tuple, int]:
@@ -237,7 +237,10 @@ def _paper_summary(rows: Iterable[tuple]) -> dict:
 def format_table(summary: dict) -> str:
     """The paper's Table 1 layout, ours beside theirs, per obstacle ratio."""
     lines = []
-    head = f"{'obstacle ratio / planner':<28}{'search time (ms)':>20}{'path length (cm)':>20}{'nodes searched':>18}{'gap to optimum %':>18}"
+    head = (
+        f"{'obstacle ratio / planner':<28}{'search time (ms)':>20}{'path length (cm)':>20}"
+        f"{'nodes searched':>18}{'gap to optimum %':>18}"
+    )
     lines.append(head)
     lines.append("-" * len(head))
 
@@ -267,18 +270,21 @@ def format_table(summary: dict) -> str:
             for planner, name in (("astar", "A* (paper)"), ("tnapf", "proposed (paper)")):
                 r = pp[planner]
                 lines.append(
-                    f"  {name:<26}{r['search_time_s'] * 1e3:>20.1f}{r['length_cm']:>20.2f}{r['nodes_searched']:>18.1f}"
+                    f"  {name:<26}{r['search_time_s'] * 1e3:>20.1f}{r['length_cm']:>20.2f}"
+                    f"{r['nodes_searched']:>18.1f}"
                 )
             po = pp["optimization_pct"]
             lines.append(
-                f"  {'optimization effect % (paper)':<26}{po['time_pct']:>20.2f}{po['length_pct']:>20.2f}{po['nodes_pct']:>18.1f}"
+                f"  {'optimization effect % (paper)':<26}{po['time_pct']:>20.2f}{po['length_pct']:>20.2f}"
+                f"{po['nodes_pct']:>18.1f}"
             )
         lines.append(
             f"  TNAPF shorter than Manhattan A* on {entry['tnapf_shorter_than_astar_pct']:.1f}% of maps"
         )
     pa = summary["paper_averages"]
     lines.append(
-        f"paper's stated averages: length -{pa['length_pct']}%, time -{pa['time_pct']}%, nodes -{pa['nodes_pct']}% "
+        f"paper's stated averages: length -{pa['length_pct']}%, time -{pa['time_pct']}%, "
+        f"nodes -{pa['nodes_pct']}% "
         "(the paper's times are MATLAB seconds, ours compiled milliseconds: compare the % only)"
     )
     return "\n".join(lines)

@@ -71,12 +71,16 @@ def _check_map_fits(grid: OccupancyGrid, world: WorldSpec, source: str) -> None:
 
 
 def plan_and_time(costmap: OccupancyGrid, start, goal, planner: str, repeats: int, **options):
-    """One planning result and the median wall time of ``repeats`` calls after a warm-up call."""
+    """One planning result and the median search time of ``repeats`` calls after a warm-up call.
+
+    The search time is the compiled search alone (``PlanResult.search_time_s``), as in Table 1,
+    so the Python that checks the input and packs the result does not blur the comparison.
+    """
     result = plan(costmap, start, goal, planner=planner, **options)
     times = []
     for _ in range(repeats):
         again = plan(costmap, start, goal, planner=planner, **options)
-        times.append(again.time_s)
+        times.append(again.search_time_s)
     return result, statistics.median(times)
 
 

@@ -35,12 +35,14 @@ class PlanResult:
         nodes_searched: distinct cells whose cost (F, or the attraction potential) was evaluated;
             the start is given, not evaluated (so the paper's Figure 5(a) counts nine).
         nodes_expanded: cells taken from the open set (A*) or stepped on (tnapf).
-        time_s: wall time of the search call, validation included.
+        time_s: wall time of the :func:`plan` call, validation and result packing included.
         planner: registry name of the planner that ran.
         reason: why it failed ("no_path", "iteration_bound"); empty on success.
         search_counts: ``(H, W)`` int32, how many times each cell's cost was evaluated.
         details: planner-specific figures (tnapf: step counts per mode, masks of virtual
             obstacles and of the switching area).
+        search_time_s: wall time of the compiled search alone. On a 20 x 20 map the Python around
+            it costs more than the search itself, so this is the time to compare planners by.
     """
 
     success: bool
@@ -54,6 +56,7 @@ class PlanResult:
     reason: str = ""
     search_counts: np.ndarray | None = None
     details: Mapping[str, Any] = field(default_factory=dict)
+    search_time_s: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -39,7 +40,7 @@ _BOUND = Option(
 )
 
 
-def _result(status, path, length_cells, evals, expanded, resolution, details=None) -> PlanResult:
+def _result(status, path, length_cells, evals, expanded, resolution, search_time, details=None) -> PlanResult:
     ok = status == FOUND
     return PlanResult(
         success=ok,
@@ -53,10 +54,12 @@ def _result(status, path, length_cells, evals, expanded, resolution, details=Non
         reason=_REASONS.get(status, "no_path"),
         search_counts=evals,
         details=details or {},
+        search_time_s=search_time,
     )
 
 
 def _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expansions, diagonal_cost):
+    t0 = time.perf_counter()
     status, path, length, evals, expanded = astar_kernel(
         blocked,
         start[0],
@@ -68,7 +71,8 @@ def _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expa
         _NO_LIMIT if max_expansions is None else max_expansions,
         diagonal_cost,
     )
-    return _result(status, path, length, evals, expanded, resolution, {"heuristic": heuristic})
+    elapsed = time.perf_counter() - t0
+    return _result(status, path, length, evals, expanded, resolution, elapsed, {"heuristic": heuristic})
 
 
 @register_planner(
@@ -134,6 +138,7 @@ def tnapf(
     # A local search pops each cell at most once and ends nearer the goal than it began, and an
     # attraction step always gets nearer: at most cells * (cells + 1) iterations in all.
     bound = blocked.size * (blocked.size + 1) if max_iterations is None else max_iterations
+    t0 = time.perf_counter()
     status, path, length, evals, expanded, virtual, switching, counters = tnapf_kernel(
         blocked,
         start[0],
@@ -149,9 +154,10 @@ def tnapf(
         gain,
         bound,
     )
+    elapsed = time.perf_counter() - t0
     details = {name: int(v) for name, v in zip(COUNTERS, counters, strict=True)}
     details["iteration_bound"] = int(bound)
     details["fallback_used"] = False
     details["virtual_obstacles"] = virtual.astype(bool)
     details["switching_area"] = switching & (blocked == 0) & (virtual == 0)
-    return _result(status, path, length, evals, expanded, resolution, details)
+    return _result(status, path, length, evals, expanded, resolution, elapsed, details)
