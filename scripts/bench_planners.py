@@ -136,7 +136,11 @@ def main() -> int:
             and plan(blocked, s, g, planner="astar", heuristic="octile").success
         ):
             queries.append((s, g))
-    summary["random1024"] = bench_problem("random 1024 x 1024 (25% uniform)", blocked, queries, 3, 1)
+    # pathfinding takes about 3 s a query here; all of them are timed, as one query's ratio moved
+    # from 26 to 44 between runs.
+    summary["random1024"] = bench_problem(
+        "random 1024 x 1024 (25% uniform)", blocked, queries, 3, len(queries)
+    )
 
     b = summary["Boston_0_256"]
     print("\nfloors:")
