@@ -102,3 +102,29 @@ def test_search_time_is_part_of_the_call_time(planner):
     # The search is timed inside the call, so it is positive and never more than the whole call.
     r = plan(np.zeros((8, 8), bool), (0, 0), (7, 7), planner=planner)
     assert 0.0 < r.search_time_s <= r.time_s
+
+
+def test_command_line_options_parse_to_typed_values():
+    from tnapf_sim.planning import parse_option, resolve_options
+
+    parsed = dict(
+        parse_option(t)
+        for t in (
+            "heuristic=octile",
+            "region_radius=4",
+            "gain=2.5",
+            "rectangles=false",
+            "max_iterations=none",
+        )
+    )
+    assert parsed == {
+        "heuristic": "octile",
+        "region_radius": 4,
+        "gain": 2.5,
+        "rectangles": False,
+        "max_iterations": None,
+    }
+    assert resolve_options("tnapf", parsed)["region_radius"] == 4
+    for bad in ("heuristic", "=3", "gain="):
+        with pytest.raises(ValueError, match="NAME=VALUE"):
+            parse_option(bad)

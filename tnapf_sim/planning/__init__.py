@@ -1,6 +1,20 @@
 """Planners behind one interface: ``plan(grid, start, goal, planner=NAME, **options)``."""
 
 from tnapf_sim.planning import planners as _planners  # noqa: F401  (registers the planners)
-from tnapf_sim.planning.base import PlanResult, available_planners, plan, planner_options
+from tnapf_sim.planning.base import (
+    PlanResult,
+    available_planners,
+    parse_option,
+    plan,
+    planner_options,
+    resolve_options,
+)
 
-__all__ = ["PlanResult", "available_planners", "plan", "planner_options"]
+__all__ = [
+    "PlanResult",
+    "available_planners",
+    "parse_option",
+    "plan",
+    "planner_options",
+    "resolve_options",
+]

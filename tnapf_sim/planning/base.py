@@ -175,6 +175,25 @@ def resolve_options(name: str, options: Mapping[str, Any]) -> dict[str, Any]:
     return resolved
 
 
+def parse_option(text: str) -> tuple[str, Any]:
+    """``NAME=VALUE`` from a command line: VALUE as an int, a float, true/false, none, or text.
+
+    Only the syntax is checked here; :func:`resolve_options` checks names and values per planner.
+    """
+    name, sep, value = text.partition("=")
+    name = name.strip()
+    value = value.strip()
+    if not sep or not name or not value:
+        raise ValueError(f"expected NAME=VALUE, got {text!r}")
+    for parse in (int, float):
+        try:
+            return name, parse(value)
+        except ValueError:
+            pass
+    words = {"true": True, "false": False, "none": None}
+    return name, words.get(value.lower(), value)
+
+
 def _as_blocked(grid: OccupancyGrid | np.ndarray) -> tuple[np.ndarray, float]:
     if isinstance(grid, OccupancyGrid):
         return np.ascontiguousarray(grid.blocked(unknown_is_blocked=True), dtype=np.uint8), grid.resolution
