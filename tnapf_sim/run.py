@@ -25,6 +25,24 @@ def _planners(text: str) -> tuple[str, ...]:
     return names
 
 
+def _planner_option(text: str) -> tuple[str, str, object]:
+    from tnapf_sim.planning import parse_option
+
+    target, _, _ = text.partition("=")
+    planner, dot, _ = target.partition(".")
+    if not dot or not planner.strip():
+        raise argparse.ArgumentTypeError(
+            f"expected PLANNER.NAME=VALUE, e.g. tnapf.heuristic=octile, got {text!r}"
+        )
+    try:
+        name, value = parse_option(text[len(planner) + 1 :])
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected PLANNER.NAME=VALUE, e.g. tnapf.heuristic=octile, got {text!r}"
+        ) from None
+    return planner.strip(), name, value
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m tnapf_sim.run", description=__doc__)
     ap.add_argument(
@@ -32,6 +50,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument(
         "--planners", type=_planners, default=("astar", "tnapf"), help="comma-separated (default astar,tnapf)"
+    )
+    ap.add_argument(
+        "--planner-option",
+        type=_planner_option,
+        action="append",
+        default=[],
+        metavar="PLANNER.NAME=VALUE",
+        help="override one planner option, e.g. tnapf.heuristic=octile (repeatable; default: the paper's)",
     )
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument(
@@ -102,12 +128,16 @@ def main(argv: list[str] | None = None) -> int:
             from tnapf_sim.viz.recorder import RunRecorder
 
             recorder = RunRecorder(args.record, args.fps, _frame_size(args.frame_size), sim_config.control_hz)
+        overrides: dict[str, dict] = {}
+        for planner, name, value in args.planner_option:
+            overrides.setdefault(planner, {})[name] = value
         runs = []
         first = None
         for k in range(args.seeds):
             run = run_navigation(
                 world, args.planners, seed=args.seed + k, grid=grid, map_source=str(args.map or ""),
                 config=config, sim_config=sim_config, recorder=recorder if k == 0 else None,
+                planner_options=overrides,
             )  # fmt: skip
             runs.append(run.metrics)
             if first is None:

@@ -15,7 +15,10 @@ import sys
 import pytest
 
 from tests.conftest import ROOT
+from tnapf_sim.grid.costmap import make_costmap
+from tnapf_sim.nav.navigation import NavConfig
 from tnapf_sim.nav.pipeline import run_navigation
+from tnapf_sim.planning import plan
 from tnapf_sim.types import Pose2D
 from tnapf_sim.world import load_world, resolve_world
 
@@ -67,6 +70,21 @@ def test_corridor_floors(corridor_run):
 def test_paper_direction_of_effect_on_path_length(corridor_run):
     planners = corridor_run.metrics["planners"]
     assert planners["tnapf"]["path_length_cm"] <= planners["astar"]["path_length_cm"]
+
+
+def test_the_papers_astar_is_already_optimal_on_the_built_map(corridor_run):
+    # Why the paper's length direction can at best be a tie here: on this costmap the Manhattan
+    # A* path is as short as the octile (optimal) one, so no 8-neighbour path can be shorter.
+    nav = NavConfig()
+    costmap = make_costmap(
+        corridor_run.grid, nav.planning_resolution, nav.inflation_radius, nav.unknown_is_blocked
+    )
+    world = load_world(resolve_world("corridor"))
+    start = costmap.world_to_cell(world.start.x, world.start.y)
+    goal = costmap.world_to_cell(world.goal.x, world.goal.y)
+    optimum = plan(costmap, start, goal, planner="astar", heuristic="octile")
+    astar_cm = corridor_run.metrics["planners"]["astar"]["path_length_cm"]
+    assert math.isclose(optimum.length_m * 100, astar_cm, rel_tol=1e-9)
 
 
 def test_a_non_corridor_world_runs_end_to_end():
@@ -134,3 +152,45 @@ def test_an_obstacle_missing_from_the_map_stops_the_robot_and_it_replans_round(c
     assert d["collisions"] == 0
     assert d["recoveries"] >= 1 and d["replans"] >= 1
     assert d["reached_goal"], d["reason"]
+
+
+def test_planner_options_reach_the_plan_and_the_record(corridor_run):
+    world = load_world(resolve_world("corridor"))
+    run = run_navigation(
+        world,
+        ("tnapf",),
+        seed=0,
+        grid=corridor_run.grid,
+        map_source="built map",
+        planner_options={"tnapf": {"heuristic": "octile"}},
+    )
+    entry = run.metrics["planners"]["tnapf"]
+    assert entry["options"] == {"heuristic": "octile"}
+    start = run.costmap.world_to_cell(world.start.x, world.start.y)
+    goal = run.costmap.world_to_cell(world.goal.x, world.goal.y)
+    direct = plan(run.costmap, start, goal, planner="tnapf", heuristic="octile")
+    assert entry["nodes_searched"] == direct.nodes_searched
+    assert entry["path_length_cm"] == direct.length_m * 100
+    assert entry["drive"]["reached_goal"] and entry["drive"]["collisions"] == 0
+    assert corridor_run.metrics["planners"]["tnapf"]["options"] == {}
+
+
+@pytest.mark.parametrize(
+    "option, message",
+    [
+        ("tnapf.heuristik=octile", "did you mean 'heuristic'"),
+        ("dijkstra.corner_cutting=allow", "not run"),
+        ("heuristic=octile", "PLANNER.NAME=VALUE"),
+    ],
+)
+def test_a_bad_planner_option_is_one_line_before_any_mapping(tmp_path, option, message):
+    out = tmp_path / "out"
+    proc = subprocess.run(
+        [sys.executable, "-m", "tnapf_sim.run", "--planner-option", option, "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 2 and message in proc.stderr
+    assert proc.stderr.strip().splitlines()[-1].count(message) == 1
+    assert not out.exists()

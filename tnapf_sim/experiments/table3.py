@@ -78,6 +78,14 @@ def format_run(metrics: dict) -> str:
         f"planning grid {c['resolution']:g} m, inflation {c['inflation_radius_m']:g} m, "
         f"smoothing {metrics['smoothing']}; times are medians of repeated calls after a warm-up"
     )
+    changed = {name: p["options"] for name, p in metrics["planners"].items() if p.get("options")}
+    if changed:
+        lines.append(
+            "planner options changed from the paper's: "
+            + "; ".join(
+                f"{name} " + ", ".join(f"{k}={v}" for k, v in opts.items()) for name, opts in changed.items()
+            )
+        )
     lines.append(
         "the paper's times are ROS global_planner seconds on a netbook, ours compiled: compare the % only"
     )

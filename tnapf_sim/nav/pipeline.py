@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 import statistics
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from tnapf_sim.errors import PlanningError, TnapfError
+from tnapf_sim.errors import PlanningError, TnapfError, UnknownOptionError
 from tnapf_sim.grid.costmap import make_costmap
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.mapping_run import run_mapping
 from tnapf_sim.nav.navigation import DriveOutcome, NavConfig, cells_to_waypoints, drive
-from tnapf_sim.planning import plan, planner_options
+from tnapf_sim.planning import plan, resolve_options
 from tnapf_sim.planning.smoothing import smooth
 from tnapf_sim.sim import SimConfig
 from tnapf_sim.slam import GmappingConfig
@@ -94,17 +96,29 @@ def run_navigation(
     sim_config: SimConfig | None = None,
     slam_config: GmappingConfig | None = None,
     recorder=None,
+    planner_options: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> NavigationRun:
     """Map (unless ``grid`` is given), then plan and drive with each planner; every figure in one dict.
 
+    ``planner_options`` maps a planner name to options that override its defaults (the paper's
+    settings), e.g. ``{"tnapf": {"heuristic": "octile"}}``; each planner's entry records them.
+
     Raises:
         UnknownPlannerError: a planner name is not registered.
+        UnknownOptionError: an option is not the planner's, or its value is not valid.
         MapMismatchError: a given map does not cover the world's start and goal.
     """
     config = config or NavConfig()
     sim_config = sim_config or SimConfig()
+    overrides = {name: dict(opts) for name, opts in (planner_options or {}).items()}
+    for name in overrides:
+        if name not in planners:
+            raise UnknownOptionError(
+                f"options given for planner {name!r}, which is not run (planners: {', '.join(planners)})"
+            )
     for name in planners:
-        planner_options(name)  # an unknown name raises here, with the closest registered one
+        # Unknown names and bad options raise here, before mapping, with the closest valid name.
+        resolve_options(name, overrides.get(name, {}))
     mapping = None
     if grid is None:
         mapping = run_mapping(world, seed=seed, sim_config=sim_config, slam_config=slam_config)
@@ -150,9 +164,12 @@ def run_navigation(
     }
     run = NavigationRun(metrics, grid, costmap, mapping=mapping)
     for name in planners:
-        entry: dict = {"planner": name}
+        options = overrides.get(name, {})
+        entry: dict = {"planner": name, "options": options}
         try:
-            result, median_time = plan_and_time(costmap, start, goal, name, config.planning_repeats)
+            result, median_time = plan_and_time(
+                costmap, start, goal, name, config.planning_repeats, **options
+            )
         except PlanningError as exc:  # start or goal blocked on the costmap, outside it...
             entry.update(success=False, reason=str(exc), path_length_cm=None, planning_time_s=None,
                          nodes_searched=None, drive=None)  # fmt: skip
@@ -180,7 +197,7 @@ def run_navigation(
         if recorder is not None:  # anything with begin_drive() and on_step(), e.g. viz.RunRecorder
             recorder.begin_drive(name, grid, costmap, waypoints, dict(result.details))
             observer = recorder.on_step
-        outcome = drive(world, grid, costmap, waypoints, name, {}, config, sim_config, seed, observer)
+        outcome = drive(world, grid, costmap, waypoints, name, options, config, sim_config, seed, observer)
         entry["drive"] = outcome.metrics()
         run.paths[name] = waypoints
         run.drives[name] = outcome
