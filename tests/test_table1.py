@@ -80,3 +80,27 @@ def test_unwritable_output_is_a_clear_error(tmp_path):
         text=True,
     )
     assert proc.returncode == 2 and "cannot write" in proc.stderr
+
+
+def test_a_tnapf_option_reaches_every_tnapf_run_and_the_record(tmp_path, capsys):
+    from tnapf_sim.experiments.table1 import make_map
+    from tnapf_sim.planning import plan
+
+    out = tmp_path / "oct"
+    args = ["--maps", "3", "--seed", "2", "--out", str(out), "--repeats", "1", "--workers", "1"]
+    assert main([*args, "--tnapf-option", "heuristic=octile", "--tnapf-option", "region_radius=4"]) == 0
+    summary = json.loads((out / "table1.json").read_text())
+    assert summary["config"]["tnapf_options"] == {"heuristic": "octile", "region_radius": 4}
+    cfg = Table1Config(maps=3, seed=2, repeats=1, workers=1)
+    rows = [line.split(",") for line in (out / "table1.csv").read_text().splitlines()]
+    header, body = rows[0], rows[1:]
+    tnapf = [dict(zip(header, r, strict=True)) for r in body if "tnapf" in r]
+    expected = []
+    for i in range(len(cfg.ratios)):
+        for j in range(cfg.maps):
+            grid, start, goal, _ = make_map(cfg, i, j)
+            r = plan(grid, start, goal, planner="tnapf", heuristic="octile", region_radius=4)
+            expected.append(r.nodes_searched)
+    assert [int(r["nodes_searched"]) for r in tnapf] == expected
+    assert main([*args, "--tnapf-option", "heuristik=octile"]) == 2
+    assert "did you mean 'heuristic'" in capsys.readouterr().err

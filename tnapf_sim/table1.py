@@ -19,6 +19,15 @@ def _ratios(text: str) -> tuple[float, ...]:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
 
 
+def _tnapf_option(text: str) -> tuple[str, object]:
+    from tnapf_sim.planning import parse_option
+
+    try:
+        return parse_option(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m tnapf_sim.table1", description=__doc__)
     ap.add_argument("--maps", type=int, default=100, help="maps per obstacle ratio (default 100)")
@@ -30,6 +39,14 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--blob-size", type=float, default=8.0, help="mean obstacle blob size (clustered)")
     ap.add_argument("--repeats", type=int, default=5, help="timed calls per planner and map (median)")
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
+    ap.add_argument(
+        "--tnapf-option",
+        type=_tnapf_option,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override one TNAPF option, e.g. heuristic=octile (repeatable; the A* baselines stay)",
+    )
     return ap
 
 
@@ -43,7 +60,9 @@ def _figures(cfg, summary: dict, out: Path) -> dict[Path, bytes]:
     for i, ratio in enumerate(cfg.ratios):
         grid, start, goal, _ = make_map(cfg, i, 0)
         results = {
-            label: plan(grid, start, goal, planner=name, **opts)
+            label: plan(
+                grid, start, goal, planner=name, **opts, **(cfg.tnapf_options if name == "tnapf" else {})
+            )
             for label, (name, opts) in RUNS.items()
             if label in ("astar_manhattan", "tnapf")
         }
@@ -56,7 +75,10 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         from tnapf_sim.experiments.table1 import Table1Config, format_table, records_csv, summarize, timed_run
+        from tnapf_sim.planning import resolve_options
 
+        tnapf_options = dict(args.tnapf_option)
+        resolve_options("tnapf", tnapf_options)  # bad names and values end here, before any map
         cfg = Table1Config(
             maps=args.maps,
             seed=args.seed,
@@ -66,6 +88,7 @@ def main(argv: list[str] | None = None) -> int:
             blob_size=args.blob_size,
             repeats=args.repeats,
             workers=args.workers,
+            tnapf_options=tnapf_options,
         )
     except ValueError as exc:
         print(f"table1: error: {exc}", file=sys.stderr)
