@@ -64,44 +64,58 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
     goal = (gr + 1) * fw + gc + 1
     g[start] = 0.0
     h0 = heuristic(heur, sr, sc, gr, gc)
-    hf[0] = h0
-    hh[0] = h0
-    hn[0] = start
-    slot[start] = 0
+    # The best new cell of the last expansion waits outside the heap: when it beats the heap's
+    # top it is the next cell expanded anyway, and it skips a sift to the root and back down.
+    cf = h0
+    ch = h0
+    cn = start
+    has_c = True
     state[start] = _OPEN
-    size = 1
+    size = 0
     expanded = 0
     status = NO_PATH
     # The heap's sift loops are written out here rather than called: a call that takes arrays
     # pays atomic reference-count updates on each, measured at a third of the search time.
-    while size > 0:
-        u = hn[0]
-        size -= 1
-        if size > 0:
-            xf = hf[size]
-            xh = hh[size]
-            xn = hn[size]
-            i = 0
-            while True:
-                child = 2 * i + 1
-                if child >= size:
-                    break
-                right = child + 1
-                if right < size and heap_before(
-                    hf[right], hh[right], hn[right], hf[child], hh[child], hn[child]
-                ):
-                    child = right
-                if not heap_before(hf[child], hh[child], hn[child], xf, xh, xn):
-                    break
-                hf[i] = hf[child]
-                hh[i] = hh[child]
-                hn[i] = hn[child]
-                slot[hn[i]] = i
-                i = child
-            hf[i] = xf
-            hh[i] = xh
-            hn[i] = xn
-            slot[xn] = i
+    while True:
+        if has_c and (size == 0 or heap_before(cf, ch, cn, hf[0], hh[0], hn[0])):
+            u = cn
+            has_c = False
+        else:
+            if size == 0:
+                break
+            u = hn[0]
+            if has_c:
+                xf = cf
+                xh = ch
+                xn = cn
+                has_c = False
+            else:
+                size -= 1
+                xf = hf[size]
+                xh = hh[size]
+                xn = hn[size]
+            if size > 0:
+                i = 0
+                while True:
+                    child = 2 * i + 1
+                    if child >= size:
+                        break
+                    right = child + 1
+                    if right < size and heap_before(
+                        hf[right], hh[right], hn[right], hf[child], hh[child], hn[child]
+                    ):
+                        child = right
+                    if not heap_before(hf[child], hh[child], hn[child], xf, xh, xn):
+                        break
+                    hf[i] = hf[child]
+                    hh[i] = hh[child]
+                    hn[i] = hn[child]
+                    slot[hn[i]] = i
+                    i = child
+                hf[i] = xf
+                hh[i] = xh
+                hn[i] = xn
+                slot[xn] = i
         state[u] = _CLOSED
         expanded += 1
         if u == goal:
@@ -137,6 +151,18 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
                 fv = ng + hv
                 if sv == _FREE:
                     state[v] = _OPEN
+                    # A new cell either waits outside the heap or, if the waiting one is worse,
+                    # takes its place and sends it into the heap.
+                    if not has_c:
+                        cf = fv
+                        ch = hv
+                        cn = v
+                        has_c = True
+                        continue
+                    if heap_before(fv, hv, v, cf, ch, cn):
+                        cf, fv = fv, cf
+                        ch, hv = hv, ch
+                        cn, v = v, cn
                     i = size
                     size += 1
                 else:

@@ -377,8 +377,9 @@ def _three_neighbor_search(
     90 degrees counter-clockwise (up to three times). Should the open list run dry, every expanded
     cell is expanded again with all eight neighbours, which makes the search complete.
 
-    The open list is the heap of the A* kernel (same order, same arrays, sift loops written out
-    for the same reason); a cell is generated at most once per search, so it needs no slot index.
+    The open list is the A* kernel's (same order, same heap, sift loops written out for the same
+    reason, the best new cell waiting outside the heap); a cell is generated at most once per
+    search, so it needs no slot index.
 
     Returns the cell index where the search ended (goal or exit), -1 if none, -2 on the bound.
     """
@@ -389,10 +390,11 @@ def _three_neighbor_search(
     g[entry] = 0.0
     parent[entry] = -1
     h0 = heuristic(heur, er, ec, gr, gc)
-    hf[0] = h0
-    hh[0] = h0
-    hn[0] = entry
-    size = 1
+    cf = h0
+    ch = h0
+    cn = entry
+    has_c = True
+    size = 0
     n_deferred = 0
     counters[_TN_SEARCHES] += 1
     u = entry
@@ -400,7 +402,7 @@ def _three_neighbor_search(
     while True:
         # Either one cell taken from the open list, to be expanded by up to four groups of three
         # candidates, or (the fallback) every cell expanded so far, one group of eight each.
-        fallback = size == 0
+        fallback = size == 0 and not has_c
         if fallback:
             if n_deferred == 0:
                 return -1
@@ -411,31 +413,41 @@ def _three_neighbor_search(
             if counters[_ITER] >= max_iter:
                 return -2
             counters[_ITER] += 1
-            u = hn[0]
-            size -= 1
-            if size > 0:
-                xf = hf[size]
-                xh = hh[size]
-                xn = hn[size]
-                i = 0
-                while True:
-                    child = 2 * i + 1
-                    if child >= size:
-                        break
-                    right = child + 1
-                    if right < size and heap_before(
-                        hf[right], hh[right], hn[right], hf[child], hh[child], hn[child]
-                    ):
-                        child = right
-                    if not heap_before(hf[child], hh[child], hn[child], xf, xh, xn):
-                        break
-                    hf[i] = hf[child]
-                    hh[i] = hh[child]
-                    hn[i] = hn[child]
-                    i = child
-                hf[i] = xf
-                hh[i] = xh
-                hn[i] = xn
+            if has_c and (size == 0 or heap_before(cf, ch, cn, hf[0], hh[0], hn[0])):
+                u = cn
+                has_c = False
+            else:
+                u = hn[0]
+                if has_c:
+                    xf = cf
+                    xh = ch
+                    xn = cn
+                    has_c = False
+                else:
+                    size -= 1
+                    xf = hf[size]
+                    xh = hh[size]
+                    xn = hn[size]
+                if size > 0:
+                    i = 0
+                    while True:
+                        child = 2 * i + 1
+                        if child >= size:
+                            break
+                        right = child + 1
+                        if right < size and heap_before(
+                            hf[right], hh[right], hn[right], hf[child], hh[child], hn[child]
+                        ):
+                            child = right
+                        if not heap_before(hf[child], hh[child], hn[child], xf, xh, xn):
+                            break
+                        hf[i] = hf[child]
+                        hh[i] = hh[child]
+                        hn[i] = hn[child]
+                        i = child
+                    hf[i] = xf
+                    hh[i] = xh
+                    hn[i] = xn
             ur = u // w
             uc = u - ur * w
             counters[_TN_EXPANSIONS] += 1
@@ -477,6 +489,18 @@ def _three_neighbor_search(
                 parent[v] = u
                 hv = heuristic(heur, vr, vc, gr, gc)
                 fv = gv + hv
+                any_new = True
+                # As in A*: a new cell waits outside the heap, or displaces a worse waiting one.
+                if not has_c:
+                    cf = fv
+                    ch = hv
+                    cn = v
+                    has_c = True
+                    continue
+                if heap_before(fv, hv, v, cf, ch, cn):
+                    cf, fv = fv, cf
+                    ch, hv = hv, ch
+                    cn, v = v, cn
                 i = size
                 size += 1
                 while i > 0:
@@ -490,7 +514,6 @@ def _three_neighbor_search(
                 hf[i] = fv
                 hh[i] = hv
                 hn[i] = v
-                any_new = True
             if any_new and not fallback:
                 counters[_ROT] += group
                 break
