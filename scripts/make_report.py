@@ -66,6 +66,10 @@ def build(run_dir: Path, table1_dir: Path | None, video: Path | None, out: Path)
                 f"{cell(o['nodes_pct'])} | " + " | ".join(paper) + " |"
             )
         lines.append("")
+        changed = t1.get("config", {}).get("tnapf_options") or {}
+        if changed:
+            pairs = ", ".join(f"{k}={v}" for k, v in changed.items())
+            lines += [f"TNAPF options changed from the paper's: {pairs}.", ""]
         for fig in sorted(table1_dir.glob("figure1*.png")):
             lines += [f"![{fig.stem}]({rel(fig)})", ""]
     return "\n".join(lines) + "\n"

@@ -120,3 +120,10 @@ def test_table1_and_run_figures_and_the_report(tmp_path, recorded):
     assert done.returncode == 0, done.stderr
     report = (run_dir / "report.md").read_text()
     assert "## Table 3" in report and "](paths.png)" in report and "figure11_effects" in report
+    assert "options changed" not in report
+    summary = json.loads((t1 / "table1.json").read_text())
+    summary["config"]["tnapf_options"] = {"heuristic": "octile"}
+    (t1 / "table1.json").write_text(json.dumps(summary))
+    cmd = [sys.executable, str(ROOT / "scripts" / "make_report.py"), str(run_dir), "--table1", str(t1)]
+    assert subprocess.run(cmd, capture_output=True, text=True).returncode == 0
+    assert "TNAPF options changed from the paper's: heuristic=octile." in (run_dir / "report.md").read_text()
