@@ -30,6 +30,9 @@ def run(map_path: Path, scen_path: Path, limit: int | None = None, stride: int =
     invalid = 0
     ratios = []
     t_opt = t_tn = 0.0
+    # The first call of each kernel loads (or compiles) it; keep that out of the search times.
+    for name in ("astar", "tnapf"):
+        plan(np.zeros((2, 2), bool), (0, 0), (1, 1), planner=name)
     for s in scenarios:
         if (s.height, s.width) != grid.shape:
             raise TnapfError(
