@@ -1,0 +1,45 @@
+"""The searches' exact work on real maps, pinned: any change to the open list's order shows here.
+
+The counts follow from the documented order (lower F, then lower H, then lower cell index) and
+were produced unchanged by the previous, lazily-deleting heap, so they belong to the order, not to
+one heap implementation. Each row: (nodes searched, nodes expanded, length in cells).
+"""
+
+import pytest
+
+from tnapf_sim.grid.movingai import read_map
+from tnapf_sim.planning import plan
+
+PINNED = {
+    ("Boston_0_256", (9, 0), (254, 241)): [
+        (14260, 13573, 379.529004),
+        (2791, 1948, 386.600072),
+        (1057, 1149, 438.055916),
+    ],
+    ("Boston_0_256", (227, 4), (7, 181)): [
+        (31800, 31160, 379.156421),
+        (35373, 34673, 400.771645),
+        (6633, 9348, 739.121933),
+    ],
+    ("den312d", (8, 61), (72, 52)): [
+        (1345, 1211, 115.970563),
+        (1035, 885, 115.970563),
+        (853, 1003, 139.669048),
+    ],
+    ("den312d", (11, 57), (67, 57)): [
+        (1517, 1408, 113.656854),
+        (1109, 970, 113.656854),
+        (950, 1062, 133.59798),
+    ],
+}
+RUNS = [("astar", {"heuristic": "octile"}), ("astar", {"heuristic": "manhattan"}), ("tnapf", {})]
+
+
+@pytest.mark.parametrize("name, start, goal", list(PINNED))
+def test_search_work_on_moving_ai_maps_is_pinned(movingai_dir, name, start, goal):
+    grid = read_map(movingai_dir / f"{name}.map")
+    got = []
+    for planner, options in RUNS:
+        r = plan(grid, start, goal, planner=planner, **options)
+        got.append((r.nodes_searched, r.nodes_expanded, round(r.length_cells, 6)))
+    assert got == PINNED[(name, start, goal)]
