@@ -27,7 +27,9 @@ def rollout(env, seed):
 def test_registered_on_import_and_passes_the_env_checker():
     assert ENV_ID in gym.registry and gym.registry[ENV_ID].max_episode_steps == 1200
     env = gym.make(ENV_ID, render_mode="rgb_array")
-    check_env(env.unwrapped, skip_render_check=False)
+    # The action space is in physical units on purpose (docs/env.md); that is the checker's only remark.
+    with pytest.warns(UserWarning, match="symmetric and normalized"):
+        check_env(env.unwrapped, skip_render_check=False)
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == (320, 640, 3) and frame.dtype == np.uint8 and frame.std() > 5
