@@ -28,14 +28,11 @@ def _planners(text: str) -> tuple[str, ...]:
 def _planner_option(text: str) -> tuple[str, str, object]:
     from tnapf_sim.planning import parse_option
 
-    target, _, _ = text.partition("=")
-    planner, dot, _ = target.partition(".")
-    if not dot or not planner.strip():
-        raise argparse.ArgumentTypeError(
-            f"expected PLANNER.NAME=VALUE, e.g. tnapf.heuristic=octile, got {text!r}"
-        )
+    planner, dot, rest = text.partition(".")
     try:
-        name, value = parse_option(text[len(planner) + 1 :])
+        if not dot or not planner.strip() or "=" in planner:
+            raise ValueError(text)
+        name, value = parse_option(rest)
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"expected PLANNER.NAME=VALUE, e.g. tnapf.heuristic=octile, got {text!r}"
