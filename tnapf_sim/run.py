@@ -46,7 +46,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--world", default="corridor", help="a shipped world's name or a world file (default corridor)"
     )
     ap.add_argument(
-        "--planners", type=_planners, default=("astar", "tnapf"), help="comma-separated (default astar,tnapf)"
+        "--planners",
+        type=_planners,
+        default=("global_planner", "tnapf", "astar"),
+        help="comma-separated (default global_planner,tnapf,astar: the paper's A*, its planner, and our "
+        "optimal A* with the octile heuristic)",
     )
     ap.add_argument(
         "--planner-option",

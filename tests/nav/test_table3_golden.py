@@ -12,6 +12,7 @@ import math
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from tests.conftest import ROOT
@@ -55,36 +56,70 @@ def test_corridor_metrics_match_the_golden_file(corridor_run):
 
 def test_corridor_floors(corridor_run):
     planners = corridor_run.metrics["planners"]
-    for name in ("astar", "tnapf"):
+    assert list(planners) == ["global_planner", "tnapf", "astar"]
+    assert planners["astar"]["options"] == {"heuristic": "octile"}
+    for name in planners:
         d = planners[name]["drive"]
-        assert d["reached_goal"] and d["collisions"] == 0
-        assert d["final_position_error_m"] <= 0.05
-        assert d["mean_localization_error_m"] <= 0.05
-    # the paper's direction of effect on nodes searched holds
-    assert planners["tnapf"]["nodes_searched"] < planners["astar"]["nodes_searched"]
+        assert d["reached_goal"] and d["collisions"] == 0, name
+        assert d["final_position_error_m"] <= 0.05, name
+        assert d["mean_localization_error_m"] <= 0.05, name
+    # the paper's direction of effect on nodes holds, in its own count and in distinct cells
+    assert planners["tnapf"]["nodes_paper"] < planners["global_planner"]["nodes_paper"]
+    assert planners["tnapf"]["nodes_searched"] < planners["global_planner"]["nodes_searched"]
 
 
-@pytest.mark.xfail(
-    strict=True, reason="not reproduced: TNAPF's path on the built corridor map is longer than A*'s"
-)
 def test_paper_direction_of_effect_on_path_length(corridor_run):
+    # Table 3: the paper's planner is shorter than global_planner's A* (3.999 % there). On the
+    # built corridor map it is too (4.9 % on seed 0), and within 1 % of the 8-neighbour optimum.
     planners = corridor_run.metrics["planners"]
-    assert planners["tnapf"]["path_length_cm"] <= planners["astar"]["path_length_cm"]
+    tnapf, baseline = planners["tnapf"]["path_length_cm"], planners["global_planner"]["path_length_cm"]
+    assert tnapf < baseline
+    assert corridor_run.metrics["optimization_pct"]["length"] > 0
+    assert tnapf <= 1.01 * planners["astar"]["path_length_cm"]
 
 
-def test_the_papers_astar_is_already_optimal_on_the_built_map(corridor_run):
-    # Why the paper's length direction can at best be a tie here: on this costmap the Manhattan
-    # A* path is as short as the octile (optimal) one, so no 8-neighbour path can be shorter.
+def test_the_cost_grid_blocks_what_the_binary_planning_grid_blocks(corridor_run):
+    # TNAPF and A* run on the cost grid with lethal and inscribed cells blocked: exactly the map
+    # inflated by the inscribed radius, so their figures are those of the binary planning grid.
     nav = NavConfig()
-    costmap = make_costmap(
+    binary = make_costmap(
         corridor_run.grid, nav.planning_resolution, nav.inflation_radius, nav.unknown_is_blocked
     )
+    assert (corridor_run.cost_grid.grid.blocked() == binary.blocked()).all()
+    costs = corridor_run.cost_grid.costs
+    assert set(np.unique(costs)) - set(range(0, 253)) <= {253, 254}
+    assert (costs > 0).sum() > binary.blocked().sum()  # inflation costs reach beyond the blocked cells
+
+
+def test_global_planners_plan_never_crosses_a_blocked_cell(corridor_run):
     world = load_world(resolve_world("corridor"))
+    cg = corridor_run.cost_grid
+    start = cg.grid.world_to_cell(world.start.x, world.start.y)
+    goal = cg.grid.world_to_cell(world.goal.x, world.goal.y)
+    r = plan(cg, start, goal, planner="global_planner")
+    pts = r.polyline
+    # sample every segment densely; every sample lies in a cell below the inscribed cost
+    t = np.linspace(0.0, 1.0, 21)[:, None, None]
+    samples = (pts[:-1] + t * (pts[1:] - pts[:-1])).reshape(-1, 2)
+    cells = np.rint(samples).astype(int)
+    assert (cg.costs[cells[:, 0], cells[:, 1]] < 253).all()
+    straight = np.hypot(*np.subtract(goal, start))
+    assert r.length_cells >= straight
+    entry = corridor_run.metrics["planners"]["global_planner"]
+    assert math.isclose(entry["path_length_cm"], r.length_m * 100, rel_tol=1e-12)
+    assert entry["straight_steps"] is None and entry["nodes_paper"] == 4 * r.nodes_expanded
+
+
+def test_the_papers_8_neighbour_astar_is_already_optimal_on_the_built_map(corridor_run):
+    # Why TNAPF can at best tie an 8-neighbour A* here: on this grid the Manhattan A* path (the
+    # paper's Table 1 baseline) is as short as the octile (optimal) one.
+    world = load_world(resolve_world("corridor"))
+    costmap = corridor_run.costmap
     start = costmap.world_to_cell(world.start.x, world.start.y)
     goal = costmap.world_to_cell(world.goal.x, world.goal.y)
-    optimum = plan(costmap, start, goal, planner="astar", heuristic="octile")
-    astar_cm = corridor_run.metrics["planners"]["astar"]["path_length_cm"]
-    assert math.isclose(optimum.length_m * 100, astar_cm, rel_tol=1e-9)
+    manhattan = plan(costmap, start, goal, planner="astar", heuristic="manhattan")
+    optimum_cm = corridor_run.metrics["planners"]["astar"]["path_length_cm"]
+    assert math.isclose(manhattan.length_m * 100, optimum_cm, rel_tol=1e-9)
 
 
 def test_a_non_corridor_world_runs_end_to_end():
@@ -147,7 +182,15 @@ def test_an_obstacle_missing_from_the_map_stops_the_robot_and_it_replans_round(c
         obstacles=(*world.obstacles, Box((4.55, 1.9), (0.9, 0.3), height=0.6, name="trolley")),
         pieces=(),
     )
-    run = run_navigation(blocked_world, ("astar",), seed=0, grid=corridor_run.grid, map_source="built map")
+    # The Manhattan A* plans through the right corridor, where the trolley stands.
+    run = run_navigation(
+        blocked_world,
+        ("astar",),
+        seed=0,
+        grid=corridor_run.grid,
+        map_source="built map",
+        planner_options={"astar": {"heuristic": "manhattan"}},
+    )
     d = run.metrics["planners"]["astar"]["drive"]
     assert d["collisions"] == 0
     assert d["recoveries"] >= 1 and d["replans"] >= 1

@@ -15,9 +15,19 @@ from tnapf_sim.planning import planner_options
 
 
 def test_registry_lists_the_planners():
-    assert {"astar", "dijkstra", "tnapf"} <= set(available_planners())
+    assert {"astar", "dijkstra", "tnapf", "global_planner"} <= set(available_planners())
     assert planner_options("astar")["heuristic"] == "manhattan"
-    assert planner_options("tnapf")["gain"] == 5.0
+    # the paper's reading by default: whole regions, the Figure 5 chain, every area on the line
+    tn = planner_options("tnapf")
+    assert (tn["region_radius"], tn["local_search"], tn["line"], tn["heuristic"]) == (
+        None,
+        "chain",
+        "supercover",
+        "manhattan",
+    )
+    gp = planner_options("global_planner")
+    assert (gp["expander"], gp["potential"], gp["path"]) == ("astar", "quadratic", "gradient")
+    assert (gp["lethal_cost"], gp["neutral_cost"], gp["cost_factor"]) == (253, 50, 3.0)
 
 
 def test_occupancy_grid_resolution_scales_length_and_unknown_blocks():
@@ -71,7 +81,14 @@ def test_manhattan_astar_is_not_optimal_but_octile_is():
             UnknownOptionError,
             "did you mean 'octile'",
         ),
-        (np.zeros((3, 3)), (0, 0), (2, 2), {"planner": "tnapf", "gain": -1}, UnknownOptionError, "positive"),
+        (
+            np.zeros((3, 3)),
+            (0, 0),
+            (2, 2),
+            {"planner": "tnapf", "region_radius": -1},
+            UnknownOptionError,
+            "non-negative",
+        ),
         (
             np.zeros((3, 3)),
             (0, 0),
@@ -112,7 +129,7 @@ def test_command_line_options_parse_to_typed_values():
         for t in (
             "heuristic=octile",
             "region_radius=4",
-            "gain=2.5",
+            "local_search=open_list",
             "rectangles=false",
             "max_iterations=none",
         )
@@ -120,11 +137,12 @@ def test_command_line_options_parse_to_typed_values():
     assert parsed == {
         "heuristic": "octile",
         "region_radius": 4,
-        "gain": 2.5,
+        "local_search": "open_list",
         "rectangles": False,
         "max_iterations": None,
     }
     assert resolve_options("tnapf", parsed)["region_radius"] == 4
-    for bad in ("heuristic", "=3", "gain="):
+    assert parse_option("cost_factor=2.5") == ("cost_factor", 2.5)
+    for bad in ("heuristic", "=3", "line="):
         with pytest.raises(ValueError, match="NAME=VALUE"):
             parse_option(bad)

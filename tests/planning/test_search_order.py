@@ -2,37 +2,49 @@
 
 The counts follow from the documented order (lower F, then lower H, then lower cell index) and
 were produced unchanged by the previous, lazily-deleting heap, so they belong to the order, not to
-one heap implementation. Each row: (nodes searched, nodes expanded, length in cells).
+one heap implementation. The chain search's figures pin its candidate order (along the pose
+vector, then left, then right; lower F, then lower H). Each row: (nodes searched, nodes expanded,
+length in cells).
 """
 
 import pytest
 
 from tnapf_sim.grid.movingai import read_map
 from tnapf_sim.planning import plan
+from tnapf_sim.planning.planners import TNAPF_LEGACY_OPTIONS
 
 PINNED = {
     ("Boston_0_256", (9, 0), (254, 241)): [
         (14260, 13573, 379.529004),
         (2791, 1948, 386.600072),
         (1057, 1149, 438.055916),
+        (40134, 47103, 546.984848),
     ],
     ("Boston_0_256", (227, 4), (7, 181)): [
         (31800, 31160, 379.156421),
         (35373, 34673, 400.771645),
         (6633, 9348, 739.121933),
+        (3610, 3294, 593.582828),
     ],
     ("den312d", (8, 61), (72, 52)): [
         (1345, 1211, 115.970563),
         (1035, 885, 115.970563),
         (853, 1003, 139.669048),
+        (307, 186, 141.811183),
     ],
     ("den312d", (11, 57), (67, 57)): [
         (1517, 1408, 113.656854),
         (1109, 970, 113.656854),
         (950, 1062, 133.59798),
+        (471, 355, 132.669048),
     ],
 }
-RUNS = [("astar", {"heuristic": "octile"}), ("astar", {"heuristic": "manhattan"}), ("tnapf", {})]
+RUNS = [
+    ("astar", {"heuristic": "octile"}),
+    ("astar", {"heuristic": "manhattan"}),
+    ("tnapf", TNAPF_LEGACY_OPTIONS),  # the open list, with the earlier interpretation's options
+    ("tnapf", {}),  # the paper's reading: the Figure 5 chain, whole regions, the supercover line
+]
 
 
 @pytest.mark.parametrize("name, start, goal", list(PINNED))

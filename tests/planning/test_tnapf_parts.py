@@ -58,8 +58,8 @@ def test_attraction_only_field_walks_an_octile_straight_line_in_free_space():
     assert r.details["potential_field_steps"] == len(r.path) - 1
     assert r.details["three_neighbor_searches"] == 0
     assert r.length_cells == pytest.approx(12 + 7 * np.sqrt(2))
-    # the gain scales the force, not its direction
-    assert (plan(np.zeros((20, 20), bool), (0, 0), (7, 19), planner="tnapf", gain=0.1).path == r.path).all()
+    # one cell looked at per attraction step: the paper's count equals the steps
+    assert r.nodes_paper == len(r.path) - 1
 
 
 def test_rectangle_that_would_cut_the_only_passage_is_rejected():

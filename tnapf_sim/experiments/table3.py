@@ -5,9 +5,20 @@ from __future__ import annotations
 import math
 
 from tnapf_sim.experiments.stats import mean_ci
-from tnapf_sim.nav.pipeline import PAPER_TABLE3
+from tnapf_sim.nav.pipeline import BASELINE, PAPER_TABLE3
 
-ROW_NAMES = {"astar": "A* (Manhattan)", "tnapf": "proposed (TNAPF)"}
+ROW_NAMES = {
+    "global_planner": "A* (ROS global_planner)",
+    "tnapf": "proposed (TNAPF)",
+    "astar": "A* (8-neighbour)",
+}
+
+
+def row_name(name: str, entry: dict | None = None) -> str:
+    if name == "astar" and entry is not None:
+        heuristic = entry.get("options", {}).get("heuristic", "manhattan")
+        return "A* (octile, optimal)" if heuristic == "octile" else f"A* ({heuristic})"
+    return ROW_NAMES.get(name, name)
 
 
 def _f(value, fmt: str, missing: str = "-") -> str:
@@ -27,22 +38,28 @@ def format_run(metrics: dict) -> str:
         f"Table 3 - world {metrics['world']}, seed {metrics['seed']} "
         f"(paper: TurtleBot 2, 5.5 x 6 m corridor{where})"
     )
-    lines.append(f"{'':26}{'path length (cm)':>24}{'search time (s)':>24}{'nodes searched':>16}")
-    lines.append(f"{'':26}{'paper':>12}{'ours':>12}{'paper':>12}{'ours':>12}{'ours':>16}")
+    lines.append(
+        f"{'':26}{'path length (cm)':>24}{'search time (s)':>24}{'nodes (paper count)':>20}"
+        f"{'nodes (cells)':>14}"
+    )
+    lines.append(f"{'':26}{'paper':>12}{'ours':>12}{'paper':>12}{'ours':>12}{'ours':>20}{'ours':>14}")
     for name, p in metrics["planners"].items():
         paper = PAPER_TABLE3.get(name, {})
         lines.append(
-            f"{ROW_NAMES.get(name, name):26}{_f(paper.get('path_length_cm'), '.3f'):>12}"
+            f"{row_name(name, p):26}{_f(paper.get('path_length_cm'), '.3f'):>12}"
             f"{_f(p.get('path_length_cm'), '.3f'):>12}{_f(paper.get('planning_time_s'), '.3f'):>12}"
-            f"{_f(p.get('planning_time_s'), '.6f'):>12}{_f(p.get('nodes_searched'), 'd'):>16}"
+            f"{_f(p.get('planning_time_s'), '.6f'):>12}{_f(p.get('nodes_paper'), 'd'):>20}"
+            f"{_f(p.get('nodes_searched'), 'd'):>14}"
         )
     opt = metrics.get("optimization_pct")
     if opt:
         po = PAPER_TABLE3["optimization_pct"]
         lines.append(
             f"{'optimization effect (%)':26}{po['length']:>12.3f}{_f(opt['length'], '.3f'):>12}"
-            f"{po['time']:>12.3f}{_f(opt['time'], '.3f'):>12}{_f(opt['nodes'], '.1f'):>16}"
+            f"{po['time']:>12.3f}{_f(opt['time'], '.3f'):>12}{_f(opt.get('nodes_paper'), '.1f'):>20}"
+            f"{_f(opt['nodes'], '.1f'):>14}"
         )
+        lines.append(f"{'':26}(TNAPF against {row_name(BASELINE)}, as in the paper)")
     lines.append("")
     lines.append(
         f"{'drive':26}{'reached':>8}{'collisions':>11}{'final err (m)':>14}{'loc err mean/max (m)':>22}"
@@ -51,11 +68,11 @@ def format_run(metrics: dict) -> str:
     for name, p in metrics["planners"].items():
         d = p.get("drive")
         if not d:
-            lines.append(f"{ROW_NAMES.get(name, name):26}  not driven: {p.get('reason') or 'no path'}")
+            lines.append(f"{row_name(name, p):26}  not driven: {p.get('reason') or 'no path'}")
             continue
         reached = "yes" if d["reached_goal"] else f"no ({d['reason']})"
         lines.append(
-            f"{ROW_NAMES.get(name, name):26}{reached:>8}{d['collisions']:>11d}"
+            f"{row_name(name, p):26}{reached:>8}{d['collisions']:>11d}"
             f"{d['final_position_error_m']:>14.3f}"
             f"{d['mean_localization_error_m']:>12.3f} / {d['max_localization_error_m']:.3f}"
             f"{d['cross_track_rmse_m']:>12.3f}{d['driven_length_cm']:>12.1f}"
@@ -78,7 +95,7 @@ def format_run(metrics: dict) -> str:
         f"planning grid {c['resolution']:g} m, inflation {c['inflation_radius_m']:g} m, "
         f"smoothing {metrics['smoothing']}; times are medians of repeated calls after a warm-up"
     )
-    changed = {name: p["options"] for name, p in metrics["planners"].items() if p.get("options")}
+    changed = {name: p["overrides"] for name, p in metrics["planners"].items() if p.get("overrides")}
     if changed:
         lines.append(
             "planner options changed from the paper's: "
@@ -87,7 +104,8 @@ def format_run(metrics: dict) -> str:
             )
         )
     lines.append(
-        "the paper's times are ROS global_planner seconds on a netbook, ours compiled: compare the % only"
+        "the paper's times are ROS seconds on a netbook, ours compiled: compare the % only; paper count: "
+        "8 per 8-neighbour expansion, 4 per global_planner expansion, 3 per three-neighbour look"
     )
     return "\n".join(lines)
 
@@ -113,6 +131,8 @@ def summarize_runs(runs: list[dict]) -> dict:
             "nodes_searched": mean_ci(
                 [e["nodes_searched"] for e in entries if e["nodes_searched"] is not None]
             ),
+            "nodes_paper": mean_ci([e["nodes_paper"] for e in entries if e.get("nodes_paper") is not None]),
+            "label": row_name(name, entries[0]),
             "final_position_error_m": mean_ci([d["final_position_error_m"] for d in drives]),
             "max_final_position_error_m": max((d["final_position_error_m"] for d in drives), default=None),
             "mean_localization_error_m": mean_ci([d["mean_localization_error_m"] for d in drives]),
@@ -129,7 +149,8 @@ def summarize_runs(runs: list[dict]) -> dict:
     opts = [r["optimization_pct"] for r in runs if r.get("optimization_pct")]
     if opts:
         summary["optimization_pct"] = {
-            k: mean_ci([o[k] for o in opts if o[k] is not None]) for k in ("length", "time", "nodes")
+            k: mean_ci([o[k] for o in opts if o.get(k) is not None])
+            for k in ("length", "time", "nodes", "nodes_paper")
         }
     return summary
 
@@ -138,24 +159,28 @@ def format_summary(summary: dict) -> str:
     n = len(summary["seeds"])
     lines = [f"over {n} seeds ({summary['seeds'][0]}..{summary['seeds'][-1]}): mean +- 95 % CI"]
     lines.append(
-        f"{'':26}{'reached':>9}{'collisions':>11}{'path (cm)':>18}{'nodes':>14}{'final err (m)':>18}"
+        f"{'':26}{'reached':>9}{'collisions':>11}{'path (cm)':>18}{'nodes (paper)':>18}{'final err (m)':>18}"
         f"{'max final':>10}{'loc err (m)':>18}{'max loc':>9}"
     )
-    for name, s in summary["planners"].items():
+    for s in summary["planners"].values():
 
         def ci(d, fmt):
             return f"{d['mean']:{fmt}} +- {d['ci']:{fmt}}" if d["n"] else "-"
 
         lines.append(
-            f"{ROW_NAMES.get(name, name):26}{s['reached_goal']:>4d}/{s['runs']:<4d}{s['collisions']:>11d}"
-            f"{ci(s['path_length_cm'], '.1f'):>18}{ci(s['nodes_searched'], '.1f'):>14}"
+            f"{s['label']:26}{s['reached_goal']:>4d}/{s['runs']:<4d}{s['collisions']:>11d}"
+            f"{ci(s['path_length_cm'], '.1f'):>18}{ci(s['nodes_paper'], '.1f'):>18}"
             f"{ci(s['final_position_error_m'], '.3f'):>18}{_f(s['max_final_position_error_m'], '.3f'):>10}"
             f"{ci(s['mean_localization_error_m'], '.3f'):>18}{_f(s['max_localization_error_m'], '.3f'):>9}"
         )
     if "optimization_pct" in summary:
         o = summary["optimization_pct"]
         lines.append(
-            "optimization effect of TNAPF vs A* (%): "
-            + ", ".join(f"{k} {o[k]['mean']:.2f} +- {o[k]['ci']:.2f}" for k in ("length", "time", "nodes"))
+            f"optimization effect of TNAPF vs {row_name(BASELINE)} (%): "
+            + ", ".join(
+                f"{k} {o[k]['mean']:.2f} +- {o[k]['ci']:.2f}"
+                for k in ("length", "time", "nodes", "nodes_paper")
+                if o[k]["n"]
+            )
         )
     return "\n".join(lines)

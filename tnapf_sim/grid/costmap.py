@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
 
 from tnapf_sim.errors import GridError
 from tnapf_sim.grid.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
@@ -48,3 +50,113 @@ def make_costmap(
     as a point. The radius is the robot's (0.176 m for the Kobuki) plus a safety margin.
     """
     return resample(grid, resolution).inflate(inflation_radius, unknown_is_blocked=unknown_is_blocked)
+
+
+#: costmap_2d's cost values (costmap_2d/cost_values.h).
+FREE_SPACE = 0
+INSCRIBED_INFLATED_OBSTACLE = 253
+LETHAL_OBSTACLE = 254
+NO_INFORMATION = 255
+
+
+@dataclass(frozen=True, eq=False)
+class CostGrid:
+    """A ROS costmap_2d-style cost grid beside its binary view.
+
+    Attributes:
+        costs: ``(H, W)`` uint8 in costmap_2d's values: 0 free, 1-252 inflation, 253 inscribed,
+            254 lethal, 255 unknown; indexed ``[row, col]`` like ``grid``.
+        grid: the binary view with the same geometry: a cell is OCCUPIED when its cost is 253 or
+            254 (where a point robot would touch an obstacle), UNKNOWN when 255, FREE otherwise.
+            This is the grid the binary planners search: lethal and inscribed cells blocked, as a
+            replacement of global_planner's expander sees them.
+        inscribed_radius, inflation_radius, cost_scaling_factor: how it was inflated (m, m, 1/m).
+    """
+
+    costs: np.ndarray
+    grid: OccupancyGrid
+    inscribed_radius: float = 0.0
+    inflation_radius: float = 0.0
+    cost_scaling_factor: float = 0.0
+
+    @property
+    def resolution(self) -> float:
+        return self.grid.resolution
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.grid.shape
+
+    @classmethod
+    def from_blocked(cls, blocked: np.ndarray, resolution: float = 1.0) -> CostGrid:
+        """Blocked cells lethal, the rest free: no inflation (for small hand-made maps)."""
+        blocked = np.asarray(blocked, dtype=bool)
+        costs = np.where(blocked, LETHAL_OBSTACLE, FREE_SPACE).astype(np.uint8)
+        return cls(costs, OccupancyGrid.from_blocked(blocked, resolution=resolution))
+
+
+def inflation_cost(distance_m: np.ndarray, inscribed_radius: float, cost_scaling_factor: float) -> np.ndarray:
+    """costmap_2d's inflation cost of a cell at ``distance_m`` from the nearest lethal cell.
+
+    0 m: lethal (254); up to the inscribed radius: 253; beyond it
+    ``int(252 * exp(-cost_scaling_factor * (d - inscribed_radius)))``, truncated as costmap_2d's
+    cast to unsigned char does.
+    """
+    d = np.asarray(distance_m, dtype=float)
+    decay = np.floor(
+        (INSCRIBED_INFLATED_OBSTACLE - 1) * np.exp(-cost_scaling_factor * (d - inscribed_radius))
+    )
+    cost = np.where(d <= inscribed_radius + 1e-9, INSCRIBED_INFLATED_OBSTACLE, decay)
+    return np.where(d == 0, LETHAL_OBSTACLE, cost).astype(np.uint8)
+
+
+def make_cost_grid(
+    grid: OccupancyGrid,
+    resolution: float = 0.1,
+    inscribed_radius: float = 0.25,
+    inflation_radius: float = 0.55,
+    cost_scaling_factor: float = 10.0,
+    unknown_is_blocked: bool = True,
+) -> CostGrid:
+    """A costmap_2d-style cost grid of ``grid`` resampled to ``resolution``.
+
+    Occupied cells are lethal (254). Every other known cell whose centre lies within
+    ``inflation_radius`` of a lethal cell centre gets costmap_2d's inflation cost
+    (:func:`inflation_cost`): 253 within ``inscribed_radius``, exponential decay beyond. Like
+    costmap_2d's inflation layer, a cell is inflated out to ``ceil(inflation_radius /
+    resolution)`` cells and the decay is evaluated at the centre-to-centre distance.
+
+    Unknown cells are lethal when ``unknown_is_blocked`` (so that every planner sees the same
+    blocked cells as the binary planning grid), else 255 (NO_INFORMATION).
+
+    Raises:
+        GridError: a radius or factor that is negative or not finite, or an inflation radius below
+            the inscribed radius.
+    """
+    for name, value in (
+        ("inscribed_radius", inscribed_radius),
+        ("inflation_radius", inflation_radius),
+        ("cost_scaling_factor", cost_scaling_factor),
+    ):
+        if not math.isfinite(value) or value < 0:
+            raise GridError(f"{name} must be a non-negative number, got {value}")
+    if inflation_radius < inscribed_radius:
+        raise GridError(
+            f"inflation_radius {inflation_radius:g} m must be at least the inscribed radius "
+            f"{inscribed_radius:g} m"
+        )
+    coarse = resample(grid, resolution)
+    lethal = coarse.occupied | (coarse.unknown if unknown_is_blocked else False)
+    costs = np.full(coarse.shape, FREE_SPACE, np.uint8)
+    if lethal.any():
+        distance = ndimage.distance_transform_edt(~lethal, sampling=coarse.resolution)
+        reach = math.ceil(inflation_radius / coarse.resolution - 1e-9) * coarse.resolution
+        near = distance <= reach + 1e-9
+        costs[near] = inflation_cost(distance[near], inscribed_radius, cost_scaling_factor)
+    if not unknown_is_blocked:
+        costs[coarse.unknown] = NO_INFORMATION
+    cells = np.where(
+        coarse.unknown, UNKNOWN, np.where(costs >= INSCRIBED_INFLATED_OBSTACLE, OCCUPIED, FREE)
+    ).astype(np.uint8)
+    binary = coarse.with_cells(cells)
+    return CostGrid(costs, binary, inscribed_radius, inflation_radius, cost_scaling_factor)

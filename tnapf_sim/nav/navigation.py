@@ -10,6 +10,7 @@ import numpy as np
 
 from tnapf_sim.control.collision_monitor import CollisionMonitorConfig, must_stop, slow_down
 from tnapf_sim.control.pure_pursuit import GoalChecker, PurePursuitConfig, RegulatedPurePursuit
+from tnapf_sim.grid.costmap import LETHAL_OBSTACLE, CostGrid
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.localization.map_matcher import MapLocalizer, MatcherConfig
 from tnapf_sim.planning import plan
@@ -26,6 +27,11 @@ class NavConfig:
     Attributes:
         planning_resolution: planning grid cell (m); the paper's Figure 16 uses 0.1.
         inflation_radius: obstacles grow by this (m): the Kobuki's 0.176 m radius plus a margin.
+            It is the cost grid's inscribed radius: cells this near an obstacle cost 253, so a
+            binary planner (which blocks 253 and 254) sees exactly the obstacles grown by it.
+        cost_inflation_radius: how far costmap_2d-style inflation costs reach (m; costmap_2d's
+            default 0.55).
+        cost_scaling_factor: the decay of those costs (1/m; costmap_2d's default 10).
         unknown_is_blocked: plan only through cells the map knows to be free.
         smoothing: "none" or "shortcut" (line-of-sight pruning), applied to every planner alike.
         planning_repeats: timed calls per planner after one warm-up; the median is reported.
@@ -36,6 +42,8 @@ class NavConfig:
 
     planning_resolution: float = 0.1
     inflation_radius: float = 0.25
+    cost_inflation_radius: float = 0.55
+    cost_scaling_factor: float = 10.0
     unknown_is_blocked: bool = True
     smoothing: str = "none"
     planning_repeats: int = 5
@@ -56,6 +64,8 @@ class NavConfig:
         for name in (
             "planning_resolution",
             "inflation_radius",
+            "cost_inflation_radius",
+            "cost_scaling_factor",
             "max_drive_time",
             "backoff_distance",
             "backoff_speed",
@@ -141,8 +151,12 @@ def drive(
     sim_config: SimConfig,
     seed: int,
     observer=None,
+    costs: np.ndarray | None = None,
 ) -> DriveOutcome:
     """Drive from the world's start along ``waypoints`` to its goal; every loop is bounded.
+
+    ``costs`` (the cost grid's values, if the run has one) let a replan of a cost-aware planner
+    see the inflation costs too, with what the robot found added as lethal cells.
 
     ``observer``, if given, is called after every control step as
     ``observer(sim, true_pose, estimate, last_scan, command)``; it must only look (a video
@@ -173,7 +187,7 @@ def drive(
                 command = Twist2D(-config.backoff_speed, 0.0)
                 backoff_steps -= 1
                 if backoff_steps == 0:
-                    new = _replan(costmap, estimate, goal, planner, planner_options, config, blocked)
+                    new = _replan(costmap, estimate, goal, planner, planner_options, config, blocked, costs)
                     replans += 1
                     if new is None:
                         reason = "replanning_failed"
@@ -296,15 +310,17 @@ def nearest_free_cell(blocked: np.ndarray, cell: tuple[int, int], max_cells: int
     return best
 
 
-def _replan(costmap, estimate, goal, planner, options, config, blocked) -> np.ndarray | None:
+def _replan(costmap, estimate, goal, planner, options, config, blocked, costs=None) -> np.ndarray | None:
     """A new path from the estimated pose; None when there is none."""
     start = nearest_free_cell(blocked, costmap.world_to_cell(estimate.x, estimate.y), 3)
     goal_cell = costmap.world_to_cell(goal.x, goal.y)
     if start is None:
         return None
     grid = OccupancyGrid.from_blocked(blocked, costmap.resolution, costmap.origin)
+    if costs is not None:
+        grid = CostGrid(np.where(blocked, LETHAL_OBSTACLE, costs).astype(np.uint8), grid)
     result = plan(grid, start, goal_cell, planner=planner, **options)
     if not result.success:
         return None
-    cells = smooth(result.path, blocked, config.smoothing)
+    cells = smooth(result.points(), blocked, config.smoothing)
     return cells_to_waypoints(costmap, cells, estimate, goal)

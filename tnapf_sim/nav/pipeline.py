@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from tnapf_sim.errors import PlanningError, TnapfError, UnknownOptionError
-from tnapf_sim.grid.costmap import make_costmap
+from tnapf_sim.grid.costmap import CostGrid, make_cost_grid
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.mapping_run import run_mapping
 from tnapf_sim.nav.navigation import DriveOutcome, NavConfig, cells_to_waypoints, drive
@@ -21,11 +21,18 @@ from tnapf_sim.slam import GmappingConfig
 from tnapf_sim.slam.quality import map_quality
 from tnapf_sim.world import WorldSpec, rasterize_like
 
-DEFAULT_PLANNERS = ("astar", "tnapf")
+#: Table 3's rows: the paper's A* (ROS global_planner on the cost grid), the paper's planner on
+#: the same grid (lethal and inscribed cells blocked, as a replacement of global_planner's
+#: expander sees them), and our optimal 8-neighbour A* for reference.
+DEFAULT_PLANNERS = ("global_planner", "tnapf", "astar")
+#: Options a Table 3 row runs with unless told otherwise: the reference A* is the optimal one.
+ROW_OPTIONS = {"astar": {"heuristic": "octile"}}
+#: The row the paper's planner is compared against, as in the paper.
+BASELINE = "global_planner"
 
 #: The paper's Table 3 (TurtleBot 2 in its 5.5 x 6 m corridor, ROS global_planner, 0.1 m grid).
 PAPER_TABLE3 = {
-    "astar": {"path_length_cm": 686.140, "planning_time_s": 6.785},
+    "global_planner": {"path_length_cm": 686.140, "planning_time_s": 6.785},
     "tnapf": {"path_length_cm": 658.698, "planning_time_s": 6.018},
     "optimization_pct": {"length": 3.999, "time": 11.304},
 }
@@ -45,6 +52,7 @@ class NavigationRun:
     paths: dict[str, np.ndarray] = field(default_factory=dict)
     drives: dict[str, DriveOutcome] = field(default_factory=dict)
     mapping: object | None = None  # the MappingResult when the map was built in this run
+    cost_grid: CostGrid | None = None  # the costmap_2d-style grid the planners ran on
 
 
 def optimization_pct(base: dict, proposed: dict) -> dict:
@@ -56,7 +64,12 @@ def optimization_pct(base: dict, proposed: dict) -> dict:
             return None
         return 100.0 * (b - p) / b
 
-    return {"length": pct("path_length_cm"), "time": pct("planning_time_s"), "nodes": pct("nodes_searched")}
+    return {
+        "length": pct("path_length_cm"),
+        "time": pct("planning_time_s"),
+        "nodes": pct("nodes_searched"),
+        "nodes_paper": pct("nodes_paper"),
+    }
 
 
 def _check_map_fits(grid: OccupancyGrid, world: WorldSpec, source: str) -> None:
@@ -101,7 +114,9 @@ def run_navigation(
     """Map (unless ``grid`` is given), then plan and drive with each planner; every figure in one dict.
 
     ``planner_options`` maps a planner name to options that override its defaults (the paper's
-    settings), e.g. ``{"tnapf": {"heuristic": "octile"}}``; each planner's entry records them.
+    settings, and :data:`ROW_OPTIONS`), e.g. ``{"tnapf": {"heuristic": "octile"}}``; each
+    planner's entry records what it ran with (``options``) and what was overridden
+    (``overrides``).
 
     Raises:
         UnknownPlannerError: a planner name is not registered.
@@ -118,7 +133,7 @@ def run_navigation(
             )
     for name in planners:
         # Unknown names and bad options raise here, before mapping, with the closest valid name.
-        resolve_options(name, overrides.get(name, {}))
+        resolve_options(name, {**ROW_OPTIONS.get(name, {}), **overrides.get(name, {})})
     mapping = None
     if grid is None:
         mapping = run_mapping(world, seed=seed, sim_config=sim_config, slam_config=slam_config)
@@ -143,9 +158,15 @@ def run_navigation(
             "iou_free": quality.get("iou_free"),
             "ate_m": None,
         }
-    costmap = make_costmap(
-        grid, config.planning_resolution, config.inflation_radius, config.unknown_is_blocked
+    cost_grid = make_cost_grid(
+        grid,
+        config.planning_resolution,
+        inscribed_radius=config.inflation_radius,
+        inflation_radius=max(config.cost_inflation_radius, config.inflation_radius),
+        cost_scaling_factor=config.cost_scaling_factor,
+        unknown_is_blocked=config.unknown_is_blocked,
     )
+    costmap = cost_grid.grid
     blocked = costmap.blocked(config.unknown_is_blocked)
     start = costmap.world_to_cell(world.start.x, world.start.y)
     goal = costmap.world_to_cell(world.goal.x, world.goal.y)
@@ -156,23 +177,25 @@ def run_navigation(
         "costmap": {
             "resolution": costmap.resolution,
             "inflation_radius_m": config.inflation_radius,
+            "cost_inflation_radius_m": cost_grid.inflation_radius,
+            "cost_scaling_factor": cost_grid.cost_scaling_factor,
             "unknown_is_blocked": config.unknown_is_blocked,
             "shape": list(costmap.shape),
         },
         "smoothing": config.smoothing,
         "planners": {},
     }
-    run = NavigationRun(metrics, grid, costmap, mapping=mapping)
+    run = NavigationRun(metrics, grid, costmap, mapping=mapping, cost_grid=cost_grid)
     for name in planners:
-        options = overrides.get(name, {})
-        entry: dict = {"planner": name, "options": options}
+        options = {**ROW_OPTIONS.get(name, {}), **overrides.get(name, {})}
+        entry: dict = {"planner": name, "options": options, "overrides": overrides.get(name, {})}
         try:
             result, median_time = plan_and_time(
-                costmap, start, goal, name, config.planning_repeats, **options
+                cost_grid, start, goal, name, config.planning_repeats, **options
             )
         except PlanningError as exc:  # start or goal blocked on the costmap, outside it...
             entry.update(success=False, reason=str(exc), path_length_cm=None, planning_time_s=None,
-                         nodes_searched=None, drive=None)  # fmt: skip
+                         nodes_searched=None, nodes_paper=None, drive=None)  # fmt: skip
             metrics["planners"][name] = entry
             continue
         entry.update(
@@ -182,12 +205,16 @@ def run_navigation(
             planning_time_s=median_time,
             nodes_searched=int(result.nodes_searched),
             nodes_expanded=int(result.nodes_expanded),
+            nodes_paper=int(result.nodes_paper),
+            straight_steps=result.straight_steps,
+            diagonal_steps=result.diagonal_steps,
+            monotone=bool(result.monotone),
         )
         if not result.success:
             entry["drive"] = None
             metrics["planners"][name] = entry
             continue
-        cells = smooth(result.path, blocked, config.smoothing)
+        cells = smooth(result.points(), blocked, config.smoothing)
         waypoints = cells_to_waypoints(costmap, cells, world.start, world.goal)
         entry["waypoints"] = len(waypoints)
         entry["smoothed_length_cm"] = 100.0 * float(
@@ -197,14 +224,26 @@ def run_navigation(
         if recorder is not None:  # anything with begin_drive() and on_step(), e.g. viz.RunRecorder
             recorder.begin_drive(name, grid, costmap, waypoints, dict(result.details))
             observer = recorder.on_step
-        outcome = drive(world, grid, costmap, waypoints, name, options, config, sim_config, seed, observer)
+        outcome = drive(
+            world,
+            grid,
+            costmap,
+            waypoints,
+            name,
+            options,
+            config,
+            sim_config,
+            seed,
+            observer,
+            cost_grid.costs,
+        )
         entry["drive"] = outcome.metrics()
         run.paths[name] = waypoints
         run.drives[name] = outcome
         metrics["planners"][name] = entry
-    if "astar" in metrics["planners"] and "tnapf" in metrics["planners"]:
+    if BASELINE in metrics["planners"] and "tnapf" in metrics["planners"]:
         metrics["optimization_pct"] = optimization_pct(
-            metrics["planners"]["astar"], metrics["planners"]["tnapf"]
+            metrics["planners"][BASELINE], metrics["planners"]["tnapf"]
         )
     metrics["paper"] = PAPER_TABLE3
     return run

@@ -39,6 +39,8 @@ COUNTERS = (
     "attraction_blocked",
     "loops_removed",
     "iterations",
+    "nodes_paper",
+    "chain_backoffs",
 )
 (
     _APF,
@@ -53,7 +55,9 @@ COUNTERS = (
     _APF_BLOCKED,
     _LOOPS,
     _ITER,
-) = range(12)
+    _PAPER,
+    _BACKOFF,
+) = range(14)
 
 # Three-neighbour candidates relative to the pose direction: along it first, then left, then
 # right, so equal F values are broken the same way on every run.
@@ -81,6 +85,47 @@ def _first_blocked_on_line(work, r0, c0, r1, c1):
         if work[r, c] != 0:
             return r, c
     return -1, -1
+
+
+@njit(cache=True)
+def _supercover_line(r0, c0, r1, c1, out_r, out_c):
+    """Every cell after (r0, c0) that the segment between the two cell centres passes through.
+
+    Where the segment runs exactly through a cell corner, both cells beside the corner are taken
+    too: the line touches them, and a robot on it would clip them. Returns the number of cells.
+    """
+    nr = abs(r1 - r0)
+    nc = abs(c1 - c0)
+    sr = 1 if r1 > r0 else -1
+    sc = 1 if c1 > c0 else -1
+    r = r0
+    c = c0
+    ir = 0
+    ic = 0
+    m = 0
+    while ir < nr or ic < nc:
+        # Which cell edge the segment crosses next: compare (ic + 1/2) / nc with (ir + 1/2) / nr.
+        decision = (1 + 2 * ic) * nr - (1 + 2 * ir) * nc
+        if decision == 0:
+            out_r[m] = r
+            out_c[m] = c + sc
+            out_r[m + 1] = r + sr
+            out_c[m + 1] = c
+            m += 2
+            r += sr
+            c += sc
+            ir += 1
+            ic += 1
+        elif decision < 0:
+            c += sc
+            ic += 1
+        else:
+            r += sr
+            ir += 1
+        out_r[m] = r
+        out_c[m] = c
+        m += 1
+    return m
 
 
 @njit(cache=True)
@@ -349,6 +394,46 @@ def _remove_loops(buf, length, n_cells, width):
 
 
 @njit(cache=True)
+def _cut_adjacent_loops(path, work, policy, n_cells, width):
+    """Cut every loop that brings the path back next to a cell it has passed.
+
+    From each kept cell the path goes straight to the last later cell that is a legal 8-neighbour
+    of it, dropping the cells in between. The path has no repeated cell (see _remove_loops), so
+    each cell's position is unique. Returns the new path and how many loops were cut.
+    """
+    length = path.shape[0]
+    pos = np.full(n_cells, -1, np.int64)
+    for i in range(length):
+        pos[path[i, 0] * width + path[i, 1]] = i
+    h = work.shape[0]
+    out = np.empty((length, 2), np.int64)
+    m = 0
+    cuts = 0
+    i = 0
+    while True:
+        r = path[i, 0]
+        c = path[i, 1]
+        out[m, 0] = r
+        out[m, 1] = c
+        m += 1
+        if i == length - 1:
+            break
+        best = i + 1
+        for k in range(8):
+            nr = r + DR[k]
+            nc = c + DC[k]
+            if nr < 0 or nr >= h or nc < 0 or nc >= width:
+                continue
+            j = pos[nr * width + nc]
+            if j > best and diagonal_allowed(work, r, c, k, policy):
+                best = j
+        if best > i + 1:
+            cuts += 1
+        i = best
+    return out[:m].copy(), cuts
+
+
+@njit(cache=True)
 def _three_neighbor_search(
     work,
     switching,
@@ -369,6 +454,7 @@ def _three_neighbor_search(
     evals,
     counters,
     max_iter,
+    exit_nearer,
 ):
     """Three-neighbour A* from the entry cell until it leaves the switching area nearer the goal.
 
@@ -453,7 +539,11 @@ def _three_neighbor_search(
             counters[_TN_EXPANSIONS] += 1
             if ur == gr and uc == gc:
                 return u
-            if u != entry and not switching[ur, uc] and _euclid(ur, uc, gr, gc) < d_entry:
+            if (
+                u != entry
+                and not switching[ur, uc]
+                and (not exit_nearer or _euclid(ur, uc, gr, gc) < d_entry)
+            ):
                 return u
             deferred[n_deferred] = u
             n_deferred += 1
@@ -467,6 +557,7 @@ def _three_neighbor_search(
             uc = u - ur * w
             g_u = g[u]
             any_new = False
+            counters[_PAPER] += group_size  # the paper counts every cell of a group it looks at
             for j in range(group_size):
                 k = j if fallback else (k0 + 2 * group + _CANDIDATE_OFFSETS[j]) % 8
                 vr = ur + DR[k]
@@ -522,14 +613,223 @@ def _three_neighbor_search(
 
 
 @njit(cache=True)
+def _chain_search(
+    work,
+    switching,
+    er,
+    ec,
+    gr,
+    gc,
+    heur,
+    policy,
+    search_id,
+    entered,
+    g,
+    parent,
+    chain_cells,
+    evals,
+    counters,
+    max_iter,
+    exit_nearer,
+):
+    """The three-neighbour search as the paper's Figure 5 walks it: one chain of cells.
+
+    At the chain's head the pose vector points at the goal; the cell along it and its two
+    neighbours are costed (F = G + H) and the chain steps to the best of them. "Searched" cells
+    are those the chain has stood on in this search: when all three candidates are obstacles or
+    searched, the pose vector turns 90 degrees counter-clockwise (up to three times, which
+    covers all eight directions). Dead end (all eight are): the chain backs off one cell and
+    looks again from there, the dead cell now searched. This is a depth-first search that enters
+    each cell at most once and leaves a cell only when all its neighbours are searched or
+    blocked, so it explores the entry's whole component before it gives up: complete without
+    any fallback.
+
+    Returns the cell index where the search ended (goal or exit), -1 if none, -2 on the bound.
+    """
+    h, w = work.shape
+    entry = er * w + ec
+    d_entry = _euclid(er, ec, gr, gc)
+    counters[_TN_SEARCHES] += 1
+    g[entry] = 0.0
+    parent[entry] = -1
+    top = 0
+    v = entry
+    while True:
+        # Stand on v.
+        vr = v // w
+        vc = v - vr * w
+        entered[v] = search_id
+        counters[_TN_EXPANSIONS] += 1
+        if vr == gr and vc == gc:
+            return v
+        if v != entry and not switching[vr, vc] and (not exit_nearer or _euclid(vr, vc, gr, gc) < d_entry):
+            return v
+        chain_cells[top] = v
+        top += 1
+        # Look for the next cell from the chain's head, backing off while it is a dead end.
+        v = -1
+        while top > 0:
+            u = chain_cells[top - 1]
+            ur = u // w
+            uc = u - ur * w
+            k0 = direction_towards(ur, uc, gr, gc)
+            best_f = np.inf
+            best_h = np.inf
+            for group in range(4):
+                if counters[_ITER] >= max_iter:
+                    return -2
+                counters[_ITER] += 1
+                if group > 0:
+                    counters[_ROT] += 1
+                counters[_PAPER] += 3
+                for j in range(3):
+                    k = (k0 + 2 * group + _CANDIDATE_OFFSETS[j]) % 8
+                    nr = ur + DR[k]
+                    nc = uc + DC[k]
+                    if nr < 0 or nr >= h or nc < 0 or nc >= w or work[nr, nc] != 0:
+                        continue
+                    n = nr * w + nc
+                    if entered[n] == search_id or not diagonal_allowed(work, ur, uc, k, policy):
+                        continue
+                    evals[nr, nc] += 1
+                    gn = g[u] + step_cost(k)
+                    hn = heuristic(heur, nr, nc, gr, gc)
+                    # Ties go to the earlier candidate: along the pose vector, then left, right.
+                    if heap_before(gn + hn, hn, 0, best_f, best_h, 0):
+                        best_f = gn + hn
+                        best_h = hn
+                        v = n
+                        g[n] = gn
+                if v >= 0:
+                    break
+            if v >= 0:
+                parent[v] = u
+                break
+            top -= 1
+            if top > 0:
+                counters[_BACKOFF] += 1
+        if v < 0:
+            return -1
+
+
+@njit(cache=True)
+def _process_line(
+    original,
+    work,
+    processed,
+    virtual,
+    switching,
+    on_path,
+    cr,
+    cc,
+    gr,
+    gc,
+    radius,
+    margin,
+    use_rectangles,
+    policy,
+    counters,
+    scratch_r,
+    scratch_c,
+    queue,
+    mark,
+    stamp,
+    supercover,
+    line_r,
+    line_c,
+):
+    """Obstacle processing ahead (Algorithm I): the obstacles on the line from (cr, cc) to the goal.
+
+    With ``supercover`` every region the segment passes through is processed (the paper's
+    Intersect list, purified to one seed per region by the processed marks); otherwise only the
+    first blocked cell of the Bresenham line, if it is a real obstacle not yet processed.
+    """
+    if supercover:
+        m = _supercover_line(cr, cc, gr, gc, line_r, line_c)
+        for i in range(m):
+            br = line_r[i]
+            bc = line_c[i]
+            if original[br, bc] != 0 and not processed[br, bc]:
+                stamp = _process_region(
+                    original,
+                    work,
+                    processed,
+                    virtual,
+                    switching,
+                    on_path,
+                    br,
+                    bc,
+                    cr,
+                    cc,
+                    gr,
+                    gc,
+                    radius,
+                    margin,
+                    use_rectangles,
+                    policy,
+                    counters,
+                    scratch_r,
+                    scratch_c,
+                    queue,
+                    mark,
+                    stamp,
+                )
+        return stamp
+    br, bc = _first_blocked_on_line(work, cr, cc, gr, gc)
+    if br >= 0 and original[br, bc] != 0 and not processed[br, bc]:
+        stamp = _process_region(
+            original,
+            work,
+            processed,
+            virtual,
+            switching,
+            on_path,
+            br,
+            bc,
+            cr,
+            cc,
+            gr,
+            gc,
+            radius,
+            margin,
+            use_rectangles,
+            policy,
+            counters,
+            scratch_r,
+            scratch_c,
+            queue,
+            mark,
+            stamp,
+        )
+    return stamp
+
+
+@njit(cache=True)
 def tnapf_kernel(
-    original, sr, sc, gr, gc, heur, policy, radius, margin, use_rectangles, use_field, m1, max_iter
+    original,
+    sr,
+    sc,
+    gr,
+    gc,
+    heur,
+    policy,
+    radius,
+    margin,
+    use_rectangles,
+    use_field,
+    chain,
+    supercover,
+    exit_nearer,
+    cut_adjacent,
+    max_iter,
 ):
     """Plan from (sr, sc) to (gr, gc) on a uint8 mask (non-zero = blocked).
 
     The robot walks by attraction (eq. 13-14) outside switching areas; on entering one (or when an
-    attraction step is blocked) a three-neighbour A* runs from there until it reaches a cell
+    attraction step is blocked) a three-neighbour search runs from there until it reaches a cell
     outside every switching area that is nearer the goal than the entry, or the goal itself.
+    ``radius < 0`` grows whole obstacle regions; otherwise regions grow inside a window of that
+    half-width. ``chain`` selects the Figure 5 chain over the open-list search.
 
     Returns:
         (status, path (L, 2), length in cells, evaluations per cell, cells expanded or stepped on,
@@ -537,6 +837,8 @@ def tnapf_kernel(
     """
     h, w = original.shape
     n = h * w
+    if radius < 0:
+        radius = h + w  # a window larger than the map: whole 8-connected regions
     work = original.copy()
     virtual = np.zeros((h, w), np.uint8)
     switching = np.zeros((h, w), np.bool_)
@@ -551,11 +853,21 @@ def tnapf_kernel(
     searched = np.zeros(n, np.int64)
     g = np.empty(n, np.float64)
     parent = np.empty(n, np.int64)
-    deferred = np.empty(n, np.int64)
-    # A cell is generated at most once per local search, so n heap slots suffice.
-    hf = np.empty(n, np.float64)
-    hh = np.empty(n, np.float64)
-    hn = np.empty(n, np.int64)
+    if chain:
+        chain_cells = np.empty(n, np.int64)  # each cell is entered at most once per search
+        deferred = np.empty(0, np.int64)
+        hf = np.empty(0, np.float64)
+        hh = np.empty(0, np.float64)
+        hn = np.empty(0, np.int64)
+    else:
+        chain_cells = np.empty(0, np.int64)
+        deferred = np.empty(n, np.int64)
+        # A cell is generated at most once per local search, so n heap slots suffice.
+        hf = np.empty(n, np.float64)
+        hh = np.empty(n, np.float64)
+        hn = np.empty(n, np.int64)
+    line_r = np.empty(2 * (h + w) + 4, np.int64)
+    line_c = np.empty(2 * (h + w) + 4, np.int64)
     segment = np.empty(n, np.int64)
     counters = np.zeros(len(COUNTERS), np.int64)
 
@@ -574,41 +886,39 @@ def tnapf_kernel(
             status = BOUND_HIT
             break
 
-        # Obstacle processing ahead: the nearest obstacle on the line to the goal, once.
-        br, bc = _first_blocked_on_line(work, cr, cc, gr, gc)
-        if br >= 0 and original[br, bc] != 0 and not processed[br, bc]:
-            stamp = _process_region(
-                original,
-                work,
-                processed,
-                virtual,
-                switching,
-                on_path,
-                br,
-                bc,
-                cr,
-                cc,
-                gr,
-                gc,
-                radius,
-                margin,
-                use_rectangles,
-                policy,
-                counters,
-                scratch_r,
-                scratch_c,
-                queue,
-                mark,
-                stamp,
-            )
+        stamp = _process_line(
+            original,
+            work,
+            processed,
+            virtual,
+            switching,
+            on_path,
+            cr,
+            cc,
+            gr,
+            gc,
+            radius,
+            margin,
+            use_rectangles,
+            policy,
+            counters,
+            scratch_r,
+            scratch_c,
+            queue,
+            mark,
+            stamp,
+            supercover,
+            line_r,
+            line_c,
+        )
 
         if use_field and not switching[cr, cc]:
             # eq. 14: F_att = m1 * d * grad(d) = m1 * (X_goal - X); one cell along its direction.
-            fx = m1 * (gc - cc)
-            fy = m1 * (gr - cr)
-            k = int(round(math.atan2(fy, fx) / (math.pi / 4.0))) % 8
+            # m1 > 0 scales the force, not its direction, so on a grid of unit steps it drops out.
+            k = int(round(math.atan2(float(gr - cr), float(gc - cc)) / (math.pi / 4.0))) % 8
             nr = cr + DR[k]
             nc = cc + DC[k]
+            counters[_PAPER] += 1  # the one cell whose potential the step looks at
             if work[nr, nc] == 0 and diagonal_allowed(work, cr, cc, k, policy):
                 counters[_ITER] += 1
                 counters[_APF] += 1
@@ -651,27 +961,49 @@ def tnapf_kernel(
                     stamp,
                 )
 
-        end = _three_neighbor_search(
-            work,
-            switching,
-            cr,
-            cc,
-            gr,
-            gc,
-            heur,
-            policy,
-            counters[_TN_SEARCHES] + 1,
-            searched,
-            g,
-            parent,
-            deferred,
-            hf,
-            hh,
-            hn,
-            evals,
-            counters,
-            max_iter,
-        )
+        if chain:
+            end = _chain_search(
+                work,
+                switching,
+                cr,
+                cc,
+                gr,
+                gc,
+                heur,
+                policy,
+                counters[_TN_SEARCHES] + 1,
+                searched,
+                g,
+                parent,
+                chain_cells,
+                evals,
+                counters,
+                max_iter,
+                exit_nearer,
+            )
+        else:
+            end = _three_neighbor_search(
+                work,
+                switching,
+                cr,
+                cc,
+                gr,
+                gc,
+                heur,
+                policy,
+                counters[_TN_SEARCHES] + 1,
+                searched,
+                g,
+                parent,
+                deferred,
+                hf,
+                hh,
+                hn,
+                evals,
+                counters,
+                max_iter,
+                exit_nearer,
+            )
         if end == -2:
             status = BOUND_HIT
             break
@@ -696,6 +1028,9 @@ def tnapf_kernel(
         return (status, np.empty((0, 2), np.int64), np.inf, evals, 0, virtual, switching, counters)
     path, loops = _remove_loops(buf, length, n, w)
     counters[_LOOPS] = loops
+    if cut_adjacent:
+        path, cuts = _cut_adjacent_loops(path, work, policy, n, w)
+        counters[_LOOPS] += cuts
     total = 0.0
     for i in range(1, path.shape[0]):
         diag = path[i, 0] != path[i - 1, 0] and path[i, 1] != path[i - 1, 1]

@@ -20,6 +20,7 @@ from tnapf_sim.errors import (
     UnknownOptionError,
     UnknownPlannerError,
 )
+from tnapf_sim.grid.costmap import CostGrid
 from tnapf_sim.grid.occupancy import OccupancyGrid
 
 
@@ -43,6 +44,17 @@ class PlanResult:
             obstacles and of the switching area).
         search_time_s: wall time of the compiled search alone. On a 20 x 20 map the Python around
             it costs more than the search itself, so this is the time to compare planners by.
+        nodes_paper: the paper's count of searched nodes, repeats included: 8 per A* expansion
+            whose neighbours were costed, 3 per group of cells a three-neighbour step looks at
+            (first look and every turn of the pose vector), 1 per attraction step, 4 per
+            global_planner expansion (docs/algorithm.md, "Node counts").
+        straight_steps, diagonal_steps: the path's 0.1 m-style grid steps (a cell path's length is
+            straight + sqrt 2 x diagonal cells, as every length in the paper's Table 1); None for
+            a continuous polyline.
+        monotone: whether neither coordinate ever moves away from the goal along the path
+            (``False`` when unsuccessful).
+        polyline: ``(M, 2)`` float ``(row, col)`` points of a continuous path (cell centres at
+            integers), for planners that return one (global_planner); None for cell paths.
     """
 
     success: bool
@@ -57,6 +69,15 @@ class PlanResult:
     search_counts: np.ndarray | None = None
     details: Mapping[str, Any] = field(default_factory=dict)
     search_time_s: float = 0.0
+    nodes_paper: int = 0
+    straight_steps: int | None = None
+    diagonal_steps: int | None = None
+    monotone: bool = False
+    polyline: np.ndarray | None = None
+
+    def points(self) -> np.ndarray:
+        """The path as float ``(row, col)`` points: the polyline if there is one, else the cells."""
+        return np.asarray(self.path if self.polyline is None else self.polyline, dtype=float)
 
 
 @dataclass(frozen=True)
@@ -118,20 +139,25 @@ class PlannerSpec:
     func: PlannerFn
     options: Mapping[str, Option]
     summary: str
+    wants_costs: bool = False
 
 
 _REGISTRY: dict[str, PlannerSpec] = {}
 
 
 def register_planner(
-    name: str, options: Mapping[str, Option], summary: str
+    name: str, options: Mapping[str, Option], summary: str, wants_costs: bool = False
 ) -> Callable[[PlannerFn], PlannerFn]:
-    """Decorator: make ``func(blocked, start, goal, resolution, **options)`` findable as ``name``."""
+    """Decorator: make ``func(blocked, start, goal, resolution, **options)`` findable as ``name``.
+
+    With ``wants_costs`` the planner gets the grid as :func:`plan` was given it (a cost grid, an
+    OccupancyGrid or an array) instead of the blocked mask, and reads costs from it.
+    """
 
     def deco(func: PlannerFn) -> PlannerFn:
         if name in _REGISTRY:
             raise ValueError(f"planner {name!r} is already registered")
-        _REGISTRY[name] = PlannerSpec(name, func, dict(options), summary)
+        _REGISTRY[name] = PlannerSpec(name, func, dict(options), summary, wants_costs)
         return func
 
     return deco
@@ -194,7 +220,9 @@ def parse_option(text: str) -> tuple[str, Any]:
     return name, words.get(value.lower(), value)
 
 
-def _as_blocked(grid: OccupancyGrid | np.ndarray) -> tuple[np.ndarray, float]:
+def _as_blocked(grid: CostGrid | OccupancyGrid | np.ndarray) -> tuple[np.ndarray, float]:
+    if isinstance(grid, CostGrid):
+        grid = grid.grid
     if isinstance(grid, OccupancyGrid):
         return np.ascontiguousarray(grid.blocked(unknown_is_blocked=True), dtype=np.uint8), grid.resolution
     arr = np.asarray(grid)
@@ -223,7 +251,7 @@ def _as_cell(name: str, cell: Any, shape: tuple[int, int], blocked: np.ndarray) 
 
 
 def plan(
-    grid: OccupancyGrid | np.ndarray,
+    grid: CostGrid | OccupancyGrid | np.ndarray,
     start: tuple[int, int],
     goal: tuple[int, int],
     planner: str = "astar",
@@ -232,8 +260,10 @@ def plan(
     """Plan a path of 8-neighbour cells from ``start`` to ``goal`` (both ``(row, col)``).
 
     Args:
-        grid: an :class:`OccupancyGrid` (unknown cells are blocked) or a 2-D array whose non-zero
-            cells are blocked (resolution 1, so lengths in metres equal lengths in cells).
+        grid: an :class:`OccupancyGrid` (unknown cells are blocked), a :class:`CostGrid` (its
+            lethal, inscribed and unknown cells are blocked; a cost-aware planner reads its
+            costs), or a 2-D array whose non-zero cells are blocked (resolution 1, so lengths in
+            metres equal lengths in cells).
         start: start cell.
         goal: goal cell.
         planner: a name from :func:`available_planners`.
@@ -248,5 +278,27 @@ def plan(
     blocked, resolution = _as_blocked(grid)
     s = _as_cell("start", start, blocked.shape, blocked)
     g = _as_cell("goal", goal, blocked.shape, blocked)
-    result = spec.func(blocked, s, g, resolution, **resolved)
-    return dataclasses.replace(result, time_s=time.perf_counter() - t0, planner=planner)
+    result = spec.func(grid if spec.wants_costs else blocked, s, g, resolution, **resolved)
+    return dataclasses.replace(
+        result, time_s=time.perf_counter() - t0, planner=planner, **path_shape(result, s, g)
+    )
+
+
+def path_shape(result: PlanResult, start: tuple[int, int], goal: tuple[int, int]) -> dict[str, Any]:
+    """Step counts and monotonicity of a result's path (see :class:`PlanResult`)."""
+    if not result.success:
+        return {"straight_steps": None, "diagonal_steps": None, "monotone": False}
+    pts = result.points()
+    steps = np.diff(pts, axis=0)
+    direction = np.sign(np.subtract(goal, start))
+    # A step moves away from the goal along an axis when it goes against the start-to-goal sign,
+    # or at all along an axis on which start and goal agree.
+    away = np.where(direction == 0, np.abs(steps) > 1e-9, steps * direction < -1e-9)
+    shape: dict[str, Any] = {"monotone": not bool(away.any())}
+    if result.polyline is None:
+        moved = np.abs(steps).sum(axis=1)
+        shape["straight_steps"] = int((moved == 1).sum())
+        shape["diagonal_steps"] = int((moved == 2).sum())
+    else:
+        shape["straight_steps"] = shape["diagonal_steps"] = None
+    return shape

@@ -1,15 +1,27 @@
-"""The registered planners: 8-neighbour A* (and Dijkstra) and TNAPF."""
+"""The registered planners: 8-neighbour A* (and Dijkstra), TNAPF and ROS 1's global_planner."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
 import numpy as np
 
+from tnapf_sim.errors import UnknownOptionError
+from tnapf_sim.grid.costmap import FREE_SPACE, LETHAL_OBSTACLE, CostGrid
 from tnapf_sim.grid.moves import CORNER_CUTTING
+from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.planning._astar_kernel import astar_kernel
-from tnapf_sim.planning._kernels_common import BOUND_HIT, FOUND, HEURISTICS
+from tnapf_sim.planning._global_planner_kernel import (
+    POT_HIGH,
+    astar_potentials,
+    clear_endpoint,
+    dijkstra_potentials,
+    gradient_path,
+    grid_path,
+)
+from tnapf_sim.planning._kernels_common import BOUND_HIT, FOUND, HEURISTICS, NO_PATH
 from tnapf_sim.planning._tnapf_kernel import COUNTERS, tnapf_kernel
 from tnapf_sim.planning.base import (
     Option,
@@ -19,6 +31,7 @@ from tnapf_sim.planning.base import (
     non_negative_int,
     optional_positive_int,
     positive_float,
+    positive_int,
     register_planner,
 )
 
@@ -40,7 +53,9 @@ _BOUND = Option(
 )
 
 
-def _result(status, path, length_cells, evals, expanded, resolution, search_time, details=None) -> PlanResult:
+def _result(
+    status, path, length_cells, evals, expanded, resolution, search_time, details=None, nodes_paper=None
+) -> PlanResult:
     ok = status == FOUND
     return PlanResult(
         success=ok,
@@ -49,6 +64,7 @@ def _result(status, path, length_cells, evals, expanded, resolution, search_time
         length_cells=float(length_cells) if ok else float("inf"),
         nodes_searched=int(np.count_nonzero(evals)),
         nodes_expanded=int(expanded),
+        nodes_paper=int(nodes_paper),
         time_s=0.0,
         planner="",
         reason=_REASONS.get(status, "no_path"),
@@ -72,7 +88,12 @@ def _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expa
         diagonal_cost,
     )
     elapsed = time.perf_counter() - t0
-    return _result(status, path, length, evals, expanded, resolution, elapsed, {"heuristic": heuristic})
+    # The goal (or the cell at the bound) is taken from the open list but its neighbours are never
+    # costed, so the paper's Figure 4 counts three expansions, 24 nodes, from [3,2] to [3,5].
+    costed = expanded - 1 if status in (FOUND, BOUND_HIT) and expanded > 0 else expanded
+    return _result(
+        status, path, length, evals, expanded, resolution, elapsed, {"heuristic": heuristic}, 8 * costed
+    )
 
 
 @register_planner(
@@ -103,20 +124,52 @@ def dijkstra(blocked, start, goal, resolution, corner_cutting, max_expansions, d
     return _astar(blocked, start, goal, resolution, "zero", corner_cutting, max_expansions, diagonal_cost)
 
 
+def optional_non_negative_int(value):
+    return None if value is None else non_negative_int(value)
+
+
+#: TNAPF's options that differ between the paper's reading (the defaults) and the earlier
+#: interpretation choices kept for ablation; docs/algorithm.md gives the paper's sentence for each.
+TNAPF_LEGACY_OPTIONS = {
+    "region_radius": 3,
+    "local_search": "open_list",
+    "line": "first_hit",
+    "loops": "revisits",
+}
+
+
 @register_planner(
     "tnapf",
     {
         "heuristic": Option("manhattan", choice(*HEURISTICS), "H of the three-neighbour F = G + H (eq. 12)"),
         "corner_cutting": _CORNER,
         "region_radius": Option(
-            3, non_negative_int, "half-width (cells) of the local window an obstacle region grows in"
+            None,
+            optional_non_negative_int,
+            "None: whole 8-connected obstacle regions (the paper's); a number: regions grow only inside "
+            "a window of that half-width (cells) around the seed",
         ),
         "switch_margin": Option(1, non_negative_int, "width (cells) of the switching area around a region"),
+        "local_search": Option(
+            "chain",
+            choice("chain", "open_list"),
+            "'chain': Figure 5's single chain of cells, backing off at dead ends; 'open_list': "
+            "an A* open list over the three-neighbour expansions",
+        ),
+        "line": Option(
+            "supercover",
+            choice("supercover", "first_hit"),
+            "'supercover': every obstacle region the line to the goal passes through (the Intersect "
+            "list); 'first_hit': only the first blocked cell of the Bresenham line",
+        ),
+        "loops": Option(
+            "adjacent",
+            choice("adjacent", "revisits"),
+            "cut the walk's loops wherever it comes back next to a cell it passed ('adjacent') or "
+            "only where it steps on one again ('revisits')",
+        ),
         "rectangles": Option(True, boolean, "fill each region's bounding rectangle (eq. 7-8)"),
         "potential_field": Option(True, boolean, "attraction steps outside switching areas (eq. 13-14)"),
-        "gain": Option(
-            5.0, positive_float, "attractive gain m1 (eq. 13); scales the force, not its direction"
-        ),
         "max_iterations": _BOUND,
     },
     "three-neighbour A* with an attraction-only potential field (the paper's planner)",
@@ -130,14 +183,59 @@ def tnapf(
     corner_cutting,
     region_radius,
     switch_margin,
+    local_search,
+    line,
+    loops,
     rectangles,
     potential_field,
-    gain,
     max_iterations,
 ):
-    # A local search pops each cell at most once and ends nearer the goal than it began, and an
-    # attraction step always gets nearer: at most cells * (cells + 1) iterations in all.
-    bound = blocked.size * (blocked.size + 1) if max_iterations is None else max_iterations
+    return tnapf_search(
+        blocked,
+        start,
+        goal,
+        resolution,
+        heuristic,
+        corner_cutting,
+        region_radius,
+        switch_margin,
+        local_search,
+        line,
+        loops,
+        rectangles,
+        potential_field,
+        max_iterations,
+        exit_nearer=True,
+    )
+
+
+def tnapf_search(
+    blocked,
+    start,
+    goal,
+    resolution,
+    heuristic="manhattan",
+    corner_cutting="forbid",
+    region_radius=None,
+    switch_margin=1,
+    local_search="chain",
+    line="supercover",
+    loops="adjacent",
+    rectangles=True,
+    potential_field=True,
+    max_iterations=None,
+    exit_nearer=True,
+) -> PlanResult:
+    """TNAPF on a uint8 mask, with the exit rule open too (``exit_nearer=False`` leaves a local
+    search at the first cell outside every switching area, nearer or not). That rule is not a
+    planner option because without it the planner need not terminate; this entry point exists so
+    that ``scripts/measure_exit_rule.py`` can show how often."""
+    # A chain enters each cell at most once per search and comes back to it at most once per
+    # neighbour that died (8), looking at up to four groups each time: at most 36 iterations a
+    # cell. The open list pops each cell once. A search ends strictly nearer the goal than it
+    # began, as does an attraction step: at most cells * (36 cells + 1) iterations in all.
+    n = blocked.size
+    bound = n * (36 * n + 1) if max_iterations is None else max_iterations
     t0 = time.perf_counter()
     status, path, length, evals, expanded, virtual, switching, counters = tnapf_kernel(
         blocked,
@@ -147,17 +245,179 @@ def tnapf(
         goal[1],
         HEURISTICS[heuristic],
         CORNER_CUTTING[corner_cutting],
-        region_radius,
+        -1 if region_radius is None else region_radius,
         switch_margin,
         rectangles,
         potential_field,
-        gain,
+        local_search == "chain",
+        line == "supercover",
+        exit_nearer,
+        loops == "adjacent",
         bound,
     )
     elapsed = time.perf_counter() - t0
     details = {name: int(v) for name, v in zip(COUNTERS, counters, strict=True)}
     details["iteration_bound"] = int(bound)
-    details["fallback_used"] = False
     details["virtual_obstacles"] = virtual.astype(bool)
     details["switching_area"] = switching & (blocked == 0) & (virtual == 0)
-    return _result(status, path, length, evals, expanded, resolution, elapsed, details)
+    return _result(
+        status,
+        path,
+        length,
+        evals,
+        expanded,
+        resolution,
+        elapsed,
+        details,
+        nodes_paper=details["nodes_paper"],
+    )
+
+
+def _cost_array(grid) -> np.ndarray:
+    """The costmap_2d cost values a cost-aware planner reads from whatever :func:`plan` was given."""
+    if isinstance(grid, CostGrid):
+        return grid.costs
+    if isinstance(grid, OccupancyGrid):
+        return np.where(grid.blocked(unknown_is_blocked=True), LETHAL_OBSTACLE, FREE_SPACE).astype(np.uint8)
+    return np.where(np.asarray(grid) != 0, LETHAL_OBSTACLE, FREE_SPACE).astype(np.uint8)
+
+
+@register_planner(
+    "global_planner",
+    {
+        "expander": Option(
+            "astar",
+            choice("astar", "dijkstra"),
+            "'astar' (use_dijkstra false: 4-connected, Manhattan distance x neutral cost; the paper's "
+            "Table 3 A*) or 'dijkstra' (ROS's default expander, with its precise start)",
+        ),
+        "potential": Option(
+            "quadratic", choice("quadratic", "simple"), "use_quadratic true (default) or false"
+        ),
+        "path": Option(
+            "gradient",
+            choice("gradient", "grid"),
+            "'gradient' (use_grid_path false: gradient descent, a continuous polyline) or 'grid'",
+        ),
+        "lethal_cost": Option(253, positive_int, "cells at or above it are not entered (1-255)"),
+        "neutral_cost": Option(50, positive_int, "cost of a free step (1-255)"),
+        "cost_factor": Option(3.0, positive_float, "Dijkstra expander: cost x factor + neutral"),
+        "allow_unknown": Option(True, boolean, "let the search enter unknown (255) cells"),
+    },
+    "ROS 1 navigation's global_planner on a costmap_2d cost grid (Table 3's A*)",
+    wants_costs=True,
+)
+def global_planner(
+    grid,
+    start,
+    goal,
+    resolution,
+    expander,
+    potential,
+    path,
+    lethal_cost,
+    neutral_cost,
+    cost_factor,
+    allow_unknown,
+):
+    for name, value in (("lethal_cost", lethal_cost), ("neutral_cost", neutral_cost)):
+        if value > 255:
+            raise UnknownOptionError(f"planner 'global_planner' option {name!r}: expected 1-255, got {value}")
+    inner = _cost_array(grid)
+    h, w = inner.shape
+    # A frame of lethal cells, as a costmap that reaches one cell past the map would have: ROS's
+    # outline_map (on by default) makes the costmap's border lethal, and the frame is that border,
+    # so the map's own edge cells stay usable.
+    costs = np.full((h + 2, w + 2), LETHAL_OBSTACLE, np.uint8)
+    costs[1:-1, 1:-1] = inner
+    ny, nx = costs.shape
+    sx, sy = float(start[1] + 1), float(start[0] + 1)
+    gx, gy = float(goal[1] + 1), float(goal[0] + 1)
+    t0 = time.perf_counter()
+    flat = costs.ravel()
+    flat[int(sx) + nx * int(sy)] = FREE_SPACE  # clearRobotCell
+    field = np.empty(nx * ny, np.float32)
+    computed = np.zeros(nx * ny, np.bool_)
+    quadratic = potential == "quadratic"
+    if expander == "astar":
+        found, expanded = astar_potentials(
+            flat,
+            nx,
+            ny,
+            sx,
+            sy,
+            gx,
+            gy,
+            2 * nx * ny,
+            lethal_cost,
+            neutral_cost,
+            allow_unknown,
+            quadratic,
+            field,
+            computed,
+        )
+    else:
+        found, expanded = dijkstra_potentials(
+            flat,
+            nx,
+            ny,
+            sx,
+            sy,
+            gx,
+            gy,
+            2 * nx * ny,
+            lethal_cost,
+            neutral_cost,
+            np.float32(cost_factor),
+            allow_unknown,
+            quadratic,
+            True,
+            field,
+            computed,
+        )
+    ok = False
+    points = np.empty((0, 2))
+    stage = "potential"
+    if found:
+        clear_endpoint(flat, field, nx, ny, int(gx), int(gy), 2, neutral_cost, quadratic)
+        if path == "gradient":
+            ok, points = gradient_path(field, nx, ny, sx, sy, gx, gy, lethal_cost, 0.5)
+        else:
+            ok, points = grid_path(field, nx, ny, sx, sy, gx, gy)
+        stage = "path" if not ok else ""
+    elapsed = time.perf_counter() - t0
+    evals = computed.reshape(ny, nx)[1:-1, 1:-1].astype(np.int32)
+    details = {
+        "expander": expander,
+        "potential": potential,
+        "path": path,
+        "failed_stage": stage,
+        "potential_field": np.where(field < POT_HIGH, field, np.inf).reshape(ny, nx)[1:-1, 1:-1],
+    }
+    if not ok:
+        return _result(
+            NO_PATH,
+            np.empty((0, 2), np.int64),
+            np.inf,
+            evals,
+            expanded,
+            resolution,
+            elapsed,
+            details,
+            4 * expanded,
+        )
+    # ROS traces from the goal to the start, reverses, then appends the goal pose once more; the
+    # repeated goal (a zero-length segment) is dropped here. Points are (x, y) = (col, row).
+    rc = points[::-1, ::-1] - 1.0
+    rc = np.vstack([rc, [[float(goal[0]), float(goal[1])]]])
+    keep = np.ones(len(rc), bool)
+    keep[1:] = np.any(np.diff(rc, axis=0) != 0, axis=1)
+    rc = rc[keep]
+    cells = np.rint(rc).astype(np.int64)
+    cell_keep = np.ones(len(cells), bool)
+    cell_keep[1:] = np.any(np.diff(cells, axis=0) != 0, axis=1)
+    length = float(np.sum(np.hypot(*np.diff(rc, axis=0).T)))
+    result = _result(
+        FOUND, cells[cell_keep], length, evals, expanded, resolution, elapsed, details, 4 * expanded
+    )
+    return dataclasses.replace(result, polyline=rc)

@@ -12,8 +12,8 @@ import numpy as np  # noqa: E402
 
 from tnapf_sim.grid.occupancy import OccupancyGrid  # noqa: E402
 
-COLOURS = {"astar": "#1f5fbf", "tnapf": "#2e9e44"}
-LABELS = {"astar": "A* (Manhattan)", "tnapf": "TNAPF (proposed)"}
+COLOURS = {"global_planner": "#1f5fbf", "tnapf": "#2e9e44", "astar": "#8c564b"}
+LABELS = {"global_planner": "A* (global_planner)", "tnapf": "TNAPF (proposed)", "astar": "A* (8-neighbour)"}
 
 
 def map_with_paths(

@@ -21,7 +21,7 @@ OCCUPIED_RGB = (20, 20, 20)
 INFLATED_RGB = (170, 200, 235)
 VIRTUAL_RGB = (235, 170, 170)
 SWITCHING_RGB = (170, 225, 170)
-PATH_RGB = {"astar": (31, 95, 191), "tnapf": (46, 158, 68)}
+PATH_RGB = {"global_planner": (31, 95, 191), "tnapf": (46, 158, 68), "astar": (140, 86, 75)}
 TRACK_RGB = (214, 39, 40)
 BEAM_RGB = (250, 160, 40)
 
