@@ -5,7 +5,9 @@ from tnapf_sim.grid import OCCUPIED, is_reachable
 from tnapf_sim.planning import plan
 from tnapf_sim.types import Pose2D
 from tnapf_sim.world import load_world, rasterize, resolve_world
-from tnapf_sim.world.spec import Bounds, Box, Cylinder, Wall, WorldSpec
+from tnapf_sim.world.spec import Bounds, Box, Cylinder, Wall, WorldSpec, available_worlds
+
+SHIPPED_WORLDS = available_worlds()
 
 KOBUKI_RADIUS = 0.176
 
@@ -54,7 +56,7 @@ def test_rotated_box_matches_point_sampling():
                 assert g.cells[r, c] != OCCUPIED
 
 
-@pytest.mark.parametrize("name", ["corridor", "office"])
+@pytest.mark.parametrize("name", SHIPPED_WORLDS)
 def test_shipped_world_is_navigable_for_the_inflated_robot(name):
     w = load_world(resolve_world(name))
     truth = rasterize(w, resolution=0.05)
@@ -81,7 +83,7 @@ def test_corridor_shortest_path_is_as_long_as_the_papers():
     assert 6.5 <= result.length_m <= 7.2
 
 
-@pytest.mark.parametrize("name", ["corridor", "office"])
+@pytest.mark.parametrize("name", SHIPPED_WORLDS)
 def test_mapping_route_legs_keep_clear_of_obstacles(name):
     """Each leg is a straight line an operator drives; 0.3 m from the robot centre to any solid."""
     w = load_world(resolve_world(name))

@@ -293,19 +293,22 @@ def dijkstra_potentials(
 
 
 @njit(cache=True)
-def clear_endpoint(costs, potential, nx, ny, gx, gy, s, neutral, quadratic):
+def clear_endpoint(costs, potential, nx, ny, gx, gy, s, neutral, quadratic, margin):
     """Expander::clearEndpoint: give the cells around the goal a potential from their neighbours.
 
-    The original reads and writes outside the grid for a goal within ``s`` cells of its edge;
-    those cells are skipped here (an interior goal gives the same result either way).
+    Every cell within ``s`` of the goal gets one, lethal or not, as in the original. The original
+    also reaches past the grid's edge (and, through flat indices, into the next row) for a goal
+    within ``s`` cells of it; here cells within ``margin`` of the edge are skipped, so that the
+    lethal frame around the map never gets a potential the descent could follow off the map.
     """
-    ns = nx * ny
     start_cell = gx + nx * gy
     for i in range(-s, s + 1):
         for j in range(-s, s + 1):
-            n = start_cell + i + nx * j
-            if n - nx < 0 or n + nx >= ns:
+            x = gx + i
+            y = gy + j
+            if x < margin or x >= nx - margin or y < margin or y >= ny - margin:
                 continue
+            n = start_cell + i + nx * j
             if potential[n] < POT_HIGH:
                 continue
             c = int(costs[n]) + neutral  # float c = costs[n] + neutral_cost_, then passed on as uchar

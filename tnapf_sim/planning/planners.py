@@ -379,7 +379,7 @@ def global_planner(
     points = np.empty((0, 2))
     stage = "potential"
     if found:
-        clear_endpoint(flat, field, nx, ny, int(gx), int(gy), 2, neutral_cost, quadratic)
+        clear_endpoint(flat, field, nx, ny, int(gx), int(gy), 2, neutral_cost, quadratic, 1)
         if path == "gradient":
             ok, points = gradient_path(field, nx, ny, sx, sy, gx, gy, lethal_cost, 0.5)
         else:
