@@ -23,7 +23,7 @@ def test_same_seed_same_table_but_timings(tmp_path):
     jb = json.loads((b / "table1.json").read_text())
     assert strip_timing({**ja, "config": {}}) == strip_timing({**jb, "config": {}})
     rows = (a / "table1.csv").read_text().splitlines()
-    assert len(rows) == 1 + 12 * 3 * 3
+    assert len(rows) == 1 + 12 * 3 * 4
     other = tmp_path / "c"
     main(["--maps", "12", "--seed", "8", "--out", str(other), "--repeats", "1"])
     assert strip_timing(json.loads((other / "table1.json").read_text())) != strip_timing(ja)
@@ -35,10 +35,19 @@ def test_summary_holds_the_papers_columns_and_the_gap_to_optimum():
     assert [r["obstacles"] for r in records] == [60] * 8 + [100] * 8 + [140] * 8
     s = summarize(cfg, records)
     for entry in s["ratios"]:
-        assert set(entry["optimization_pct"]) == {"time_pct", "length_pct", "nodes_pct"}
+        assert set(entry["optimization_pct"]) == {"time_pct", "length_pct", "nodes_pct", "nodes_paper_pct"}
+        assert 0.0 <= entry["tnapf_shorter_by_paper_min_pct"] <= entry["tnapf_shorter_than_astar_pct"]
         assert entry["planners"]["astar_octile"]["gap_to_optimal_pct"]["mean"] == 0.0
         assert entry["planners"]["tnapf"]["gap_to_optimal_pct"]["mean"] >= 0.0
         assert entry["paper"]["astar"]["length_cm"] > 0
+    for r in records:
+        # the paper's count for its A*: 8 per expansion whose neighbours were costed (the goal's
+        # never are), so a multiple of 8 as every A* count in the paper's Table 1
+        a = r["astar_manhattan"]
+        assert a["nodes_paper"] == 8 * (a["nodes_expanded"] - 1)
+        t = r["tnapf"]
+        assert t["straight_steps"] + 2 * t["diagonal_steps"] >= 38  # 19 + 19 cells to cross
+        assert t["monotone"] == (t["straight_steps"] + 2 * t["diagonal_steps"] == 38)
     # the paper's (a) map: 303.85 cm -> 292.12 cm is a 3.86 % shortening
     p015 = s["ratios"][0]["paper"]
     assert abs(p015["optimization_pct"]["length_pct"] - (3.86 + 5.79) / 2) < 0.01

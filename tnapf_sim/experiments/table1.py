@@ -43,12 +43,16 @@ PAPER_ROWS = {
 #: The paper's stated averages over all maps (abstract): length, time, nodes reduction in %.
 PAPER_AVERAGES = {"length_pct": 5.58, "time_pct": 77.05, "nodes_pct": 88.85}
 
-#: Planner runs per map: label -> (planner name, options).
+#: Planner runs per map: label -> (planner name, options). The paper's Table 1 A* is the
+#: 8-neighbour Manhattan one; global_planner (its Table 3 A*) is run on the same binary maps.
 RUNS = {
     "astar_manhattan": ("astar", {"heuristic": "manhattan"}),
     "astar_octile": ("astar", {"heuristic": "octile"}),
+    "global_planner": ("global_planner", {}),
     "tnapf": ("tnapf", {}),
 }
+#: The smallest shortening the paper reports on any Table 1 map (its map (a)), in %.
+PAPER_MIN_SHORTENING_PCT = 3.86
 BASELINE = "astar_manhattan"
 OPTIMAL = "astar_octile"
 
@@ -110,6 +114,10 @@ def run_map(cfg: Table1Config, ratio_index: int, map_index: int) -> dict:
             "length_cm": round(res.length_m * 100.0, 6),
             "nodes_searched": res.nodes_searched,
             "nodes_expanded": res.nodes_expanded,
+            "nodes_paper": res.nodes_paper,
+            "straight_steps": res.straight_steps,
+            "diagonal_steps": res.diagonal_steps,
+            "monotone": res.monotone,
             "search_time_s": t,
         }
         if name == "tnapf":
@@ -163,6 +171,8 @@ def summarize(cfg: Table1Config, records: Sequence[dict]) -> dict:
                 "length_cm": mean_ci([r["length_cm"] for r in ok]),
                 "nodes_searched": mean_ci([r["nodes_searched"] for r in ok]),
                 "nodes_expanded": mean_ci([r["nodes_expanded"] for r in ok]),
+                "nodes_paper": mean_ci([r["nodes_paper"] for r in ok]),
+                "monotone_pct": 100.0 * float(np.mean([r["monotone"] for r in ok])) if ok else 0.0,
                 "gap_to_optimal_pct": mean_ci(
                     [
                         100.0 * (r[label]["length_cm"] / r[OPTIMAL]["length_cm"] - 1.0)
@@ -180,7 +190,23 @@ def summarize(cfg: Table1Config, records: Sequence[dict]) -> dict:
             "nodes_pct": mean_ci(
                 [_pct(r[BASELINE]["nodes_searched"], r["tnapf"]["nodes_searched"]) for r in pairs]
             ),
+            "nodes_paper_pct": mean_ci(
+                [_pct(r[BASELINE]["nodes_paper"], r["tnapf"]["nodes_paper"]) for r in pairs]
+            ),
         }
+        entry["tnapf_shorter_by_paper_min_pct"] = (
+            100.0
+            * float(
+                np.mean(
+                    [
+                        _pct(r[BASELINE]["length_cm"], r["tnapf"]["length_cm"]) >= PAPER_MIN_SHORTENING_PCT
+                        for r in pairs
+                    ]
+                )
+            )
+            if pairs
+            else 0.0
+        )
         tn = [r["tnapf"] for r in recs]
         entry["tnapf_modes"] = {
             k: mean_ci([t[k] for t in tn])
@@ -190,6 +216,7 @@ def summarize(cfg: Table1Config, records: Sequence[dict]) -> dict:
                 "three_neighbor_expansions",
                 "rotations",
                 "full_expansion_fallbacks",
+                "chain_backoffs",
                 "rectangles_filled",
                 "rectangles_rejected_cover",
                 "rectangles_rejected_cut",
@@ -239,7 +266,7 @@ def format_table(summary: dict) -> str:
     lines = []
     head = (
         f"{'obstacle ratio / planner':<28}{'search time (ms)':>20}{'path length (cm)':>20}"
-        f"{'nodes searched':>18}{'gap to optimum %':>18}"
+        f"{'nodes (paper count)':>22}{'nodes (cells)':>18}{'gap to optimum %':>18}"
     )
     lines.append(head)
     lines.append("-" * len(head))
@@ -250,20 +277,24 @@ def format_table(summary: dict) -> str:
     names = {
         "astar_manhattan": "A* (Manhattan, paper's)",
         "astar_octile": "A* (octile, optimal)",
+        "global_planner": "ROS global_planner",
         "tnapf": "TNAPF (proposed)",
     }
     for entry in summary["ratios"]:
         lines.append(f"ratio {entry['ratio']:.2f}  ({entry['maps']} maps)")
         for label, name in names.items():
-            p = entry["planners"][label]
+            p = entry["planners"].get(label)
+            if p is None:
+                continue
             lines.append(
                 f"  {name:<26}{fmt(p['search_time_s'], 1e3, 4):>20}{fmt(p['length_cm']):>20}"
-                f"{fmt(p['nodes_searched'], 1, 1):>18}{fmt(p['gap_to_optimal_pct']):>18}"
+                f"{fmt(p['nodes_paper'], 1, 1):>22}{fmt(p['nodes_searched'], 1, 1):>18}"
+                f"{fmt(p['gap_to_optimal_pct']):>18}"
             )
         o = entry["optimization_pct"]
         lines.append(
             f"  {'optimization effect % (ours)':<26}{fmt(o['time_pct']):>20}{fmt(o['length_pct']):>20}"
-            f"{fmt(o['nodes_pct'], 1, 1):>18}"
+            f"{fmt(o['nodes_paper_pct'], 1, 1):>22}{fmt(o['nodes_pct'], 1, 1):>18}"
         )
         if "paper" in entry:
             pp = entry["paper"]
@@ -271,27 +302,30 @@ def format_table(summary: dict) -> str:
                 r = pp[planner]
                 lines.append(
                     f"  {name:<26}{r['search_time_s'] * 1e3:>20.1f}{r['length_cm']:>20.2f}"
-                    f"{r['nodes_searched']:>18.1f}"
+                    f"{r['nodes_searched']:>22.1f}"
                 )
             po = pp["optimization_pct"]
             lines.append(
                 f"  {'optimization effect % (paper)':<26}{po['time_pct']:>20.2f}{po['length_pct']:>20.2f}"
-                f"{po['nodes_pct']:>18.1f}"
+                f"{po['nodes_pct']:>22.1f}"
             )
         lines.append(
-            f"  TNAPF shorter than Manhattan A* on {entry['tnapf_shorter_than_astar_pct']:.1f}% of maps"
+            f"  TNAPF shorter than Manhattan A* on {entry['tnapf_shorter_than_astar_pct']:.1f}% of maps, "
+            f"at least {PAPER_MIN_SHORTENING_PCT} % shorter (the paper's smallest) on "
+            f"{entry['tnapf_shorter_by_paper_min_pct']:.1f}%"
         )
     pa = summary["paper_averages"]
     lines.append(
         f"paper's stated averages: length -{pa['length_pct']}%, time -{pa['time_pct']}%, "
         f"nodes -{pa['nodes_pct']}% "
-        "(the paper's times are MATLAB seconds, ours compiled milliseconds: compare the % only)"
+        "(the paper's times are MATLAB seconds, ours compiled milliseconds: compare the % only; "
+        "the paper's node counts are evaluations with repeats, beside our paper count)"
     )
     return "\n".join(lines)
 
 
 def records_csv(records: Sequence[dict]) -> str:
-    cols = ["success", "length_cm", "nodes_searched", "nodes_expanded", "search_time_s"]
+    cols = ["success", "length_cm", "nodes_searched", "nodes_expanded", "nodes_paper", "search_time_s"]
     header = ["ratio", "map", "draws", "obstacles", "planner", *cols]
     rows = [",".join(header)]
     for r in records:
