@@ -20,8 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
+from tnapf_sim.experiments.table1 import Table1Config, make_map
 from tnapf_sim.grid.movingai import read_map, read_scen
 from tnapf_sim.planning import plan
+from tnapf_sim.planning.planners import TNAPF_LEGACY_OPTIONS
 
 DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "movingai"
 
@@ -76,6 +78,8 @@ def bench_problem(name, blocked, queries, repeats, pf_queries):
         "ours astar octile": lambda s, g: ours(blocked, s, g, "astar", heuristic="octile"),
         "ours astar manhattan": lambda s, g: ours(blocked, s, g, "astar", heuristic="manhattan"),
         "ours tnapf": lambda s, g: ours(blocked, s, g, "tnapf"),
+        "ours tnapf, earlier options": lambda s, g: ours(blocked, s, g, "tnapf", **TNAPF_LEGACY_OPTIONS),
+        "ours global_planner": lambda s, g: ours(blocked, s, g, "global_planner"),
         "ours astar, pyastar2d's problem": lambda s, g: ours(
             blocked, s, g, "astar", heuristic="chebyshev", diagonal_cost=1.0, corner_cutting="allow"
         ),
@@ -105,6 +109,40 @@ def bench_problem(name, blocked, queries, repeats, pf_queries):
     return rows
 
 
+def bench_table1(maps: int, repeats: int) -> dict:
+    """TNAPF's search time on Table 1 maps with the paper's reading (the defaults) against the
+    earlier options, each timed on a map before the next map, as ratios per obstacle ratio."""
+    cfg = Table1Config(maps=maps)
+    print(f"\nTable 1 maps ({maps} per ratio): compiled search time, mean per query")
+    contenders = {
+        "tnapf (defaults)": {},
+        "tnapf (earlier options)": TNAPF_LEGACY_OPTIONS,
+    }
+    out = {}
+    for ri, ratio in enumerate(cfg.ratios):
+        times = {label: [] for label in contenders}
+        base = []
+        for mi in range(maps):
+            grid, start, goal, _ = make_map(cfg, ri, mi)
+            for label, opts in contenders.items():
+                plan(grid, start, goal, planner="tnapf", **opts)
+                runs = [plan(grid, start, goal, planner="tnapf", **opts) for _ in range(repeats)]
+                times[label].append(statistics.median(r.search_time_s for r in runs))
+            plan(grid, start, goal, planner="astar")
+            base.append(
+                statistics.median(
+                    plan(grid, start, goal, planner="astar").search_time_s for _ in range(repeats)
+                )
+            )
+        new, old = (float(np.mean(times[k])) for k in contenders)
+        out[ratio] = new / old
+        print(
+            f"  ratio {ratio:.2f}: defaults {new * 1e6:6.1f} us, earlier options {old * 1e6:6.1f} us, "
+            f"Manhattan A* {np.mean(base) * 1e6:6.1f} us; defaults / earlier = {new / old:.2f} (<= 1.5)"
+        )
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scenarios", type=int, default=20, help="hardest scenarios per Moving AI map")
@@ -112,8 +150,12 @@ def main() -> int:
     ap.add_argument("--big-queries", type=int, default=3)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--data", type=Path, default=DATA)
+    ap.add_argument("--table1-maps", type=int, default=300, help="Table 1 maps per ratio (0: skip)")
     args = ap.parse_args()
-    plan(np.zeros((4, 4), bool), (0, 0), (3, 3), planner="tnapf")  # load compiled kernels
+    for name in ("tnapf", "astar", "global_planner"):  # load the compiled kernels
+        plan(np.zeros((4, 4), bool), (0, 0), (3, 3), planner=name)
+    plan(np.zeros((4, 4), bool), (0, 0), (3, 3), planner="tnapf", **TNAPF_LEGACY_OPTIONS)
+    table1 = bench_table1(args.table1_maps, args.repeats) if args.table1_maps else {}
     summary = {}
     for m in ("Boston_0_256", "den312d", "arena"):
         grid = read_map(args.data / f"{m}.map")
@@ -144,6 +186,10 @@ def main() -> int:
 
     b = summary["Boston_0_256"]
     print("\nfloors:")
+    for ratio, r in table1.items():
+        print(
+            f"  Table 1 maps, ratio {ratio:.2f}: TNAPF defaults / earlier options = {r:.2f} (floor: <= 1.5)"
+        )
     if "pyastar2d (C++)" in b:
         r = sum(b["ours astar octile"][0]) / sum(b["pyastar2d (C++)"][0])
         r2 = sum(b["ours astar, pyastar2d's problem"][0]) / sum(b["pyastar2d (C++)"][0])

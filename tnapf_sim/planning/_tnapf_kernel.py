@@ -59,6 +59,12 @@ COUNTERS = (
     _BACKOFF,
 ) = range(14)
 
+# How much wider than a rectangle the windows are in which its free ring cells must connect for
+# the cheap "cannot cut a passage" tests. Any widths give the same fills (a failed test falls back
+# to a reachability search, and a passed one implies reachability), so they are fixed: with whole
+# regions a window as wide as the region's own would be a map-wide search for every rectangle.
+_RING_PADS = (5, 40)
+
 # Three-neighbour candidates relative to the pose direction: along it first, then left, then
 # right, so equal F values are broken the same way on every run.
 _CANDIDATE_OFFSETS = np.array([0, 1, 7], dtype=np.int64)
@@ -283,6 +289,65 @@ def _reachable(work, sr, sc, gr, gc, eight, queue, mark, stamp):
 
 
 @njit(cache=True)
+def _reachable_greedy(work, sr, sc, gr, gc, eight, heap_n, heap_key, mark, stamp):
+    """Whether (gr, gc) is reachable from (sr, sc) on the working grid: a greedy best-first search
+    (nearest to the goal first), which on open maps reaches the goal after a sliver of the cells
+    a breadth-first search would visit. ``mark == stamp`` flags this call's visits."""
+    h, w = work.shape
+    goal = gr * w + gc
+    size = 1
+    heap_n[0] = sr * w + sc
+    heap_key[0] = 0.0
+    mark[heap_n[0]] = stamp
+    step = 1 if eight else 2
+    while size > 0:
+        u = heap_n[0]
+        if u == goal:
+            return True
+        size -= 1
+        xn = heap_n[size]
+        xk = heap_key[size]
+        i = 0
+        while True:
+            child = 2 * i + 1
+            if child >= size:
+                break
+            if child + 1 < size and heap_key[child + 1] < heap_key[child]:
+                child += 1
+            if heap_key[child] >= xk:
+                break
+            heap_n[i] = heap_n[child]
+            heap_key[i] = heap_key[child]
+            i = child
+        heap_n[i] = xn
+        heap_key[i] = xk
+        ur = u // w
+        uc = u - ur * w
+        for k in range(0, 8, step):
+            vr = ur + DR[k]
+            vc = uc + DC[k]
+            if vr < 0 or vr >= h or vc < 0 or vc >= w or work[vr, vc] != 0:
+                continue
+            v = vr * w + vc
+            if mark[v] == stamp:
+                continue
+            mark[v] = stamp
+            key = float(max(abs(vr - gr), abs(vc - gc)))
+            i = size
+            size += 1
+            while i > 0:
+                p = (i - 1) >> 1
+                if heap_key[p] <= key:
+                    break
+                heap_n[i] = heap_n[p]
+                heap_key[i] = heap_key[p]
+                i = p
+            heap_n[i] = v
+            heap_key[i] = key
+    return False
+
+
+@njit(cache=True)
 def _process_region(
     original,
     work,
@@ -306,6 +371,7 @@ def _process_region(
     queue,
     mark,
     stamp,
+    heap_key,
 ):
     """Algorithm I and eq. 7-8 for one local region, plus its switching area. Returns the stamp."""
     h, w = original.shape
@@ -333,13 +399,16 @@ def _process_region(
                         filled += 1
             safe = True
             if filled > 0 and _ring_free_runs(work, r0, r1, c0, c1) > 1:
-                stamp += 1
-                safe = _ring_connected_nearby(
-                    work, r0, r1, c0, c1, radius + 2, policy == 2, queue, mark, stamp
-                )
+                # Cheap sufficient tests in growing windows first, then the exact one.
+                safe = False
+                for pad in _RING_PADS:
+                    stamp += 1
+                    if _ring_connected_nearby(work, r0, r1, c0, c1, pad, policy == 2, queue, mark, stamp):
+                        safe = True
+                        break
                 if not safe:
                     stamp += 1
-                    safe = _reachable(work, cr, cc, gr, gc, policy == 2, queue, mark, stamp)
+                    safe = _reachable_greedy(work, cr, cc, gr, gc, policy == 2, queue, heap_key, mark, stamp)
             if safe:
                 for i in range(filled):
                     virtual[scratch_r[i], scratch_c[i]] = 1
@@ -737,6 +806,7 @@ def _process_line(
     supercover,
     line_r,
     line_c,
+    heap_key,
 ):
     """Obstacle processing ahead (Algorithm I): the obstacles on the line from (cr, cc) to the goal.
 
@@ -773,6 +843,7 @@ def _process_line(
                     queue,
                     mark,
                     stamp,
+                    heap_key,
                 )
         return stamp
     br, bc = _first_blocked_on_line(work, cr, cc, gr, gc)
@@ -800,6 +871,7 @@ def _process_line(
             queue,
             mark,
             stamp,
+            heap_key,
         )
     return stamp
 
@@ -848,6 +920,7 @@ def tnapf_kernel(
     scratch_r = np.empty(n, np.int64)
     scratch_c = np.empty(n, np.int64)
     queue = np.empty(n, np.int64)
+    heap_key = np.empty(n, np.float64)
     mark = np.zeros(n, np.int64)
     stamp = 0
     searched = np.zeros(n, np.int64)
@@ -910,6 +983,7 @@ def tnapf_kernel(
             supercover,
             line_r,
             line_c,
+            heap_key,
         )
 
         if use_field and not switching[cr, cc]:
@@ -959,6 +1033,7 @@ def tnapf_kernel(
                     queue,
                     mark,
                     stamp,
+                    heap_key,
                 )
 
         if chain:
