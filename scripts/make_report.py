@@ -53,17 +53,18 @@ def build(run_dir: Path, table1_dir: Path | None, video: Path | None, out: Path)
         t1 = _load(table1_dir / "table1.json")
         lines += ["## Table 1 (20 x 20 grids)", ""]
         lines.append(
-            "| ratio | maps | TNAPF vs A*: time % | length % | nodes % | paper: time % | length % | nodes % |"
+            "| ratio | maps | TNAPF vs A*: time % | length % | nodes % (paper count) | nodes % (cells) "
+            "| paper: time % | length % | nodes % |"
         )
-        lines.append("|---|---|---|---|---|---|---|---|")
+        lines.append("|---|---|---|---|---|---|---|---|---|")
         for r in t1["ratios"]:
             o = r["optimization_pct"]
             p = r.get("paper", {}).get("optimization_pct", {})
-            cell = lambda d: f"{d['mean']:.1f} +- {d['ci']:.1f}"  # noqa: E731
+            cell = lambda d: f"{d['mean']:.1f} +- {d['ci']:.1f}" if d else "-"  # noqa: E731
             paper = [f"{p[k]:.1f}" if k in p else "-" for k in ("time_pct", "length_pct", "nodes_pct")]
             lines.append(
                 f"| {r['ratio']:g} | {r['maps']} | {cell(o['time_pct'])} | {cell(o['length_pct'])} | "
-                f"{cell(o['nodes_pct'])} | " + " | ".join(paper) + " |"
+                f"{cell(o.get('nodes_paper_pct'))} | {cell(o['nodes_pct'])} | " + " | ".join(paper) + " |"
             )
         lines.append("")
         changed = t1.get("config", {}).get("tnapf_options") or {}

@@ -1,11 +1,13 @@
-"""TNAPF's path on a built map against its gap-closing parameters, beside A* and the optimum.
+"""TNAPF's path on a built map against its region parameters, beside the A*s and the optimum.
 
     python scripts/sweep_tnapf.py [--world corridor] [--seeds 3] [--radii 1-8] [--margins 0-2]
+                                  [--heuristic manhattan] [--local-search chain]
 
-Each seed maps the world once with gmapping-lite and builds the navigation costmap exactly as
-`python -m tnapf_sim.run` does; then the paper's A* (Manhattan), optimal A* (octile) and TNAPF for
-every region_radius x switch_margin plan from the world's start to its goal. Lengths are of the raw
-cell paths, in cm, averaged over the seeds. Planning only: nothing is driven.
+Each seed maps the world once with gmapping-lite and builds the cost grid exactly as
+`python -m tnapf_sim.run` does; then global_planner, the 8-neighbour A* (Manhattan), the optimal A*
+(octile) and TNAPF for whole regions (the default) and every region_radius window x switch_margin
+plan from the world's start to its goal. Lengths are of the raw paths, in cm, averaged over the
+seeds. Planning only: nothing is driven.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import statistics
 import sys
 
 from tnapf_sim.errors import TnapfError
-from tnapf_sim.grid.costmap import make_costmap
+from tnapf_sim.grid.costmap import make_cost_grid
 from tnapf_sim.nav.mapping_run import run_mapping
 from tnapf_sim.nav.navigation import NavConfig
 from tnapf_sim.planning import plan
@@ -46,6 +48,9 @@ def main() -> int:
     ap.add_argument("--radii", type=int_range, default=int_range("1-8"), help="region_radius values")
     ap.add_argument("--margins", type=int_range, default=int_range("0-2"), help="switch_margin values")
     ap.add_argument("--heuristic", default="manhattan", help="TNAPF's H (the paper's: manhattan)")
+    ap.add_argument(
+        "--local-search", default="chain", help="TNAPF's local search: chain (default) or open_list"
+    )
     args = ap.parse_args()
     if args.seeds < 1:
         print(f"sweep_tnapf: error: --seeds must be at least 1, got {args.seeds}", file=sys.stderr)
@@ -56,11 +61,16 @@ def main() -> int:
         problems = []
         for seed in range(args.seeds):
             grid = run_mapping(world, seed=seed).grid
-            costmap = make_costmap(
-                grid, nav.planning_resolution, nav.inflation_radius, nav.unknown_is_blocked
+            costmap = make_cost_grid(
+                grid,
+                nav.planning_resolution,
+                inscribed_radius=nav.inflation_radius,
+                inflation_radius=nav.cost_inflation_radius,
+                cost_scaling_factor=nav.cost_scaling_factor,
+                unknown_is_blocked=nav.unknown_is_blocked,
             )
-            start = costmap.world_to_cell(world.start.x, world.start.y)
-            goal = costmap.world_to_cell(world.goal.x, world.goal.y)
+            start = costmap.grid.world_to_cell(world.start.x, world.start.y)
+            goal = costmap.grid.world_to_cell(world.goal.x, world.goal.y)
             problems.append((costmap, start, goal))
 
         def mean_cm(planner: str, **options) -> tuple[float, float]:
@@ -74,22 +84,32 @@ def main() -> int:
 
         astar, astar_nodes = mean_cm("astar")
         optimum, _ = mean_cm("astar", heuristic="octile")
+        ros, ros_nodes = mean_cm("global_planner")
         print(
             f"{world.name}: {args.seeds} seed(s), planning grid {nav.planning_resolution} m, "
             f"inflation {nav.inflation_radius} m"
         )
         print(f"  optimum (octile A*)     {optimum:8.1f} cm")
-        print(f"  A* (Manhattan, paper's) {astar:8.1f} cm  {astar_nodes:6.1f} nodes searched")
-        print(f"  TNAPF ({args.heuristic} H): path length in cm (nodes searched) by switch_margin")
+        print(f"  global_planner (Table 3) {ros:7.1f} cm  {ros_nodes:6.1f} nodes searched")
+        print(f"  A* (Manhattan, Table 1) {astar:8.1f} cm  {astar_nodes:6.1f} nodes searched")
+        print(
+            f"  TNAPF ({args.heuristic} H, {args.local_search}): path length in cm (nodes searched) "
+            "by switch_margin"
+        )
         print("  region_radius " + "".join(f"{'margin ' + str(m):>20}" for m in args.margins))
-        for radius in args.radii:
+        for radius in [None, *args.radii]:
             cells = []
             for margin in args.margins:
                 length, nodes = mean_cm(
-                    "tnapf", heuristic=args.heuristic, region_radius=radius, switch_margin=margin
+                    "tnapf",
+                    heuristic=args.heuristic,
+                    region_radius=radius,
+                    switch_margin=margin,
+                    local_search=args.local_search,
                 )
                 cells.append(f"{length:10.1f} ({nodes:5.1f})")
-            print(f"  {radius:>13} " + "".join(f"{c:>20}" for c in cells))
+            label = "whole" if radius is None else str(radius)
+            print(f"  {label:>13} " + "".join(f"{c:>20}" for c in cells))
     except (TnapfError, ValueError) as exc:
         print(f"sweep_tnapf: error: {exc}", file=sys.stderr)
         return 2

@@ -3,6 +3,8 @@ import re
 import subprocess
 import sys
 
+import pytest
+
 from tnapf_sim.experiments.table1 import Table1Config, run_table1, summarize
 from tnapf_sim.table1 import main
 
@@ -113,3 +115,31 @@ def test_a_tnapf_option_reaches_every_tnapf_run_and_the_record(tmp_path, capsys)
     assert [int(r["nodes_searched"]) for r in tnapf] == expected
     assert main([*args, "--tnapf-option", "heuristik=octile"]) == 2
     assert "did you mean 'heuristic'" in capsys.readouterr().err
+
+
+# The paper's Table 1 claims, on 200 clustered maps per ratio (seed 0). Measured with
+# `python -m tnapf_sim.table1 --maps 1000 --seed 0`: TNAPF 4.9 / 8.3 / 9.1 % longer than the
+# Manhattan A*, 54.6 / 9.8 / -4.3 % fewer nodes in the paper's count, 59 / 44 / 38 % fewer cells.
+@pytest.fixture(scope="module")
+def table1_200():
+    cfg = Table1Config(maps=200, seed=0, repeats=1, workers=1)
+    return summarize(cfg, run_table1(cfg))
+
+
+def test_tnapf_searches_fewer_cells_than_the_papers_astar_at_every_ratio(table1_200):
+    for entry in table1_200["ratios"]:
+        assert entry["optimization_pct"]["nodes_pct"]["mean"] > 25.0, entry["ratio"]
+
+
+@pytest.mark.xfail(strict=True, reason="not reproduced: TNAPF is 4.9-9.1 % longer than the paper's A*")
+def test_paper_claim_tnapf_shorter_than_the_papers_astar(table1_200):
+    for entry in table1_200["ratios"]:
+        assert entry["optimization_pct"]["length_pct"]["mean"] > 0.0, entry["ratio"]
+
+
+@pytest.mark.xfail(
+    strict=True, reason="not reproduced: 54.6 / 9.8 / -4.3 % fewer nodes in the paper's count, not 87-91 %"
+)
+def test_paper_claim_nodes_reduced_by_more_than_85_pct_in_the_papers_count(table1_200):
+    for entry in table1_200["ratios"]:
+        assert entry["optimization_pct"]["nodes_paper_pct"]["mean"] > 85.0, entry["ratio"]
