@@ -110,6 +110,18 @@ def test_global_planners_plan_never_crosses_a_blocked_cell(corridor_run):
     assert entry["straight_steps"] is None and entry["nodes_paper"] == 4 * r.nodes_expanded
 
 
+def test_tnapfs_paths_on_built_maps_have_no_out_and_back_spur(corridor_run):
+    from tests.planning.test_tnapf_paths import worst_spur
+
+    world = load_world(resolve_world("corridor"))
+    cg = corridor_run.cost_grid
+    start = cg.grid.world_to_cell(world.start.x, world.start.y)
+    goal = cg.grid.world_to_cell(world.goal.x, world.goal.y)
+    r = plan(cg, start, goal, planner="tnapf")
+    assert worst_spur(r.path) <= 3
+    assert r.length_m * 100 == corridor_run.metrics["planners"]["tnapf"]["path_length_cm"]
+
+
 def test_the_papers_8_neighbour_astar_is_already_optimal_on_the_built_map(corridor_run):
     # Why TNAPF can at best tie an 8-neighbour A* here: on this grid the Manhattan A* path (the
     # paper's Table 1 baseline) is as short as the octile (optimal) one.
@@ -123,7 +135,13 @@ def test_the_papers_8_neighbour_astar_is_already_optimal_on_the_built_map(corrid
 
 
 def test_a_non_corridor_world_runs_end_to_end():
-    run = run_navigation(load_world(resolve_world("office")), seed=1)
+    from tests.planning.test_tnapf_paths import worst_spur
+
+    world = load_world(resolve_world("office"))
+    run = run_navigation(world, seed=1)
+    start = run.costmap.world_to_cell(world.start.x, world.start.y)
+    goal = run.costmap.world_to_cell(world.goal.x, world.goal.y)
+    assert worst_spur(plan(run.cost_grid, start, goal, planner="tnapf").path) <= 3
     for name, entry in run.metrics["planners"].items():
         assert entry["success"], name
         d = entry["drive"]
