@@ -25,7 +25,7 @@ from tnapf_sim.grid.movingai import read_map, read_scen
 from tnapf_sim.planning import plan
 from tnapf_sim.planning.planners import TNAPF_LEGACY_OPTIONS
 
-DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "movingai"
+DATA = Path(__file__).resolve().parent.parent / "tests" / "data" / "movingai"
 
 
 def median_time(fn, repeats: int) -> float:

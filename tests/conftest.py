@@ -3,7 +3,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-MOVINGAI = ROOT.parent / "shared" / "data" / "movingai"
+#: The Moving AI files the tests use, shipped with them (see tests/data/movingai/README.md).
+MOVINGAI = ROOT / "tests" / "data" / "movingai"
 
 
 @pytest.fixture(scope="session")

@@ -75,7 +75,8 @@ def main(argv: list[str] | None = None) -> int:
             from tqdm import tqdm
 
             bar = tqdm(unit="sim s", file=sys.stderr, bar_format="{l_bar}{n:.0f} {unit} [{elapsed}]")
-        on_step = (lambda step: bar.update(step.time - bar.n)) if bar else None
+        # "is not None": a tqdm without a total has no length, and bool() of it raises.
+        on_step = (lambda step: bar.update(step.time - bar.n)) if bar is not None else None
         result = run_mapping(
             world, seed=args.seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step
         )
@@ -106,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"mapping: error: {exc}", file=sys.stderr)
         return 2
     finally:
-        if bar:
+        if bar is not None:
             bar.close()
     print(
         f"{world.name}: {q['updates']} updates over {result.sim_seconds:.0f} s simulated in "

@@ -99,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
 
         bar = tqdm(total=cfg.maps * len(cfg.ratios), unit="map", file=sys.stderr)
     try:
-        records, wall = timed_run(cfg, bar.update if bar else None)
+        records, wall = timed_run(cfg, bar.update if bar is not None else None)
         summary = summarize(cfg, records)
         summary["wall_time_s"] = wall
         text = format_table(summary)
@@ -113,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"table1: error: {exc}", file=sys.stderr)
         return 2
     finally:
-        if bar:
+        if bar is not None:
             bar.close()
     print(text)
     print(

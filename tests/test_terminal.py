@@ -1,0 +1,88 @@
+"""Every command as a user runs it in a terminal: under a pseudo-terminal, where progress bars
+switch on, as well as with pipes (the other tests). CI's own environment variable is removed, so
+the terminal code paths run in CI too."""
+
+import fcntl
+import os
+import pty
+import select
+import struct
+import subprocess
+import sys
+import termios
+import time
+
+import pytest
+
+from tests.conftest import MOVINGAI
+
+
+def run_in_pty(args, timeout=180.0):
+    """Run ``python -m ARGS`` with stdin, stdout and stderr on a pseudo-terminal; (status, output)."""
+    master, slave = pty.openpty()
+    # a terminal has a size (a bare pty is 0 x 0, and progress bars then draw nothing)
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 30, 100, 0, 0))
+    env = {k: v for k, v in os.environ.items() if k != "CI"}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", *args], stdin=slave, stdout=slave, stderr=slave, env=env, close_fds=True
+    )
+    os.close(slave)
+    chunks = []
+    deadline = time.monotonic() + timeout
+    try:
+        while time.monotonic() < deadline:
+            ready, _, _ = select.select([master], [], [], 0.5)
+            if ready:
+                try:
+                    data = os.read(master, 65536)
+                except OSError:  # EIO: the child closed its end
+                    break
+                if not data:
+                    break
+                chunks.append(data)
+            elif proc.poll() is not None:
+                break
+        else:
+            proc.kill()
+            pytest.fail(f"{' '.join(args)} did not finish in {timeout} s under a terminal")
+        status = proc.wait(timeout=30)
+    finally:
+        os.close(master)
+    return status, b"".join(chunks).decode(errors="replace")
+
+
+def test_mapping_in_a_terminal(tmp_path):
+    status, out = run_in_pty(["tnapf_sim.mapping", "--world", "corridor", "--out", str(tmp_path / "m")])
+    assert status == 0, out
+    assert "Traceback" not in out and "sim s" in out  # the progress bar ran
+    assert (tmp_path / "m" / "map.yaml").exists()
+
+
+def test_table1_in_a_terminal(tmp_path):
+    status, out = run_in_pty(
+        ["tnapf_sim.table1", "--maps", "3", "--repeats", "1", "--workers", "1", "--out", str(tmp_path / "t")]
+    )
+    assert status == 0, out
+    assert "Traceback" not in out and "map" in out
+    assert (tmp_path / "t" / "table1.json").exists()
+
+
+def test_movingai_in_a_terminal():
+    status, out = run_in_pty(
+        ["tnapf_sim.movingai", str(MOVINGAI / "arena.map"), str(MOVINGAI / "arena.map.scen")]
+    )
+    assert status == 0, out
+    assert "Traceback" not in out
+
+
+def test_run_in_a_terminal(tmp_path):
+    status, out = run_in_pty(["tnapf_sim.run", "--world", "corridor", "--out", str(tmp_path / "r")])
+    assert status == 0, out
+    assert "Traceback" not in out and "Table 3" in out
+    assert (tmp_path / "r" / "metrics.json").exists()
+
+
+def test_a_bad_option_in_a_terminal_is_one_line(tmp_path):
+    status, out = run_in_pty(["tnapf_sim.run", "--inflation", "-1", "--out", str(tmp_path / "r")])
+    assert status == 2 and "Traceback" not in out
+    assert len([line for line in out.splitlines() if line.strip()]) == 1
