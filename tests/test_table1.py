@@ -69,7 +69,9 @@ def test_bad_arguments_exit_non_zero_with_one_line(tmp_path):
         capture_output=True,
         text=True,
     )
-    assert proc.returncode == 2 and "clustered, uniform" in proc.stderr
+    assert (
+        proc.returncode == 2 and "invalid choice: 'blobs' (choose from 'clustered', 'uniform')" in proc.stderr
+    )
 
 
 def test_unwritable_output_is_a_clear_error(tmp_path):
@@ -90,7 +92,7 @@ def test_unwritable_output_is_a_clear_error(tmp_path):
         capture_output=True,
         text=True,
     )
-    assert proc.returncode == 2 and "cannot write" in proc.stderr
+    assert proc.returncode == 2 and f"--out {blocker / 'out'}: {blocker} is not a folder" in proc.stderr
 
 
 def test_a_tnapf_option_reaches_every_tnapf_run_and_the_record(tmp_path, capsys):

@@ -1,20 +1,15 @@
-"""``python -m tnapf_sim.mapping``: drive a world's mapping route and build its map with gmapping-lite.
-
-Writes ``DIR/map.yaml`` + ``DIR/map.pgm`` (ROS map_server format) and ``DIR/quality.json`` (map and
-trajectory quality against the world's ground truth), all or nothing.
-"""
+"""``tnapf-sim mapping`` (also ``python -m tnapf_sim.mapping``): build a world's map with gmapping-lite."""
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import sys
 from dataclasses import asdict
-from pathlib import Path
 
 from tnapf_sim.atomic import write_files
+from tnapf_sim.cli.common import Progress, add_out, check_out, guarded, parser
 from tnapf_sim.errors import TnapfError
 
 
@@ -32,13 +27,27 @@ def _param(text: str) -> tuple[str, float | int]:
     return key, number
 
 
-def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="python -m tnapf_sim.mapping", description=__doc__)
+DESCRIPTION = """\
+Drive a world's mapping route in the simulator and build its map with gmapping-lite from wheel
+odometry and lidar only. Writes OUT/map.yaml + OUT/map.pgm (ROS map_server format) and
+OUT/quality.json (map and trajectory quality against the world's ground truth), all or nothing.
+
+Exit status: 0 on success, 2 for bad input, 130 when interrupted."""
+
+PRODUCES = ("map.yaml", "map.pgm", "quality.json")
+
+
+def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.ArgumentParser:
+    from tnapf_sim.world.spec import available_worlds
+
+    ap = parser(prog, DESCRIPTION)
     ap.add_argument(
-        "--world", default="corridor", help="a shipped world's name or a world file (default corridor)"
+        "--world",
+        default="corridor",
+        help=f"a shipped world ({', '.join(available_worlds())}) or a world file",
     )
-    ap.add_argument("--out", type=Path, default=Path("out/mapping"), help="output directory")
-    ap.add_argument("--seed", type=int, default=0)
+    add_out(ap, "out/mapping")
+    ap.add_argument("--seed", type=int, default=0, help="seed of the sensor noise and the filter")
     ap.add_argument(
         "--param",
         type=_param,
@@ -52,10 +61,15 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    bar = None
+def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.mapping") -> int:
+    args = build_parser(prog).parse_args(argv)
+    return guarded("mapping", lambda: _main(args))
+
+
+def _main(args) -> int:
+    progress = None
     try:
+        check_out(args.out, PRODUCES, args.overwrite)
         from tnapf_sim.nav.mapping_run import run_mapping
         from tnapf_sim.sim import OdometryConfig, SimConfig
         from tnapf_sim.slam import GmappingConfig
@@ -71,14 +85,14 @@ def main(argv: list[str] | None = None) -> int:
         )
         slam_config = GmappingConfig().with_overrides(dict(args.param))
         sim_config = SimConfig(odometry=odometry, gui=args.gui)
-        if sys.stderr.isatty() and not os.environ.get("CI"):
-            from tqdm import tqdm
-
-            bar = tqdm(unit="sim s", file=sys.stderr, bar_format="{l_bar}{n:.0f} {unit} [{elapsed}]")
-        # "is not None": a tqdm without a total has no length, and bool() of it raises.
-        on_step = (lambda step: bar.update(step.time - bar.n)) if bar is not None else None
+        progress = Progress("mapping")
+        progress.stage(f"mapping {world.name} (seed {args.seed})")
         result = run_mapping(
-            world, seed=args.seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step
+            world,
+            seed=args.seed,
+            sim_config=sim_config,
+            slam_config=slam_config,
+            on_step=lambda step: progress.tick(step.time),
         )
         from tnapf_sim.grid.rosmap import map_files
 
@@ -107,8 +121,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"mapping: error: {exc}", file=sys.stderr)
         return 2
     finally:
-        if bar is not None:
-            bar.close()
+        if progress is not None:
+            progress.close()
     print(
         f"{world.name}: {q['updates']} updates over {result.sim_seconds:.0f} s simulated in "
         f"{result.wall_seconds:.1f} s wall (median update {report['update_ms_median']:.0f} ms)\n"

@@ -1,22 +1,26 @@
-"""``python -m tnapf_sim.movingai MAP SCEN``: run a Moving AI scenario file against its optima.
-
-Optimal A* (octile) must reproduce every listed optimal length; TNAPF must return a valid path for
-every solvable scenario, and its mean suboptimality is reported.
-"""
+"""``tnapf-sim movingai MAP SCEN`` (also ``python -m tnapf_sim.movingai``): a Moving AI scenario file."""
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
+from tnapf_sim.cli.common import guarded, parser
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.grid.movingai import read_map, read_scen
 from tnapf_sim.planning import plan
 from tnapf_sim.planning.validate import path_problem
+
+DESCRIPTION = """\
+Run a Moving AI scenario file against its optima: optimal A* (octile) must reproduce every listed
+optimal length to 1e-6; TNAPF must return a valid path for every scenario, and its mean and worst
+suboptimality are reported.
+
+Exit status: 0 when every optimum is reproduced and every TNAPF path is valid, 1 otherwise, 2 for
+bad input, 130 when interrupted."""
 
 TOLERANCE = 1e-6
 
@@ -38,6 +42,13 @@ def run(map_path: Path, scen_path: Path, limit: int | None = None, stride: int =
             raise TnapfError(
                 f"{scen_path}: scenario for a {s.width} x {s.height} map, map is {grid.width} x {grid.height}"
             )
+        for what, cell in (("start", s.start), ("goal", s.goal)):
+            if not (0 <= cell[0] < grid.height and 0 <= cell[1] < grid.width) or blocked[cell]:
+                inside = 0 <= cell[0] < grid.height and 0 <= cell[1] < grid.width
+                raise TnapfError(
+                    f"{scen_path}: line {s.line}: the scenario's {what} (x {cell[1]}, y {cell[0]}) is "
+                    f"{'on a blocked cell of' if inside else 'outside'} {map_path}"
+                )
         opt = plan(grid, s.start, s.goal, planner="astar", heuristic="octile")
         tn = plan(grid, s.start, s.goal, planner="tnapf")
         t_opt += opt.search_time_s
@@ -62,13 +73,17 @@ def run(map_path: Path, scen_path: Path, limit: int | None = None, stride: int =
     }
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m tnapf_sim.movingai", description=__doc__)
-    ap.add_argument("map", type=Path)
-    ap.add_argument("scen", type=Path)
+def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.movingai") -> int:
+    ap = parser(prog, DESCRIPTION)
+    ap.add_argument("map", type=Path, help="a Moving AI .map file")
+    ap.add_argument("scen", type=Path, help="its .map.scen scenario file")
     ap.add_argument("--limit", type=int, default=None, help="run at most this many scenarios")
     ap.add_argument("--stride", type=int, default=1, help="take every k-th scenario")
     args = ap.parse_args(argv)
+    return guarded("movingai", lambda: _main(args))
+
+
+def _main(args) -> int:
     if args.stride < 1 or (args.limit is not None and args.limit < 1):
         print("movingai: error: --stride and --limit must be >= 1", file=sys.stderr)
         return 2

@@ -1,10 +1,4 @@
-"""``python -m tnapf_sim.run --world corridor``: the paper's Table 3, end to end in simulation.
-
-Maps the world with gmapping-lite (or loads ``--map``), plans with each planner on the inflated
-0.1 m grid, drives each path with pure pursuit while localising on the map, and prints a table laid
-out like the paper's Table 3 with the paper's figures beside ours. Writes ``DIR/metrics.json`` and
-``DIR/paths.png`` (the map with every path, like the paper's Figure 16), all or nothing.
-"""
+"""``tnapf-sim run`` (also ``python -m tnapf_sim.run``): the paper's Table 3, end to end in simulation."""
 
 from __future__ import annotations
 
@@ -15,6 +9,7 @@ import sys
 from pathlib import Path
 
 from tnapf_sim.atomic import write_files
+from tnapf_sim.cli.common import Progress, add_out, check_out, guarded, parser, say
 from tnapf_sim.errors import TnapfError
 
 
@@ -22,6 +17,8 @@ def _planners(text: str) -> tuple[str, ...]:
     names = tuple(n.strip() for n in text.split(",") if n.strip())
     if not names:
         raise argparse.ArgumentTypeError("expected a comma-separated list of planner names")
+    if len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"a planner is named twice in {text!r}")
     return names
 
 
@@ -40,17 +37,38 @@ def _planner_option(text: str) -> tuple[str, str, object]:
     return planner.strip(), name, value
 
 
-def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="python -m tnapf_sim.run", description=__doc__)
+DESCRIPTION = """\
+The paper's Table 3 in simulation: map a world with gmapping-lite (or load a ROS map with --map),
+plan with each planner on the 0.1 m cost grid, drive each path with pure pursuit while localising
+on the map, and print a table laid out like the paper's Table 3 with the paper's figures beside
+ours. Writes OUT/metrics.json, OUT/paths.png (the map with every path, like the paper's
+Figure 16) and OUT/mapping.png, all or nothing.
+
+Exit status: 0 when every drive reached its goal, 1 when one did not, 2 for bad input, 130 when
+interrupted."""
+
+#: What a run writes into --out (checked before any work, see --overwrite).
+PRODUCES = ("metrics.json", "paths.png", "mapping.png")
+
+
+def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentParser:
+    from tnapf_sim.planning import available_planners
+    from tnapf_sim.world.spec import available_worlds
+
+    ap = parser(prog, DESCRIPTION)
     ap.add_argument(
-        "--world", default="corridor", help="a shipped world's name or a world file (default corridor)"
+        "--world",
+        default="corridor",
+        help=f"a shipped world ({', '.join(available_worlds())}) or a world file",
     )
     ap.add_argument(
         "--planners",
         type=_planners,
-        default=("global_planner", "tnapf", "astar"),
-        help="comma-separated (default global_planner,tnapf,astar: the paper's A*, its planner, and our "
-        "optimal A* with the octile heuristic)",
+        default="global_planner,tnapf,astar",
+        help="comma-separated planner names, from: "
+        + ", ".join(available_planners())
+        + " (default: global_planner,tnapf,astar: the paper's A*, its planner, and A* with the "
+        "octile heuristic)",
     )
     ap.add_argument(
         "--planner-option",
@@ -58,20 +76,21 @@ def build_parser() -> argparse.ArgumentParser:
         action="append",
         default=[],
         metavar="PLANNER.NAME=VALUE",
-        help="override one planner option, e.g. tnapf.heuristic=octile (repeatable; default: the paper's)",
+        help="override one planner option, e.g. tnapf.heuristic=octile (repeatable; without it, the "
+        "paper's settings)",
     )
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=int, default=0, help="seed of the (first) run")
     ap.add_argument(
-        "--seeds", type=int, default=1, help="runs with seeds seed, seed+1, ... and statistics over them"
+        "--seeds", type=int, default=1, help="runs with seeds SEED, SEED+1, ... and statistics over them"
     )
     ap.add_argument(
         "--map", type=Path, default=None, help="a ROS map_server map.yaml to use instead of mapping"
     )
-    ap.add_argument("--out", type=Path, default=Path("out/run"), help="output directory")
+    add_out(ap, "out/run")
     ap.add_argument(
-        "--smoothing", default="none", help="none (default) or shortcut, applied to every planner"
+        "--smoothing", default="none", choices=("none", "shortcut"), help="applied to every planner"
     )
-    ap.add_argument("--inflation", type=float, default=0.25, help="inflation radius in metres (default 0.25)")
+    ap.add_argument("--inflation", type=float, default=0.25, help="inscribed (inflation) radius in metres")
     ap.add_argument("--gui", action="store_true", help="show the PyBullet window")
     ap.add_argument(
         "--record",
@@ -79,7 +98,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="record the drives (of the first seed) to a .mp4 or .gif, headless",
     )
-    ap.add_argument("--fps", type=int, default=10, help="video frames per simulated second (default 10)")
+    ap.add_argument("--fps", type=int, default=10, help="video frames per simulated second")
     ap.add_argument("--frame-size", default="640x320", help="video frame WIDTHxHEIGHT, multiples of 16")
     return ap
 
@@ -105,12 +124,29 @@ def _clean(obj):
     return obj
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+def _check_numbers(args) -> None:
+    """Bad numbers end here, named by their flags, before any work."""
+    if args.seeds < 1:
+        raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
+    if not (math.isfinite(args.inflation) and args.inflation > 0):
+        raise ValueError(f"--inflation must be a positive number of metres, got {args.inflation:g}")
+    if args.fps < 1:
+        raise ValueError(f"--fps must be at least 1, got {args.fps}")
+
+
+def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.run") -> int:
+    args = build_parser(prog).parse_args(argv)
+    return guarded(prog.split()[-1] if prog.startswith("tnapf-sim") else "run", lambda: _main(args))
+
+
+def _main(args) -> int:
     recorder = None
+    progress = None
     try:
-        if args.seeds < 1:
-            raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
+        _check_numbers(args)
+        check_out(args.out, PRODUCES, args.overwrite)
+        if args.record is not None:
+            check_out(args.record.parent, (args.record.name,), args.overwrite)
         from tnapf_sim.experiments.table3 import format_run, format_summary, summarize_runs
         from tnapf_sim.nav.navigation import NavConfig
         from tnapf_sim.nav.pipeline import run_navigation
@@ -132,21 +168,22 @@ def main(argv: list[str] | None = None) -> int:
         overrides: dict[str, dict] = {}
         for planner, name, value in args.planner_option:
             overrides.setdefault(planner, {})[name] = value
+        progress = Progress("run")
         runs = []
         first = None
         for k in range(args.seeds):
             run = run_navigation(
                 world, args.planners, seed=args.seed + k, grid=grid, map_source=str(args.map or ""),
                 config=config, sim_config=sim_config, recorder=recorder if k == 0 else None,
-                planner_options=overrides,
+                planner_options=overrides, progress=progress,
             )  # fmt: skip
             runs.append(run.metrics)
             if first is None:
                 first = run
             if args.seeds > 1:
-                print(f"seed {args.seed + k}: " + ", ".join(
+                say("run", f"seed {args.seed + k} ({k + 1} of {args.seeds}): " + ", ".join(
                     f"{n} {'reached' if (p.get('drive') or {}).get('reached_goal') else 'FAILED'}"
-                    for n, p in run.metrics["planners"].items()), flush=True)  # fmt: skip
+                    for n, p in run.metrics["planners"].items()))  # fmt: skip
         metrics = dict(runs[0])
         text = format_run(metrics)
         if args.seeds > 1:
@@ -180,6 +217,8 @@ def main(argv: list[str] | None = None) -> int:
             recorder.close()
             recorder = None
     except (TnapfError, ValueError) as exc:
+        if progress is not None:
+            progress.close()
         print(f"run: error: {exc}", file=sys.stderr)
         return 2
     finally:

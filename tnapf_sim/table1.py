@@ -1,4 +1,4 @@
-"""``python -m tnapf_sim.table1``: reproduce the paper's Table 1 and extend it."""
+"""``tnapf-sim table1`` (also ``python -m tnapf_sim.table1``): the paper's Table 1, reproduced."""
 
 from __future__ import annotations
 
@@ -9,10 +9,11 @@ import sys
 from pathlib import Path
 
 from tnapf_sim.atomic import write_files
+from tnapf_sim.cli.common import Progress, add_out, check_out, guarded, parser
 from tnapf_sim.errors import TnapfError
 
 
-def _ratios(text: str) -> tuple[float, ...]:
+def _ratios(text: str | tuple) -> tuple[float, ...]:
     try:
         return tuple(float(x) for x in text.split(","))
     except ValueError:
@@ -28,26 +29,61 @@ def _tnapf_option(text: str) -> tuple[str, object]:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="python -m tnapf_sim.table1", description=__doc__)
-    ap.add_argument("--maps", type=int, default=100, help="maps per obstacle ratio (default 100)")
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--out", type=Path, default=Path("out/table1"), help="output directory")
-    ap.add_argument("--size", type=int, default=20, help="map edge in cells (default 20)")
-    ap.add_argument("--ratios", type=_ratios, default=(0.15, 0.25, 0.35))
-    ap.add_argument("--generator", default="clustered", help="clustered (default) or uniform")
-    ap.add_argument("--blob-size", type=float, default=8.0, help="mean obstacle blob size (clustered)")
-    ap.add_argument("--repeats", type=int, default=5, help="timed calls per planner and map (median)")
-    ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
+DESCRIPTION = """\
+The paper's Table 1: A* with the paper's Manhattan heuristic, optimal A* (octile), ROS
+global_planner and TNAPF on random 20 x 20 maps at obstacle ratios 0.15 / 0.25 / 0.35, start and
+goal in opposite corners. Prints means with 95 % intervals, the paired optimisation effects and the
+paper's rows beside ours. Writes OUT/table1.json, OUT/table1.csv, OUT/figure10_ratio*.png and
+OUT/figure11_effects.png, all or nothing. Maps are drawn from [seed, ratio index, map index], so
+the worker count does not change them.
+
+Exit status: 0 on success, 2 for bad input, 130 when interrupted."""
+
+PRODUCES = ("table1.json", "table1.csv", "figure11_effects.png")
+
+
+def build_parser(prog: str = "python -m tnapf_sim.table1") -> argparse.ArgumentParser:
+    from tnapf_sim.grid.random_maps import GENERATORS
+
+    ap = parser(prog, DESCRIPTION)
+    ap.add_argument("--maps", type=int, default=100, help="maps per obstacle ratio")
+    ap.add_argument("--seed", type=int, default=0, help="seed of the map draws")
+    add_out(ap, "out/table1")
+    ap.add_argument("--size", type=int, default=20, help="map edge in cells")
     ap.add_argument(
-        "--tnapf-option",
-        type=_tnapf_option,
+        "--ratios", type=_ratios, default="0.15,0.25,0.35", help="comma-separated obstacle ratios"
+    )
+    ap.add_argument("--generator", default="clustered", choices=GENERATORS, help="how obstacles are placed")
+    ap.add_argument(
+        "--blob-size", type=float, default=8.0, help="mean obstacle blob size in cells (clustered)"
+    )
+    ap.add_argument(
+        "--repeats", type=int, default=5, help="timed calls per planner and map (the median is kept)"
+    )
+    ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1), help="worker processes")
+    ap.add_argument(
+        "--planner-option",
+        type=_tnapf_planner_option,
         action="append",
         default=[],
-        metavar="NAME=VALUE",
-        help="override one TNAPF option, e.g. heuristic=octile (repeatable; the A* baselines stay)",
+        dest="tnapf_option",
+        metavar="tnapf.NAME=VALUE",
+        help="override one TNAPF option, e.g. tnapf.heuristic=octile (repeatable; the A* baselines stay)",
     )
+    ap.add_argument(
+        "--tnapf-option", type=_tnapf_option, action="append", dest="tnapf_option", metavar="NAME=VALUE",
+        help="the same, without the planner's name",
+    )  # fmt: skip
     return ap
+
+
+def _tnapf_planner_option(text: str) -> tuple[str, object]:
+    planner, dot, rest = text.partition(".")
+    if not dot or planner.strip() != "tnapf":
+        raise argparse.ArgumentTypeError(
+            f"expected tnapf.NAME=VALUE (table1 varies TNAPF only), got {text!r}"
+        )
+    return _tnapf_option(rest)
 
 
 def _figures(cfg, summary: dict, out: Path) -> dict[Path, bytes]:
@@ -71,14 +107,19 @@ def _figures(cfg, summary: dict, out: Path) -> dict[Path, bytes]:
     return files
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.table1") -> int:
+    args = build_parser(prog).parse_args(argv)
+    return guarded("table1", lambda: _main(args))
+
+
+def _main(args) -> int:
     try:
         from tnapf_sim.experiments.table1 import Table1Config, format_table, records_csv, summarize, timed_run
         from tnapf_sim.planning import resolve_options
 
-        tnapf_options = dict(args.tnapf_option)
+        tnapf_options = dict(args.tnapf_option or [])
         resolve_options("tnapf", tnapf_options)  # bad names and values end here, before any map
+        check_out(args.out, PRODUCES, args.overwrite)
         cfg = Table1Config(
             maps=args.maps,
             seed=args.seed,
@@ -90,16 +131,14 @@ def main(argv: list[str] | None = None) -> int:
             workers=args.workers,
             tnapf_options=tnapf_options,
         )
-    except ValueError as exc:
+    except (TnapfError, ValueError) as exc:
         print(f"table1: error: {exc}", file=sys.stderr)
         return 2
-    bar = None
-    if sys.stderr.isatty() and not os.environ.get("CI"):
-        from tqdm import tqdm
-
-        bar = tqdm(total=cfg.maps * len(cfg.ratios), unit="map", file=sys.stderr)
+    progress = Progress("table1", unit="map")
+    progress.stage(f"{cfg.maps} maps x {len(cfg.ratios)} ratios", total=cfg.maps * len(cfg.ratios))
     try:
-        records, wall = timed_run(cfg, bar.update if bar is not None else None)
+        records, wall = timed_run(cfg, progress.advance)
+        progress.stage("figures")
         summary = summarize(cfg, records)
         summary["wall_time_s"] = wall
         text = format_table(summary)
@@ -113,8 +152,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"table1: error: {exc}", file=sys.stderr)
         return 2
     finally:
-        if bar is not None:
-            bar.close()
+        progress.close()
     print(text)
     print(
         f"{cfg.maps * len(cfg.ratios)} maps in {wall:.1f} s wall; wrote {args.out}/table1.json, table1.csv, "

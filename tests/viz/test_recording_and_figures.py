@@ -10,7 +10,6 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
-from tests.conftest import ROOT
 from tests.nav.test_table3_golden import GOLDEN, compare
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.nav.pipeline import run_navigation
@@ -113,7 +112,7 @@ def test_table1_and_run_figures_and_the_report(tmp_path, recorded):
     (run_dir / "metrics.json").write_text(json.dumps(run.metrics))
     (run_dir / "paths.png").write_bytes(png)
     done = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "make_report.py"), str(run_dir), "--table1", str(t1)],
+        [sys.executable, "-m", "tnapf_sim.cli", "report", str(run_dir), "--table1", str(t1)],
         capture_output=True,
         text=True,
     )
@@ -124,6 +123,8 @@ def test_table1_and_run_figures_and_the_report(tmp_path, recorded):
     summary = json.loads((t1 / "table1.json").read_text())
     summary["config"]["tnapf_options"] = {"heuristic": "octile"}
     (t1 / "table1.json").write_text(json.dumps(summary))
-    cmd = [sys.executable, str(ROOT / "scripts" / "make_report.py"), str(run_dir), "--table1", str(t1)]
-    assert subprocess.run(cmd, capture_output=True, text=True).returncode == 0
+    cmd = [sys.executable, "-m", "tnapf_sim.report", str(run_dir), "--table1", str(t1)]
+    refused = subprocess.run(cmd, capture_output=True, text=True)
+    assert refused.returncode == 2 and "--overwrite" in refused.stderr  # an earlier report is kept
+    assert subprocess.run([*cmd, "--overwrite"], capture_output=True, text=True).returncode == 0
     assert "TNAPF options changed from the paper's: heuristic=octile." in (run_dir / "report.md").read_text()

@@ -32,6 +32,7 @@ class Scenario:
     start: tuple[int, int]
     goal: tuple[int, int]
     optimal_length: float
+    line: int = 0  # where it stands in its .scen file, for error messages
 
 
 def _read_lines(path: Path) -> list[str]:
@@ -113,5 +114,5 @@ def read_scen(path: str | Path) -> list[Scenario]:
         for name, v, lim in (("start x", sx, w), ("start y", sy, h), ("goal x", gx, w), ("goal y", gy, h)):
             if not 0 <= v < lim:
                 raise InputFileError(f"{path}: line {n}: {name} {v} outside the {w} x {h} map")
-        scenarios.append(Scenario(bucket, parts[1], w, h, (sy, sx), (gy, gx), optimal))
+        scenarios.append(Scenario(bucket, parts[1], w, h, (sy, sx), (gy, gx), optimal, n))
     return scenarios

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import statistics
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -9,7 +10,13 @@ from typing import Any
 
 import numpy as np
 
-from tnapf_sim.errors import PlanningError, TnapfError, UnknownOptionError
+from tnapf_sim.errors import (
+    OccupiedCellError,
+    OutOfBoundsError,
+    PlanningError,
+    TnapfError,
+    UnknownOptionError,
+)
 from tnapf_sim.grid.costmap import CostGrid, make_cost_grid
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.mapping_run import run_mapping
@@ -72,6 +79,16 @@ def optimization_pct(base: dict, proposed: dict) -> dict:
     }
 
 
+def planning_error_code(exc: PlanningError) -> str:
+    """The code of a planning error that ends a plan before it starts (the sentence is beside it)."""
+    text = str(exc)
+    if isinstance(exc, OccupiedCellError):
+        return "goal_occupied" if text.startswith("goal") else "start_occupied"
+    if isinstance(exc, OutOfBoundsError):
+        return "goal_out_of_bounds" if text.startswith("goal") else "start_out_of_bounds"
+    return "invalid_request"
+
+
 def _check_map_fits(grid: OccupancyGrid, world: WorldSpec, source: str) -> None:
     for what, pose in (("start", world.start), ("goal", world.goal)):
         r, c = grid.world_to_cell(pose.x, pose.y)
@@ -110,8 +127,12 @@ def run_navigation(
     slam_config: GmappingConfig | None = None,
     recorder=None,
     planner_options: Mapping[str, Mapping[str, Any]] | None = None,
+    progress=None,
 ) -> NavigationRun:
     """Map (unless ``grid`` is given), then plan and drive with each planner; every figure in one dict.
+
+    ``progress``, if given, is told each stage (``progress.stage(text)``) and the simulated time
+    within it (``progress.tick(seconds)``); it only looks, like ``recorder``.
 
     ``planner_options`` maps a planner name to options that override its defaults (the paper's
     settings, and :data:`ROW_OPTIONS`), e.g. ``{"tnapf": {"heuristic": "octile"}}``; each
@@ -128,15 +149,24 @@ def run_navigation(
     overrides = {name: dict(opts) for name, opts in (planner_options or {}).items()}
     for name in overrides:
         if name not in planners:
+            hint = difflib.get_close_matches(name, planners, n=1)
+            extra = f"; did you mean {hint[0]!r}?" if hint else ""
             raise UnknownOptionError(
-                f"options given for planner {name!r}, which is not run (planners: {', '.join(planners)})"
+                f"options given for planner {name!r}, which is not run "
+                f"(planners: {', '.join(planners)}){extra}"
             )
     for name in planners:
         # Unknown names and bad options raise here, before mapping, with the closest valid name.
         resolve_options(name, {**ROW_OPTIONS.get(name, {}), **overrides.get(name, {})})
     mapping = None
     if grid is None:
-        mapping = run_mapping(world, seed=seed, sim_config=sim_config, slam_config=slam_config)
+        on_step = None
+        if progress is not None:
+            progress.stage(f"mapping {world.name} (seed {seed})")
+            on_step = lambda step: progress.tick(step.time)  # noqa: E731
+        mapping = run_mapping(
+            world, seed=seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step
+        )
         grid = mapping.grid
         map_info = {
             "source": "gmapping-lite",
@@ -189,13 +219,16 @@ def run_navigation(
     for name in planners:
         options = {**ROW_OPTIONS.get(name, {}), **overrides.get(name, {})}
         entry: dict = {"planner": name, "options": options, "overrides": overrides.get(name, {})}
+        if progress is not None:
+            progress.stage(f"planning with {name}")
         try:
             result, median_time = plan_and_time(
                 cost_grid, start, goal, name, config.planning_repeats, **options
             )
         except PlanningError as exc:  # start or goal blocked on the costmap, outside it...
-            entry.update(success=False, reason=str(exc), path_length_cm=None, planning_time_s=None,
-                         nodes_searched=None, nodes_paper=None, drive=None)  # fmt: skip
+            entry.update(success=False, reason=planning_error_code(exc), reason_text=str(exc),
+                         path_length_cm=None, planning_time_s=None, nodes_searched=None,
+                         nodes_paper=None, drive=None)  # fmt: skip
             metrics["planners"][name] = entry
             continue
         entry.update(
@@ -220,10 +253,18 @@ def run_navigation(
         entry["smoothed_length_cm"] = 100.0 * float(
             np.sum(np.hypot(*np.diff(costmap.cells_to_world(cells), axis=0).T))
         )
-        observer = None
+        observers = []
         if recorder is not None:  # anything with begin_drive() and on_step(), e.g. viz.RunRecorder
             recorder.begin_drive(name, grid, costmap, waypoints, dict(result.details))
-            observer = recorder.on_step
+            observers.append(recorder.on_step)
+        if progress is not None:
+            progress.stage(f"driving {name}'s path", total=config.max_drive_time)
+            observers.append(lambda sim, *_: progress.tick(sim.time))
+
+        def observer(*step, _observers=tuple(observers)):
+            for look in _observers:
+                look(*step)
+
         outcome = drive(
             world,
             grid,
@@ -234,7 +275,7 @@ def run_navigation(
             config,
             sim_config,
             seed,
-            observer,
+            observer if observers else None,
             cost_grid.costs,
         )
         entry["drive"] = outcome.metrics()
@@ -246,4 +287,6 @@ def run_navigation(
             metrics["planners"][BASELINE], metrics["planners"]["tnapf"]
         )
     metrics["paper"] = PAPER_TABLE3
+    if progress is not None:
+        progress.close()
     return run

@@ -173,6 +173,11 @@ def planner_options(name: str) -> dict[str, Any]:
     return {k: opt.default for k, opt in _get_spec(name).options.items()}
 
 
+def planner_spec(name: str) -> PlannerSpec:
+    """A registered planner's spec: its options with defaults and documentation."""
+    return _get_spec(name)
+
+
 def _get_spec(name: str) -> PlannerSpec:
     try:
         return _REGISTRY[name]

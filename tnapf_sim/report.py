@@ -1,23 +1,23 @@
-"""Assemble a Markdown report from the outputs of ``tnapf_sim.run`` and ``tnapf_sim.table1``.
-
-    python scripts/make_report.py DIR [--table1 DIR] [--video PATH] [--out report.md]
-
-DIR holds ``metrics.json`` and the figures of ``python -m tnapf_sim.run --out DIR``; ``--table1``
-a directory written by ``python -m tnapf_sim.table1 --out``. Figures are linked by relative path,
-so the report renders where it is written. The report is written whole or not at all.
-"""
+"""``tnapf-sim report`` (also ``python -m tnapf_sim.report``): a Markdown report from run outputs."""
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
 from pathlib import Path
 
 from tnapf_sim.atomic import write_files
+from tnapf_sim.cli.common import check_out, guarded, parser
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.experiments.table3 import format_run
+
+DESCRIPTION = """\
+Assemble a Markdown report from the outputs of 'tnapf-sim run --out RUN_DIR' (metrics.json and its
+figures) and, optionally, 'tnapf-sim table1 --out DIR'. Figures are linked by relative path, so
+the report renders where it is written; it is written whole or not at all.
+
+Exit status: 0 on success, 2 for bad input, 130 when interrupted."""
 
 
 def _load(path: Path) -> dict:
@@ -76,18 +76,24 @@ def build(run_dir: Path, table1_dir: Path | None, video: Path | None, out: Path)
     return "\n".join(lines) + "\n"
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("run_dir", type=Path)
-    ap.add_argument("--table1", type=Path, default=None)
-    ap.add_argument("--video", type=Path, default=None)
-    ap.add_argument("--out", type=Path, default=None, help="default: DIR/report.md")
+def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.report") -> int:
+    ap = parser(prog, DESCRIPTION)
+    ap.add_argument("run_dir", type=Path, help="the --out folder of a run")
+    ap.add_argument("--table1", type=Path, default=None, help="the --out folder of a table1 run")
+    ap.add_argument("--video", type=Path, default=None, help="a video of the run to link")
+    ap.add_argument("--out", type=Path, default=None, help="the report's file (default: RUN_DIR/report.md)")
+    ap.add_argument("--overwrite", action="store_true", help="replace an existing report")
     args = ap.parse_args(argv)
+    return guarded("report", lambda: _main(args))
+
+
+def _main(args) -> int:
     out = args.out or args.run_dir / "report.md"
     try:
+        check_out(out.parent, (out.name,), args.overwrite)
         write_files({out: build(args.run_dir, args.table1, args.video, out)})
     except TnapfError as exc:
-        print(f"make_report: error: {exc}", file=sys.stderr)
+        print(f"report: error: {exc}", file=sys.stderr)
         return 2
     print(f"wrote {out}")
     return 0

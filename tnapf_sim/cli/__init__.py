@@ -1,0 +1,60 @@
+"""The ``tnapf-sim`` command: one entry point with a subcommand per job.
+
+Each subcommand is also a module of its own (``python -m tnapf_sim.run`` and so on), which this
+dispatcher calls with its own name in the usage lines.
+"""
+
+from __future__ import annotations
+
+import difflib
+import importlib
+import sys
+
+#: Subcommand -> (module whose main() it runs, one-line summary).
+SUBCOMMANDS = {
+    "run": ("tnapf_sim.run", "the paper's Table 3 in simulation: map, plan, drive and measure"),
+    "table1": ("tnapf_sim.table1", "the paper's Table 1 on random 20 x 20 maps"),
+    "mapping": ("tnapf_sim.mapping", "drive a world's mapping route and build its map with gmapping-lite"),
+    "movingai": ("tnapf_sim.movingai", "run a Moving AI scenario file against its optima"),
+    "report": ("tnapf_sim.report", "a Markdown report from run (and table1) outputs"),
+    "planners": ("tnapf_sim.cli.listing", "the registered planners, their options and defaults"),
+    "worlds": ("tnapf_sim.cli.listing", "the shipped worlds"),
+}
+
+USAGE = """\
+usage: tnapf-sim COMMAND [options]      (tnapf-sim COMMAND --help for each command's options)
+
+A testbed for grid path planning on a simulated differential-drive robot, around the paper's
+three-neighbour A* with an attraction-only potential field (TNAPF).
+
+commands:
+{commands}
+
+Every command is also a module: python -m tnapf_sim.run, python -m tnapf_sim.table1, ...
+"""
+
+
+def usage() -> str:
+    width = max(len(name) for name in SUBCOMMANDS)
+    rows = "\n".join(f"  {name:<{width}}  {summary}" for name, (_, summary) in SUBCOMMANDS.items())
+    return USAGE.format(commands=rows)
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        print(usage(), end="")
+        return 0 if argv else 2
+    name, rest = argv[0], argv[1:]
+    if name not in SUBCOMMANDS:
+        hint = difflib.get_close_matches(name, list(SUBCOMMANDS), n=1)
+        extra = f"; did you mean {hint[0]!r}?" if hint else ""
+        print(
+            f"tnapf-sim: error: unknown command {name!r} (commands: {', '.join(SUBCOMMANDS)}){extra}",
+            file=sys.stderr,
+        )
+        return 2
+    module = importlib.import_module(SUBCOMMANDS[name][0])
+    if name in ("planners", "worlds"):
+        return module.main(name, rest)
+    return module.main(rest, prog=f"tnapf-sim {name}")

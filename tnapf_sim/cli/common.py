@@ -1,0 +1,143 @@
+"""What every command line shares: help layout, output folders, progress, Ctrl-C."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+import tempfile
+from collections.abc import Callable, Iterable
+from pathlib import Path
+
+from tnapf_sim.errors import TnapfError
+
+#: Exit status of a command ended by Ctrl-C (128 + SIGINT), as shells report it.
+INTERRUPTED = 130
+
+
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Every default shown, descriptions kept as written."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        # No "(default: ...)" where the text already gives one, for flags, or for an empty list.
+        default = action.default
+        # by identity: 0 == False, and a seed of 0 is a default worth showing
+        empty = default is None or default is False or default is argparse.SUPPRESS or default == []
+        if "default" in text or empty or not action.option_strings:
+            return text
+        return text + " (default: %(default)s)"
+
+
+def parser(prog: str, description: str) -> argparse.ArgumentParser:
+    return argparse.ArgumentParser(prog=prog, description=description, formatter_class=HelpFormatter)
+
+
+def add_out(ap: argparse.ArgumentParser, default: str) -> None:
+    ap.add_argument("--out", type=Path, default=Path(default), help="output folder")
+    ap.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the results of an earlier run in --out (without it, a folder that holds them is "
+        "refused before any work is done)",
+    )
+
+
+def check_out(out: Path, produces: Iterable[str], overwrite: bool) -> None:
+    """Refuse, before any work, an output folder that cannot be written or holds earlier results.
+
+    Nothing is created here: a run that fails later leaves no empty folder behind.
+
+    Raises:
+        TnapfError: one line naming the folder and, where it applies, ``--overwrite``.
+    """
+    if out.exists() and not out.is_dir():
+        raise TnapfError(f"--out {out}: exists and is not a folder")
+    if out.is_dir() and not overwrite:
+        earlier = sorted(name for name in produces if (out / name).exists())
+        if earlier:
+            raise TnapfError(
+                f"--out {out} already holds an earlier run's {', '.join(earlier)}; pass --overwrite to "
+                "replace them, or choose another --out"
+            )
+    ancestor = out
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise TnapfError(f"--out {out}: {ancestor} is not a folder")
+    try:
+        # A real write, not os.access: root passes access checks on read-only file systems.
+        probe = tempfile.mkdtemp(prefix=".tnapf-sim-probe-", dir=ancestor)
+    except OSError as exc:
+        raise TnapfError(f"--out {out}: cannot write in {ancestor}: {exc.strerror or exc}") from None
+    shutil.rmtree(probe, ignore_errors=True)
+
+
+def interactive() -> bool:
+    """Whether progress bars are wanted: standard error is a terminal and this is not CI."""
+    return sys.stderr.isatty() and not os.environ.get("CI")
+
+
+def say(prog: str, text: str) -> None:
+    """One progress line on standard error when no bar is drawn."""
+    print(f"{prog}: {text}", file=sys.stderr, flush=True)
+
+
+def guarded(prog: str, main: Callable[[], int]) -> int:
+    """Run ``main``; Ctrl-C ends with one line and status 130 (outputs are written whole or not
+    at all, so none is left half-written)."""
+    try:
+        return main()
+    except BaseException as exc:
+        if not _interrupted(exc):
+            raise
+        print(f"{prog}: interrupted; no output file is left half-written", file=sys.stderr)
+        return INTERRUPTED
+
+
+def _interrupted(exc: BaseException | None) -> bool:
+    """Whether Ctrl-C is behind ``exc``: a KeyboardInterrupt that arrives inside a compiled
+    (numba) function comes out as a SystemError whose context is the KeyboardInterrupt."""
+    for _ in range(8):
+        if exc is None:
+            return False
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
+class Progress:
+    """What a long command is doing: a bar on simulated (or counted) progress in a terminal, one
+    plain line per stage otherwise. Stages are announced with :meth:`stage`; :meth:`tick` moves the
+    bar to an absolute position."""
+
+    def __init__(self, prog: str, unit: str = "sim s", bar: bool | None = None) -> None:
+        self.prog = prog
+        self.unit = unit
+        self.use_bar = interactive() if bar is None else bar
+        self._bar = None
+
+    def stage(self, text: str, total: float | None = None) -> None:
+        self.close()
+        if not self.use_bar:
+            say(self.prog, text)
+            return
+        from tqdm import tqdm
+
+        fmt = "{desc}: {n:.0f} {unit} [{elapsed}]" if total is None else None
+        self._bar = tqdm(desc=text, total=total, unit=self.unit, file=sys.stderr, leave=False, bar_format=fmt)
+
+    def tick(self, position: float) -> None:
+        if self._bar is not None and position > self._bar.n:
+            self._bar.update(position - self._bar.n)
+
+    def advance(self, count: float = 1) -> None:
+        if self._bar is not None:
+            self._bar.update(count)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
