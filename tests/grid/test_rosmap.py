@@ -110,3 +110,61 @@ def test_map_files_are_written_whole_or_not_at_all(tmp_path):
         save_map(grid, blocker / "map.yaml")
     assert blocker.read_text().startswith("a file")
     assert set(map_files(grid, tmp_path / "x.yaml")) == {tmp_path / "x.yaml", tmp_path / "x.pgm"}
+
+
+def map_saver_files(folder, cells):
+    """A map as ROS's map_saver writes it: its PGM header and values (254 free, 0 occupied at 65
+    and above, 205 unknown) and its YAML, byte for byte as map_saver.cpp's format strings give."""
+    height, width = cells.shape
+    pixels = np.where(cells == -1, 205, np.where(cells >= 65, 0, 254)).astype(np.uint8)
+    header = f"P5\n# CREATOR: map_saver.cpp {0.05:.3f} m/pix\n{width} {height}\n255\n".encode()
+    (folder / "map.pgm").write_bytes(header + pixels[::-1].tobytes())  # first image row = top of the map
+    (folder / "map.yaml").write_text(
+        f"image: map.pgm\nresolution: {0.05:f}\norigin: [{-1.0:f}, {-2.5:f}, {0.0:f}]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n\n"
+    )
+    return folder / "map.yaml"
+
+
+def saver_cells():
+    rng = np.random.default_rng(4)
+    return rng.choice(np.array([-1, 0, 100], np.int8), size=(23, 31), p=[0.2, 0.6, 0.2])
+
+
+def test_a_map_saver_file_and_a_png_made_from_it_read_alike(tmp_path):
+    from PIL import Image
+
+    cells = saver_cells()
+    grid = load_map(map_saver_files(tmp_path, cells))
+    expected = np.where(cells == -1, UNKNOWN, np.where(cells == 100, OCCUPIED, FREE))
+    assert (grid.cells == expected).all() and grid.resolution == 0.05 and grid.origin[:2] == (-1.0, -2.5)
+    pixels = np.asarray(Image.open(tmp_path / "map.pgm"))
+    variants = {
+        "grey.png": Image.fromarray(pixels, "L"),
+        "rgb.png": Image.fromarray(np.repeat(pixels[:, :, None], 3, axis=2), "RGB"),
+        "map.bmp": Image.fromarray(pixels, "L"),
+    }
+    for name, image in variants.items():
+        image.save(tmp_path / name)
+        text = (tmp_path / "map.yaml").read_text().replace("image: map.pgm", f"image: {name}")
+        (tmp_path / f"{name}.yaml").write_text(text)
+        assert (load_map(tmp_path / f"{name}.yaml").cells == grid.cells).all(), name
+
+
+def test_alpha_is_averaged_in_trinary_mode_and_marks_unknown_in_scale_mode(tmp_path):
+    from PIL import Image
+
+    # one row: a mid-grey pixel fully transparent, the same pixel opaque, and black opaque
+    rgba = np.array([[[128, 128, 128, 0], [128, 128, 128, 255], [0, 0, 0, 255]]], np.uint8)
+    Image.fromarray(rgba, "RGBA").save(tmp_path / "a.png")
+    base = YAML.replace("image: m.pgm", "image: a.png")
+    (tmp_path / "t.yaml").write_text(base)
+    (tmp_path / "s.yaml").write_text(base + "mode: scale\n")
+    trinary = read_ros_map(tmp_path / "t.yaml").data[0].tolist()
+    scale = read_ros_map(tmp_path / "s.yaml").data[0].tolist()
+    # trinary: the mean of R, G, B and A: (3 x 128 + 0) / 4 = 96 and (3 x 128 + 255) / 4 = 159.75,
+    # occupancies 0.62 and 0.37, both between the thresholds: unknown
+    assert trinary == [-1, -1, 100]
+    # scale: alpha left out of the mean, occupancy 127 / 255 = 0.498, 1 + 98 x (0.498 - 0.196) /
+    # (0.65 - 0.196) = 66.2 -> 66; unknown where the pixel is fully transparent
+    assert scale == [-1, 66, 100]

@@ -263,7 +263,10 @@ def _paper_summary(rows: Iterable[tuple]) -> dict:
 
 def format_table(summary: dict) -> str:
     """The paper's Table 1 layout, ours beside theirs, per obstacle ratio."""
-    lines = []
+    lines = [
+        "optimization effect = how much lower TNAPF's figure is than the Manhattan A*'s, in % of the "
+        "A*'s (positive: TNAPF lower; the paper's convention)"
+    ]
     head = (
         f"{'obstacle ratio / planner':<28}{'search time (ms)':>20}{'path length (cm)':>20}"
         f"{'nodes (paper count)':>22}{'nodes (cells)':>18}{'gap to optimum %':>18}"
@@ -272,6 +275,8 @@ def format_table(summary: dict) -> str:
     lines.append("-" * len(head))
 
     def fmt(ci, scale=1.0, digits=2):
+        if not ci or not ci.get("n"):
+            return "-"  # nothing to compare: no run (or no pair of runs) succeeded
         return f"{ci['mean'] * scale:.{digits}f} ± {ci['ci'] * scale:.{digits}f}"
 
     names = {
@@ -316,10 +321,12 @@ def format_table(summary: dict) -> str:
         )
     pa = summary["paper_averages"]
     lines.append(
-        f"paper's stated averages: length -{pa['length_pct']}%, time -{pa['time_pct']}%, "
-        f"nodes -{pa['nodes_pct']}% "
-        "(the paper's times are MATLAB seconds, ours compiled milliseconds: compare the % only; "
-        "the paper's node counts are evaluations with repeats, beside our paper count)"
+        f"the paper's stated average effects (%): time {pa['time_pct']:.2f}, length {pa['length_pct']:.2f}, "
+        f"nodes {pa['nodes_pct']:.2f}"
+    )
+    lines.append(
+        "times in ms: the paper's of its MATLAB code, ours of the compiled search, so compare the % only; "
+        "the paper's node counts are evaluations with repeats, as our paper count"
     )
     return "\n".join(lines)
 

@@ -1,9 +1,13 @@
-"""ROS map_server files: ``map.yaml`` plus a PGM image, read and written as ROS defines them.
+"""ROS map_server files: ``map.yaml`` plus an image, read and written as ROS defines them.
 
-Reading follows map_server's image loader: a pixel's value ``v`` (inverted first when
-``negate: 1``) gives an occupancy ``p = (255 - v) / 255``; in ``trinary`` mode p > occupied_thresh
-is occupied, p < free_thresh free and anything between unknown; ``scale`` mode keeps the values
-between the thresholds as 1-99 and ``raw`` mode takes pixel values as they are. Image row 0 is the
+Reading follows map_server's image loader: a pixel's value ``v`` (the mean of its channels;
+inverted first when ``negate: 1``) gives an occupancy ``p = (255 - v) / 255``; in ``trinary``
+mode p > occupied_thresh is occupied, p < free_thresh free and anything between unknown; ``scale``
+mode keeps the values between the thresholds as 1-99 (unknown where the pixel is fully
+transparent) and ``raw`` mode takes pixel values as they are. Images are PGM (read here, P5 or
+P2) or any format Pillow reads (PNG, BMP, ...). As in map_server, an alpha channel is averaged in
+with the colours in trinary mode and left out otherwise, and a palette image's pixels are its
+palette indices. Image row 0 is the
 *top* of the map, while grid row 0 is the bottom, so rows are flipped. ``origin`` is the pose of
 the lower-left pixel. Writing produces what map_saver writes: trinary, 254 free, 0 occupied, 205
 unknown, thresholds 0.65 / 0.196.
@@ -121,6 +125,39 @@ def _read_pgm(path: Path) -> np.ndarray:
     return pixels.reshape(height, width)
 
 
+def _read_image(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """The mean of each pixel's channels as map_server takes it, and the pixel's alpha (255 where
+    there is none), as rows top first. PGM is read here; other formats through Pillow."""
+    if path.suffix.lower() in (".pgm", ".pnm"):
+        grey = _read_pgm(path).astype(np.float64)
+        return grey, np.full(grey.shape, 255, np.uint8)
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(path) as img:
+            img.load()
+            mode = img.mode
+            if mode == "1":
+                img = img.convert("L")
+                mode = "L"
+            if mode not in ("L", "P", "LA", "RGB", "RGBA"):
+                raise InputFileError(
+                    f"{path}: unsupported image mode {mode!r} (expected 8-bit grey, palette, RGB or RGBA)"
+                )
+            # A palette image's bytes are palette indices; map_server (SDL) reads those, not colours.
+            raw = np.asarray(img, dtype=np.uint8)
+    except FileNotFoundError:
+        raise InputFileError(f"{path}: map image not found") from None
+    except UnidentifiedImageError:
+        raise InputFileError(f"{path}: not an image Pillow can read") from None
+    except OSError as exc:
+        raise InputFileError(f"{path}: cannot read map image: {exc.strerror or exc}") from None
+    channels = raw.reshape(raw.shape[0], raw.shape[1], -1)
+    has_alpha = mode in ("LA", "RGBA")
+    alpha = channels[:, :, -1] if has_alpha else np.full(raw.shape[:2], 255, np.uint8)
+    return channels, alpha
+
+
 def _threshold(node: Node) -> float:
     return node.as_float(minimum=0.0, maximum=1.0)
 
@@ -156,18 +193,24 @@ def read_ros_map(yaml_path: str | Path) -> RosMap:
     image = Path(image_name)
     if not image.is_absolute():
         image = yaml_path.parent / image  # map_server resolves it next to the YAML file
-    pixels = _read_pgm(image).astype(np.int16)
+    channels, alpha = _read_image(image)
+    if channels.ndim == 2:
+        pixels = channels
+    else:
+        # map_server: the alpha channel counts as a colour in trinary mode, not otherwise
+        used = channels if (mode == "trinary" or channels.shape[2] in (1, 3)) else channels[:, :, :-1]
+        pixels = used.astype(np.float64).mean(axis=2)
     if negate:
         pixels = 255 - pixels
     if mode == "raw":
-        data = pixels.astype(np.uint8).view(np.int8)
+        data = pixels.astype(np.int64).astype(np.uint8).view(np.int8)
     else:
         occ = (255 - pixels) / 255.0
         data = np.full(pixels.shape, -1, dtype=np.int8)
         data[occ > occ_th] = 100
         data[occ < free_th] = 0
         if mode == "scale":
-            between = (occ <= occ_th) & (occ >= free_th)
+            between = (occ <= occ_th) & (occ >= free_th) & (alpha >= 1)
             data[between] = (1 + 98 * (occ[between] - free_th) / (occ_th - free_th)).astype(np.int8)
     return RosMap(np.ascontiguousarray(data[::-1]), resolution, origin, mode, occ_th, free_th)  # type: ignore[arg-type]
 
