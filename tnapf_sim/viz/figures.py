@@ -9,6 +9,7 @@ import matplotlib
 matplotlib.use("Agg")  # off screen: reports are made on machines without a display
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
 
 from tnapf_sim.grid.occupancy import OccupancyGrid  # noqa: E402
 
@@ -49,12 +50,19 @@ def map_with_paths(
             )
     ax.plot(*start, "o", color="#d62728", ms=8, label="start")
     ax.plot(*goal, "*", color="#d62728", ms=13, label="goal")
+    shades = [
+        Patch(facecolor=(0.86, 0.86, 0.86), edgecolor="0.6", label="free"),
+        Patch(facecolor=(0.05, 0.05, 0.05), label="obstacle"),
+        Patch(facecolor=(0.55, 0.55, 0.55), label="unknown"),
+        Patch(facecolor=(0.55, 0.75, 0.95, 0.45), label="inflation (inscribed radius)"),
+    ]
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
     if title:
         ax.set_title(title, fontsize=10)
-    ax.legend(loc="upper left", fontsize=7, framealpha=0.85)
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=handles + shades, loc="upper left", fontsize=7, framealpha=0.85)
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
@@ -69,10 +77,19 @@ def _png(fig) -> bytes:
     return buf.getvalue()
 
 
+#: Human names of the Table 1 runs.
+RUN_TITLES = {
+    "astar_manhattan": "A* (Manhattan, the paper's)",
+    "astar_octile": "A* (octile, optimal)",
+    "global_planner": "ROS global_planner",
+    "tnapf": "TNAPF (proposed)",
+}
+
+
 def search_comparison(grid: OccupancyGrid, results: dict, start, goal, title: str = "") -> bytes:
     """Figure 10 analogue: one panel per planner; cells shaded by how often their cost was
     evaluated (darker = more often), tnapf's virtual obstacles and switching area, the path."""
-    fig, axes = plt.subplots(1, len(results), figsize=(4.2 * len(results), 4.4), dpi=110)
+    fig, axes = plt.subplots(1, len(results), figsize=(4.2 * len(results), 4.9), dpi=110)
     axes = np.atleast_1d(axes)
     for ax, (label, res) in zip(axes, results.items(), strict=True):
         img = np.ones(grid.shape + (3,))
@@ -93,17 +110,27 @@ def search_comparison(grid: OccupancyGrid, results: dict, start, goal, title: st
             )
         ax.plot(start[1], start[0], "o", color="#d62728")
         ax.plot(goal[1], goal[0], "*", color="#d62728", ms=12)
+        name = RUN_TITLES.get(label, label)
         ax.set_title(
-            f"{label}: {res.length_m * 100:.1f} cm, {res.nodes_searched} searched"
+            f"{name}\n{res.length_m * 100:.1f} cm, {res.nodes_searched} cells searched"
             if res.success
-            else f"{label}: no path",
+            else f"{name}: no path",
             fontsize=9,
         )
-        ax.set_xticks([])
-        ax.set_yticks([])
+        ax.set_xlabel("column (0.1 m cells)", fontsize=8)
+        ax.set_ylabel("row", fontsize=8)
+        ax.tick_params(labelsize=7)
+    legend = [
+        Patch(facecolor=(0.95, 0.55, 0.55), label="searched once"),
+        Patch(facecolor=(0.55, 0.05, 0.05), label="searched most often"),
+        Patch(facecolor=(0.6, 0.6, 0.85), label="virtual obstacle (eq. 7-8)"),
+        Patch(facecolor=(0.55, 0.85, 0.55), label="switching area"),
+        Patch(facecolor=(0.1, 0.1, 0.1), label="obstacle"),
+    ]
+    fig.legend(handles=legend, loc="lower center", ncol=5, fontsize=7, frameon=False)
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     return _png(fig)
 
 
@@ -147,7 +174,15 @@ def mapping_result(grid: OccupancyGrid, truth: OccupancyGrid, estimate, odometry
         ax.plot(estimate[:, 0], estimate[:, 1], "--", color="#1f5fbf", lw=1.5, label="SLAM (best particle)")
         ax.plot(odometry[:, 0], odometry[:, 1], ":", color="#d62728", lw=1.5, label="wheel odometry")
         ax.set_title(title, fontsize=10)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
         ax.set_aspect("equal")
-    axes[0].legend(fontsize=7, loc="upper left")
+    shades = [
+        Patch(facecolor=(0.9, 0.9, 0.9), edgecolor="0.6", label="free"),
+        Patch(facecolor=(0.05, 0.05, 0.05), label="occupied"),
+        Patch(facecolor=(0.55, 0.55, 0.55), label="unknown"),
+    ]
+    handles, _ = axes[0].get_legend_handles_labels()
+    axes[0].legend(handles=handles + shades, fontsize=7, loc="upper left")
     fig.tight_layout()
     return _png(fig)

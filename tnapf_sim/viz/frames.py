@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from PIL import Image, ImageDraw
+from PIL import Image, ImageDraw, ImageFont
 
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.types import Pose2D, Scan
@@ -22,6 +22,8 @@ INFLATED_RGB = (170, 200, 235)
 VIRTUAL_RGB = (235, 170, 170)
 SWITCHING_RGB = (170, 225, 170)
 PATH_RGB = {"global_planner": (31, 95, 191), "tnapf": (46, 158, 68), "astar": (140, 86, 75)}
+#: Planner names as the video's header gives them.
+TITLES = {"global_planner": "global_planner", "tnapf": "TNAPF", "astar": "A*"}
 TRACK_RGB = (214, 39, 40)
 BEAM_RGB = (250, 160, 40)
 
@@ -145,8 +147,22 @@ class TopDownPanel:
                 [(cx, cy), (cx + r * math.cos(pose.yaw), cy - r * math.sin(pose.yaw))], fill=colour, width=2
             )
         d.rectangle([0, 0, self.width, 15], fill=(255, 255, 255))
-        d.text((3, 2), text, fill=(0, 0, 0))
+        font = _header_font()
+        # "  " separates the header's fields; the last ones go until the line fits the panel
+        fields = text.split("  ")
+        while len(fields) > 1 and d.textlength("  ".join(fields), font=font) > self.width - 6:
+            fields.pop()
+        d.text((3, 1), "  ".join(fields), fill=(0, 0, 0), font=font)
         return np.asarray(pil)
+
+
+def _header_font():
+    """Pillow's built-in font at a size legible in a 16-pixel header (the bitmap fallback on a
+    Pillow without FreeType)."""
+    try:
+        return ImageFont.load_default(size=12)
+    except TypeError:  # Pillow before 10.1 has no sized default font
+        return ImageFont.load_default()
 
 
 def compose(left: np.ndarray, right: np.ndarray) -> np.ndarray:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from tnapf_sim.sim.camera import chase_view
-from tnapf_sim.viz.frames import SWITCHING_RGB, VIRTUAL_RGB, FrameSize, TopDownPanel, compose
+from tnapf_sim.viz.frames import SWITCHING_RGB, TITLES, VIRTUAL_RGB, FrameSize, TopDownPanel, compose
 from tnapf_sim.viz.video import VideoWriter
 
 #: The camera renders at 1/CAMERA_DOWNSCALE of its panel and is enlarged by pixel repetition:
@@ -56,7 +56,8 @@ class RunRecorder:
         self._count += 1
         if (self._count - 1) % self.every or self._panel is None:
             return
-        text = f"{self._planner}  t={sim.time:5.1f} s  v={command.v:4.2f} m/s  w={command.omega:+5.2f} rad/s"
+        name = TITLES.get(self._planner, self._planner)
+        text = f"{name}  t {sim.time:4.1f} s  v {command.v:4.2f} m/s  w {command.omega:+5.2f} rad/s"
         track = np.array(self._track)
         self.writer.append(
             render_frame(sim.cid, self._panel, true_pose, self._paths, track, estimate, scan, text)
