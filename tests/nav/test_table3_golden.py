@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import ROOT
+from tests.planning.helpers import worst_spur
 from tnapf_sim.grid.costmap import make_costmap
 from tnapf_sim.nav.navigation import NavConfig
 from tnapf_sim.nav.pipeline import run_navigation
@@ -111,8 +112,6 @@ def test_global_planners_plan_never_crosses_a_blocked_cell(corridor_run):
 
 
 def test_tnapfs_paths_on_built_maps_have_no_out_and_back_spur(corridor_run):
-    from tests.planning.test_tnapf_paths import worst_spur
-
     world = load_world(resolve_world("corridor"))
     cg = corridor_run.cost_grid
     start = cg.grid.world_to_cell(world.start.x, world.start.y)
@@ -135,8 +134,6 @@ def test_the_papers_8_neighbour_astar_is_already_optimal_on_the_built_map(corrid
 
 
 def test_a_non_corridor_world_runs_end_to_end():
-    from tests.planning.test_tnapf_paths import worst_spur
-
     world = load_world(resolve_world("office"))
     run = run_navigation(world, seed=1)
     start = run.costmap.world_to_cell(world.start.x, world.start.y)

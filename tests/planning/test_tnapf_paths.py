@@ -4,20 +4,12 @@ the paper says TNAPF avoids, on hand-drawn maps and on the u_trap world."""
 import numpy as np
 import pytest
 
+from tests.planning.helpers import worst_spur
 from tnapf_sim.grid.costmap import make_cost_grid
 from tnapf_sim.planning import plan
 from tnapf_sim.planning.planners import TNAPF_LEGACY_OPTIONS
 from tnapf_sim.world import load_world, rasterize, resolve_world
 from tnapf_sim.world.spec import available_worlds
-
-
-def worst_spur(path):
-    """The largest number of steps along the path between two cells within one cell (Chebyshev)
-    of each other: 1 for a path that never comes back near where it was."""
-    p = np.asarray(path)
-    near = np.abs(p[:, None, :] - p[None, :, :]).max(axis=2) <= 1
-    i, j = np.nonzero(np.triu(near, 1))
-    return int((j - i).max(initial=0))
 
 
 def world_problem(name):
