@@ -86,3 +86,18 @@ def test_a_bad_option_in_a_terminal_is_one_line(tmp_path):
     status, out = run_in_pty(["tnapf_sim.run", "--inflation", "-1", "--out", str(tmp_path / "r")])
     assert status == 2 and "Traceback" not in out
     assert len([line for line in out.splitlines() if line.strip()]) == 1
+
+
+def test_the_dispatcher_and_its_listings_in_a_terminal(tmp_path):
+    for args in (["tnapf_sim.cli", "--help"], ["tnapf_sim.cli", "planners"], ["tnapf_sim.cli", "worlds"]):
+        status, out = run_in_pty(args, timeout=60)
+        assert status == 0 and "Traceback" not in out, out
+
+
+def test_report_in_a_terminal(tmp_path):
+    run_dir = tmp_path / "r"
+    status, out = run_in_pty(["tnapf_sim.cli", "run", "--planners", "astar", "--out", str(run_dir)])
+    assert status == 0, out
+    status, out = run_in_pty(["tnapf_sim.cli", "report", str(run_dir)], timeout=60)
+    assert status == 0 and "Traceback" not in out, out
+    assert "## Table 3" in (run_dir / "report.md").read_text()
