@@ -782,98 +782,22 @@ def _chain_search(
 
 
 @njit(cache=True)
-def _process_line(
-    original,
-    work,
-    processed,
-    virtual,
-    switching,
-    on_path,
-    cr,
-    cc,
-    gr,
-    gc,
-    radius,
-    margin,
-    use_rectangles,
-    policy,
-    counters,
-    scratch_r,
-    scratch_c,
-    queue,
-    mark,
-    stamp,
-    supercover,
-    line_r,
-    line_c,
-    heap_key,
-):
-    """Obstacle processing ahead (Algorithm I): the obstacles on the line from (cr, cc) to the goal.
+def _line_seeds(work, original, cr, cc, gr, gc, supercover, seeds_r, seeds_c):
+    """The obstacle cells ahead on the line from (cr, cc) to the goal (Algorithm I's Intersect list).
 
-    With ``supercover`` every region the segment passes through is processed (the paper's
-    Intersect list, purified to one seed per region by the processed marks); otherwise only the
-    first blocked cell of the Bresenham line, if it is a real obstacle not yet processed.
+    With ``supercover`` every cell the segment passes through (the region processing skips the
+    free and the already processed ones, which purifies the list to one seed per region);
+    otherwise only the first blocked cell of the Bresenham line, if it is a real obstacle. Returns
+    how many cells were written to ``seeds_r`` / ``seeds_c``.
     """
     if supercover:
-        m = _supercover_line(cr, cc, gr, gc, line_r, line_c)
-        for i in range(m):
-            br = line_r[i]
-            bc = line_c[i]
-            if original[br, bc] != 0 and not processed[br, bc]:
-                stamp = _process_region(
-                    original,
-                    work,
-                    processed,
-                    virtual,
-                    switching,
-                    on_path,
-                    br,
-                    bc,
-                    cr,
-                    cc,
-                    gr,
-                    gc,
-                    radius,
-                    margin,
-                    use_rectangles,
-                    policy,
-                    counters,
-                    scratch_r,
-                    scratch_c,
-                    queue,
-                    mark,
-                    stamp,
-                    heap_key,
-                )
-        return stamp
+        return _supercover_line(cr, cc, gr, gc, seeds_r, seeds_c)
     br, bc = _first_blocked_on_line(work, cr, cc, gr, gc)
-    if br >= 0 and original[br, bc] != 0 and not processed[br, bc]:
-        stamp = _process_region(
-            original,
-            work,
-            processed,
-            virtual,
-            switching,
-            on_path,
-            br,
-            bc,
-            cr,
-            cc,
-            gr,
-            gc,
-            radius,
-            margin,
-            use_rectangles,
-            policy,
-            counters,
-            scratch_r,
-            scratch_c,
-            queue,
-            mark,
-            stamp,
-            heap_key,
-        )
-    return stamp
+    if br < 0 or original[br, bc] == 0:
+        return 0
+    seeds_r[0] = br
+    seeds_c[0] = bc
+    return 1
 
 
 @njit(cache=True)
@@ -951,6 +875,10 @@ def tnapf_kernel(
     status = NO_PATH
     cr = sr
     cc = sc
+    pending = False
+    pending_r = 0
+    pending_c = 0
+    force_search = False
     while True:
         if cr == gr and cc == gc:
             status = FOUND
@@ -959,34 +887,22 @@ def tnapf_kernel(
             status = BOUND_HIT
             break
 
-        stamp = _process_line(
-            original,
-            work,
-            processed,
-            virtual,
-            switching,
-            on_path,
-            cr,
-            cc,
-            gr,
-            gc,
-            radius,
-            margin,
-            use_rectangles,
-            policy,
-            counters,
-            scratch_r,
-            scratch_c,
-            queue,
-            mark,
-            stamp,
-            supercover,
-            line_r,
-            line_c,
-            heap_key,
-        )
+        m = _line_seeds(work, original, cr, cc, gr, gc, supercover, line_r, line_c)
+        if pending:
+            # an obstacle the last attraction step ran into, which the line missed
+            line_r[m] = pending_r
+            line_c[m] = pending_c
+            m += 1
+            pending = False
+        for i in range(m):
+            if original[line_r[i], line_c[i]] != 0 and not processed[line_r[i], line_c[i]]:
+                stamp = _process_region(
+                    original, work, processed, virtual, switching, on_path, line_r[i], line_c[i], cr, cc,
+                    gr, gc, radius, margin, use_rectangles, policy, counters, scratch_r, scratch_c, queue,
+                    mark, stamp, heap_key,
+                )  # fmt: skip
 
-        if use_field and not switching[cr, cc]:
+        if use_field and not switching[cr, cc] and not force_search:
             # eq. 14: F_att = m1 * d * grad(d) = m1 * (X_goal - X); one cell along its direction.
             # m1 > 0 scales the force, not its direction, so on a grid of unit steps it drops out.
             k = int(round(math.atan2(float(gr - cr), float(gc - cc)) / (math.pi / 4.0))) % 8
@@ -1004,37 +920,16 @@ def tnapf_kernel(
                 cc = nc
                 continue
             counters[_APF_BLOCKED] += 1
-            # The step's cell (or the corner it would cut) is an obstacle the line missed:
-            # process it so that it gets a rectangle and a switching area of its own.
-            sr2, sc2 = nr, nc
+            # The step's cell (or the corner it would cut) is an obstacle the line missed: it is
+            # processed next time round, so that it gets a rectangle and a switching area of its
+            # own, and the three-neighbour search then runs from this cell.
+            pending_r, pending_c = nr, nc
             if original[nr, nc] == 0 and (k & 1):
-                sr2, sc2 = (nr, cc) if original[nr, cc] != 0 else (cr, nc)
-            if original[sr2, sc2] != 0 and not processed[sr2, sc2]:
-                stamp = _process_region(
-                    original,
-                    work,
-                    processed,
-                    virtual,
-                    switching,
-                    on_path,
-                    sr2,
-                    sc2,
-                    cr,
-                    cc,
-                    gr,
-                    gc,
-                    radius,
-                    margin,
-                    use_rectangles,
-                    policy,
-                    counters,
-                    scratch_r,
-                    scratch_c,
-                    queue,
-                    mark,
-                    stamp,
-                    heap_key,
-                )
+                pending_r, pending_c = (nr, cc) if original[nr, cc] != 0 else (cr, nc)
+            pending = True
+            force_search = True
+            continue
+        force_search = False
 
         if chain:
             end = _chain_search(
