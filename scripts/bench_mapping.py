@@ -19,7 +19,8 @@ import time
 import numpy as np
 
 from tnapf_sim.nav.mapping_run import run_mapping
-from tnapf_sim.sim import SimConfig, Simulation, drive_route
+from tnapf_sim.nav.scripted import drive_route
+from tnapf_sim.sim import SimConfig, Simulation
 from tnapf_sim.slam import GmappingConfig
 from tnapf_sim.world import load_world, resolve_world
 

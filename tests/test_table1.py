@@ -5,8 +5,8 @@ import sys
 
 import pytest
 
+from tnapf_sim.cli.table1 import main
 from tnapf_sim.experiments.table1 import Table1Config, run_table1, summarize
-from tnapf_sim.table1 import main
 
 
 def strip_timing(obj):

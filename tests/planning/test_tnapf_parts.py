@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from tnapf_sim.planning import plan
-from tnapf_sim.planning._tnapf_kernel import _first_blocked_on_line, _grow_region, _ring_free_runs
+from tnapf_sim.planning._tnapf_regions import _first_blocked_on_line, _grow_region, _ring_free_runs
 
 
 def draw(rows):

@@ -1,6 +1,7 @@
 import pytest
 
-from tnapf_sim.sim import SimConfig, Simulation, play_twists
+from tnapf_sim.nav.scripted import play_twists
+from tnapf_sim.sim import SimConfig, Simulation
 from tnapf_sim.types import Pose2D, Twist2D
 
 from .helpers import box_room

@@ -2,13 +2,15 @@ import hashlib
 import subprocess
 import sys
 
-from tnapf_sim.sim import SimConfig, Simulation, drive_route
+from tnapf_sim.nav.scripted import drive_route
+from tnapf_sim.sim import SimConfig, Simulation
 from tnapf_sim.world import load_world, resolve_world
 
 SCRIPT = """
 import hashlib, sys
 import numpy as np
-from tnapf_sim.sim import SimConfig, Simulation, drive_route
+from tnapf_sim.nav.scripted import drive_route
+from tnapf_sim.sim import SimConfig, Simulation
 from tnapf_sim.world import load_world, resolve_world
 
 world = load_world(resolve_world("corridor"))

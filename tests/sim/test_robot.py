@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from tnapf_sim.errors import InputFileError
-from tnapf_sim.sim import RobotConfig, SimConfig, Simulation, StartPoseError, play_twists
+from tnapf_sim.nav.scripted import play_twists
+from tnapf_sim.sim import RobotConfig, SimConfig, Simulation, StartPoseError
 from tnapf_sim.types import Pose2D, Twist2D, wrap_angle
 
 from .helpers import box_room, open_floor

@@ -12,11 +12,14 @@ import sys
 
 #: Subcommand -> (module whose main() it runs, one-line summary).
 SUBCOMMANDS = {
-    "run": ("tnapf_sim.run", "the paper's Table 3 in simulation: map, plan, drive and measure"),
-    "table1": ("tnapf_sim.table1", "the paper's Table 1 on random 20 x 20 maps"),
-    "mapping": ("tnapf_sim.mapping", "drive a world's mapping route and build its map with gmapping-lite"),
-    "movingai": ("tnapf_sim.movingai", "run a Moving AI scenario file against its optima"),
-    "report": ("tnapf_sim.report", "a Markdown report from run (and table1) outputs"),
+    "run": ("tnapf_sim.cli.run", "the paper's Table 3 in simulation: map, plan, drive and measure"),
+    "table1": ("tnapf_sim.cli.table1", "the paper's Table 1 on random 20 x 20 maps"),
+    "mapping": (
+        "tnapf_sim.cli.mapping",
+        "drive a world's mapping route and build its map with gmapping-lite",
+    ),
+    "movingai": ("tnapf_sim.cli.movingai", "run a Moving AI scenario file against its optima"),
+    "report": ("tnapf_sim.cli.report", "a Markdown report from run (and table1) outputs"),
     "planners": ("tnapf_sim.cli.listing", "the registered planners, their options and defaults"),
     "worlds": ("tnapf_sim.cli.listing", "the shipped worlds"),
 }

@@ -13,9 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from tnapf_sim.control.pure_pursuit import RegulatedPurePursuit
-from tnapf_sim.grid.costmap import make_costmap
+from tnapf_sim.grid.costmap import cells_to_waypoints, make_costmap
 from tnapf_sim.localization.map_matcher import MapLocalizer
-from tnapf_sim.nav.navigation import cells_to_waypoints
 from tnapf_sim.planning import plan
 from tnapf_sim.types import Pose2D, Scan, Twist2D
 

@@ -100,6 +100,17 @@ def make_map(cfg: Table1Config, ratio_index: int, map_index: int) -> tuple[Occup
     return OccupancyGrid.from_blocked(blocked, resolution=cfg.resolution), start, goal, draws
 
 
+def figure10_results(cfg: Table1Config, ratio_index: int) -> tuple[OccupancyGrid, tuple, tuple, dict]:
+    """The first map of a ratio planned by the paper's A* and by TNAPF, for the Figure 10 analogue."""
+    grid, start, goal, _ = make_map(cfg, ratio_index, 0)
+    results = {}
+    for label in ("astar_manhattan", "tnapf"):
+        name, options = RUNS[label]
+        opts = {**options, **cfg.tnapf_options} if name == "tnapf" else options
+        results[label] = plan(grid, start, goal, planner=name, **opts)
+    return grid, start, goal, results
+
+
 def run_map(cfg: Table1Config, ratio_index: int, map_index: int) -> dict:
     """Generate one map and run every planner on it; returns one record."""
     ratio = cfg.ratios[ratio_index]

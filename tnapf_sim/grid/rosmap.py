@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 
 from tnapf_sim.atomic import write_files
-from tnapf_sim.config import Node, load_yaml
 from tnapf_sim.errors import InputFileError
 from tnapf_sim.grid.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from tnapf_sim.yaml_reader import Node, load_yaml
 
 MODES = ("trinary", "scale", "raw")
 _KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode")

@@ -14,7 +14,8 @@ import numpy as np
 
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.grid.occupancy import OccupancyGrid
-from tnapf_sim.sim import SimConfig, SimStep, Simulation, drive_route
+from tnapf_sim.nav.scripted import drive_route
+from tnapf_sim.sim import SimConfig, SimStep, Simulation
 from tnapf_sim.slam import GmappingConfig, GmappingLite, MapExtent
 from tnapf_sim.slam.quality import ate_rmse, map_quality
 from tnapf_sim.world import WorldSpec, rasterize_like

@@ -10,13 +10,19 @@ import numpy as np
 
 from tnapf_sim.control.collision_monitor import CollisionMonitorConfig, must_stop, slow_down
 from tnapf_sim.control.pure_pursuit import GoalChecker, PurePursuitConfig, RegulatedPurePursuit
-from tnapf_sim.grid.costmap import LETHAL_OBSTACLE, CostGrid
+from tnapf_sim.grid.costmap import (
+    LETHAL_OBSTACLE,
+    CostGrid,
+    cells_to_waypoints,
+    mark_obstacles,
+    nearest_free_cell,
+)
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.localization.map_matcher import MapLocalizer, MatcherConfig
 from tnapf_sim.planning import plan
 from tnapf_sim.planning.smoothing import smooth
 from tnapf_sim.sim import SimConfig, Simulation
-from tnapf_sim.types import Pose2D, Twist2D, wrap_angle
+from tnapf_sim.types import Twist2D, wrap_angle
 from tnapf_sim.world import WorldSpec
 
 
@@ -77,15 +83,6 @@ class NavConfig:
             v = getattr(self, name)
             if not isinstance(v, int) or v < (1 if name == "planning_repeats" else 0):
                 raise ValueError(f"navigation.{name} must be a non-negative integer, got {v!r}")
-
-
-def cells_to_waypoints(costmap: OccupancyGrid, cells: np.ndarray, start: Pose2D, goal: Pose2D) -> np.ndarray:
-    """World waypoints of a cell path: the exact start and goal at the ends, cell centres between."""
-    pts = costmap.cells_to_world(cells)
-    if len(pts):
-        pts[0] = (start.x, start.y)
-        pts[-1] = (goal.x, goal.y)
-    return pts
 
 
 def polyline_distance(points: np.ndarray, path: np.ndarray) -> np.ndarray:
@@ -259,55 +256,6 @@ def drive(
         trajectory=traj,
         estimates=np.array(est_xy) if est_xy else np.zeros((0, 2)),
     )
-
-
-def mark_obstacles(
-    costmap: OccupancyGrid,
-    blocked: np.ndarray,
-    scan,
-    pose: Pose2D,
-    inflation_radius: float,
-    reach: float = 1.5,
-) -> np.ndarray:
-    """``blocked`` with the scan's returns within ``reach`` of the robot added, inflated."""
-    pts = scan.points()
-    if len(pts) == 0:
-        return blocked
-    pts = pts[np.hypot(pts[:, 0], pts[:, 1]) <= reach]
-    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
-    world = np.column_stack((pose.x + c * pts[:, 0] - s * pts[:, 1], pose.y + s * pts[:, 0] + c * pts[:, 1]))
-    out = blocked.copy()
-    res = costmap.resolution
-    k = int(math.ceil(inflation_radius / res))
-    for x, y in world:
-        r0, c0 = costmap.world_to_cell(x, y)
-        for dr in range(-k, k + 1):
-            for dc in range(-k, k + 1):
-                r, cc = r0 + dr, c0 + dc
-                if 0 <= r < out.shape[0] and 0 <= cc < out.shape[1]:
-                    cx, cy = costmap.cell_to_world(r, cc)
-                    if math.hypot(cx - x, cy - y) <= inflation_radius:
-                        out[r, cc] = True
-    return out
-
-
-def nearest_free_cell(blocked: np.ndarray, cell: tuple[int, int], max_cells: int) -> tuple[int, int] | None:
-    """The free cell nearest to ``cell`` (itself if free) within ``max_cells``, or None.
-
-    After backing off, the robot may stand inside the inflated band of the obstacle it stopped
-    for; like ROS planners given a start in the inflation, start from the nearest free cell.
-    """
-    r, c = cell
-    h, w = blocked.shape
-    best, best_d = None, math.inf
-    for dr in range(-max_cells, max_cells + 1):
-        for dc in range(-max_cells, max_cells + 1):
-            rr, cc = r + dr, c + dc
-            if 0 <= rr < h and 0 <= cc < w and not blocked[rr, cc]:
-                d = dr * dr + dc * dc
-                if d < best_d:
-                    best, best_d = (rr, cc), d
-    return best
 
 
 def _replan(costmap, estimate, goal, planner, options, config, blocked, costs=None) -> np.ndarray | None:

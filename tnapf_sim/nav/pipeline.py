@@ -17,10 +17,10 @@ from tnapf_sim.errors import (
     TnapfError,
     UnknownOptionError,
 )
-from tnapf_sim.grid.costmap import CostGrid, make_cost_grid
+from tnapf_sim.grid.costmap import CostGrid, cells_to_waypoints, make_cost_grid
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.mapping_run import run_mapping
-from tnapf_sim.nav.navigation import DriveOutcome, NavConfig, cells_to_waypoints, drive
+from tnapf_sim.nav.navigation import DriveOutcome, NavConfig, drive
 from tnapf_sim.planning import plan, resolve_options
 from tnapf_sim.planning.smoothing import smooth
 from tnapf_sim.sim import SimConfig

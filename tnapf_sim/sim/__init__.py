@@ -7,12 +7,10 @@ from tnapf_sim.sim import _quiet_import  # noqa: F401  (first: keeps pybullet's 
 
 from tnapf_sim.sim.config import LidarConfig, OdometryConfig, RobotConfig, SimConfig
 from tnapf_sim.sim.contacts import CollisionEpisode
-from tnapf_sim.sim.scripted import DriveLog, drive_route, play_twists
 from tnapf_sim.sim.simulation import ScanRecord, SimStep, Simulation, StartPoseError
 
 __all__ = [
     "CollisionEpisode",
-    "DriveLog",
     "LidarConfig",
     "OdometryConfig",
     "RobotConfig",
@@ -21,6 +19,4 @@ __all__ = [
     "SimStep",
     "Simulation",
     "StartPoseError",
-    "drive_route",
-    "play_twists",
 ]

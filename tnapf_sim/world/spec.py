@@ -24,7 +24,6 @@ from pathlib import Path
 
 import numpy as np
 
-from tnapf_sim.config import Node, load_yaml
 from tnapf_sim.errors import InputFileError
 from tnapf_sim.types import Pose2D
 from tnapf_sim.world.geometry import (
@@ -37,6 +36,7 @@ from tnapf_sim.world.geometry import (
     simple_polygon_problem,
     wall_rectangle,
 )
+from tnapf_sim.yaml_reader import Node, load_yaml
 
 DEFAULT_HEIGHT = 0.5
 DEFAULT_WALL_THICKNESS = 0.1

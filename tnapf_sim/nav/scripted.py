@@ -6,7 +6,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from tnapf_sim.control.operator import OperatorConfig, WaypointOperator
-from tnapf_sim.sim.simulation import SimStep, Simulation
+from tnapf_sim.sim import SimStep, Simulation
 from tnapf_sim.types import Twist2D
 
 

@@ -1,0 +1,124 @@
+"""``tnapf-sim mapping`` (also ``python -m tnapf_sim.mapping``): build a world's map with gmapping-lite."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from tnapf_sim.atomic import write_files
+from tnapf_sim.cli.common import Progress, add_out, check_out, guarded, parser
+from tnapf_sim.errors import TnapfError
+from tnapf_sim.experiments.mapping import mapping_report
+
+
+def _param(text: str) -> tuple[str, float | int]:
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    try:
+        number: float | int = int(value)
+    except ValueError:
+        try:
+            number = float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{key}: expected a number, got {value!r}") from None
+    return key, number
+
+
+DESCRIPTION = """\
+Drive a world's mapping route in the simulator and build its map with gmapping-lite from wheel
+odometry and lidar only. Writes OUT/map.yaml + OUT/map.pgm (ROS map_server format) and
+OUT/quality.json (map and trajectory quality against the world's ground truth), all or nothing.
+
+Exit status: 0 on success, 2 for bad input, 130 when interrupted."""
+
+PRODUCES = ("map.yaml", "map.pgm", "quality.json")
+
+
+def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.ArgumentParser:
+    from tnapf_sim.world.spec import available_worlds
+
+    ap = parser(prog, DESCRIPTION)
+    ap.add_argument(
+        "--world",
+        default="corridor",
+        help=f"a shipped world ({', '.join(available_worlds())}) or a world file",
+    )
+    add_out(ap, "out/mapping")
+    ap.add_argument("--seed", type=int, default=0, help="seed of the sensor noise and the filter")
+    ap.add_argument(
+        "--param",
+        type=_param,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a gmapping parameter, e.g. --param particles=80 --param srr=0.1 (repeatable)",
+    )
+    ap.add_argument("--odometry-noise", type=float, default=1.0, help="scale the simulated odometry errors")
+    ap.add_argument("--gui", action="store_true", help="show the PyBullet window")
+    return ap
+
+
+def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.mapping") -> int:
+    args = build_parser(prog).parse_args(argv)
+    return guarded("mapping", lambda: _main(args))
+
+
+def _main(args) -> int:
+    progress = None
+    try:
+        check_out(args.out, PRODUCES, args.overwrite)
+        from tnapf_sim.nav.mapping_run import run_mapping
+        from tnapf_sim.sim import OdometryConfig, SimConfig
+        from tnapf_sim.slam import GmappingConfig
+        from tnapf_sim.world import load_world, resolve_world
+
+        world = load_world(resolve_world(args.world))
+        if args.odometry_noise < 0:
+            raise ValueError(f"--odometry-noise must be non-negative, got {args.odometry_noise}")
+        base = OdometryConfig()
+        odometry = OdometryConfig(
+            wheel_noise=base.wheel_noise * args.odometry_noise,
+            wheel_scale_error=tuple(e * args.odometry_noise for e in base.wheel_scale_error),
+        )
+        slam_config = GmappingConfig().with_overrides(dict(args.param))
+        sim_config = SimConfig(odometry=odometry, gui=args.gui)
+        progress = Progress("mapping")
+        progress.stage(f"mapping {world.name} (seed {args.seed})")
+        result = run_mapping(
+            world,
+            seed=args.seed,
+            sim_config=sim_config,
+            slam_config=slam_config,
+            on_step=lambda step: progress.tick(step.time),
+        )
+        from tnapf_sim.grid.rosmap import map_files
+
+        q = result.quality
+        report = mapping_report(world, args.seed, result, slam_config, args.odometry_noise)
+        files = map_files(result.grid, args.out / "map.yaml")
+        files[args.out / "quality.json"] = (json.dumps(report, indent=2) + "\n").encode()
+        write_files(files)
+    except (TnapfError, ValueError) as exc:
+        print(f"mapping: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if progress is not None:
+            progress.close()
+    print(
+        f"{world.name}: {q['updates']} updates over {result.sim_seconds:.0f} s simulated in "
+        f"{result.wall_seconds:.1f} s wall (median update {report['update_ms_median']:.0f} ms)\n"
+        f"occupied F1 {q['occupied_f1']:.3f} (precision {q['occupied_precision']:.3f}, recall "
+        f"{q['occupied_recall']:.3f}), free IoU {q['iou_free']:.3f}, mean obstacle error "
+        f"{100 * q['mean_obstacle_error_m']:.1f} cm\n"
+        f"trajectory ATE {100 * q['ate_m']:.1f} cm (raw odometry {100 * q['odometry_ate_m']:.1f} cm)\n"
+        f"wrote {args.out}/map.yaml, map.pgm, quality.json"
+    )
+    if not result.finished:
+        print("warning: the operator did not reach the end of the mapping route", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,237 @@
+"""``tnapf-sim run`` (also ``python -m tnapf_sim.run``): the paper's Table 3, end to end in simulation."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from tnapf_sim.atomic import write_files
+from tnapf_sim.cli.common import Progress, add_out, check_out, guarded, parser, say
+from tnapf_sim.errors import TnapfError
+
+
+def _planners(text: str) -> tuple[str, ...]:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names:
+        raise argparse.ArgumentTypeError("expected a comma-separated list of planner names")
+    if len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"a planner is named twice in {text!r}")
+    return names
+
+
+def _planner_option(text: str) -> tuple[str, str, object]:
+    from tnapf_sim.planning import parse_option
+
+    planner, dot, rest = text.partition(".")
+    try:
+        if not dot or not planner.strip() or "=" in planner:
+            raise ValueError(text)
+        name, value = parse_option(rest)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected PLANNER.NAME=VALUE, e.g. tnapf.heuristic=octile, got {text!r}"
+        ) from None
+    return planner.strip(), name, value
+
+
+DESCRIPTION = """\
+The paper's Table 3 in simulation: map a world with gmapping-lite (or load a ROS map with --map),
+plan with each planner on the 0.1 m cost grid, drive each path with pure pursuit while localising
+on the map, and print a table laid out like the paper's Table 3 with the paper's figures beside
+ours. Writes OUT/metrics.json, OUT/paths.png (the map with every path, like the paper's
+Figure 16) and OUT/mapping.png, all or nothing.
+
+Exit status: 0 when every drive reached its goal, 1 when one did not, 2 for bad input, 130 when
+interrupted."""
+
+#: What a run writes into --out (checked before any work, see --overwrite).
+PRODUCES = ("metrics.json", "paths.png", "mapping.png")
+
+
+def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentParser:
+    from tnapf_sim.planning import available_planners
+    from tnapf_sim.world.spec import available_worlds
+
+    ap = parser(prog, DESCRIPTION)
+    ap.add_argument(
+        "--world",
+        default="corridor",
+        help=f"a shipped world ({', '.join(available_worlds())}) or a world file",
+    )
+    ap.add_argument(
+        "--planners",
+        type=_planners,
+        default="global_planner,tnapf,astar",
+        help="comma-separated planner names, from: "
+        + ", ".join(available_planners())
+        + " (default: global_planner,tnapf,astar: the paper's A*, its planner, and A* with the "
+        "octile heuristic)",
+    )
+    ap.add_argument(
+        "--planner-option",
+        type=_planner_option,
+        action="append",
+        default=[],
+        metavar="PLANNER.NAME=VALUE",
+        help="override one planner option, e.g. tnapf.heuristic=octile (repeatable; without it, the "
+        "paper's settings)",
+    )
+    ap.add_argument("--seed", type=int, default=0, help="seed of the (first) run")
+    ap.add_argument(
+        "--seeds", type=int, default=1, help="runs with seeds SEED, SEED+1, ... and statistics over them"
+    )
+    ap.add_argument(
+        "--map", type=Path, default=None, help="a ROS map_server map.yaml to use instead of mapping"
+    )
+    add_out(ap, "out/run")
+    ap.add_argument(
+        "--smoothing", default="none", choices=("none", "shortcut"), help="applied to every planner"
+    )
+    ap.add_argument("--inflation", type=float, default=0.25, help="inscribed (inflation) radius in metres")
+    ap.add_argument("--gui", action="store_true", help="show the PyBullet window")
+    ap.add_argument(
+        "--record",
+        type=Path,
+        default=None,
+        help="record the drives (of the first seed) to a .mp4 or .gif, headless",
+    )
+    ap.add_argument("--fps", type=int, default=10, help="video frames per simulated second")
+    ap.add_argument("--frame-size", default="640x320", help="video frame WIDTHxHEIGHT, multiples of 16")
+    return ap
+
+
+def _frame_size(text: str):
+    from tnapf_sim.viz.frames import FrameSize
+
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ValueError(f"--frame-size must look like 640x320, got {text!r}") from None
+    return FrameSize(w, h)
+
+
+def _clean(obj):
+    """JSON-safe: non-finite floats become null."""
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def _check_numbers(args) -> None:
+    """Bad numbers end here, named by their flags, before any work."""
+    if args.seeds < 1:
+        raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
+    if not (math.isfinite(args.inflation) and args.inflation > 0):
+        raise ValueError(f"--inflation must be a positive number of metres, got {args.inflation:g}")
+    if args.fps < 1:
+        raise ValueError(f"--fps must be at least 1, got {args.fps}")
+
+
+def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.run") -> int:
+    args = build_parser(prog).parse_args(argv)
+    return guarded(prog.split()[-1] if prog.startswith("tnapf-sim") else "run", lambda: _main(args))
+
+
+def _main(args) -> int:
+    recorder = None
+    progress = None
+    try:
+        _check_numbers(args)
+        check_out(args.out, PRODUCES, args.overwrite)
+        if args.record is not None:
+            check_out(args.record.parent, (args.record.name,), args.overwrite)
+        from tnapf_sim.experiments.table3 import format_run, format_summary, summarize_runs
+        from tnapf_sim.nav.navigation import NavConfig
+        from tnapf_sim.nav.pipeline import run_navigation
+        from tnapf_sim.sim import SimConfig
+        from tnapf_sim.world import load_world, resolve_world
+
+        world = load_world(resolve_world(args.world))
+        grid = None
+        if args.map is not None:
+            from tnapf_sim.grid.rosmap import load_map
+
+            grid = load_map(args.map)
+        config = NavConfig(smoothing=args.smoothing, inflation_radius=args.inflation)
+        sim_config = SimConfig(gui=args.gui)
+        if args.record is not None:
+            from tnapf_sim.viz.recorder import RunRecorder
+
+            recorder = RunRecorder(args.record, args.fps, _frame_size(args.frame_size), sim_config.control_hz)
+        overrides: dict[str, dict] = {}
+        for planner, name, value in args.planner_option:
+            overrides.setdefault(planner, {})[name] = value
+        progress = Progress("run")
+        runs = []
+        first = None
+        for k in range(args.seeds):
+            run = run_navigation(
+                world, args.planners, seed=args.seed + k, grid=grid, map_source=str(args.map or ""),
+                config=config, sim_config=sim_config, recorder=recorder if k == 0 else None,
+                planner_options=overrides, progress=progress,
+            )  # fmt: skip
+            runs.append(run.metrics)
+            if first is None:
+                first = run
+            if args.seeds > 1:
+                say("run", f"seed {args.seed + k} ({k + 1} of {args.seeds}): " + ", ".join(
+                    f"{n} {'reached' if (p.get('drive') or {}).get('reached_goal') else 'FAILED'}"
+                    for n, p in run.metrics["planners"].items()))  # fmt: skip
+        metrics = dict(runs[0])
+        text = format_run(metrics)
+        if args.seeds > 1:
+            metrics["runs"] = runs
+            metrics["summary"] = summarize_runs(runs)
+            text += "\n\n" + format_summary(metrics["summary"])
+        from tnapf_sim.viz.figures import map_with_paths
+
+        png = map_with_paths(
+            first.grid,
+            first.costmap,
+            first.paths,
+            {name: d.trajectory for name, d in first.drives.items()},
+            (world.start.x, world.start.y),
+            (world.goal.x, world.goal.y),
+            title=f"{world.name}, seed {args.seed}: planned (solid) and driven (dotted)",
+        )
+        files = {
+            args.out / "metrics.json": json.dumps(_clean(metrics), indent=2) + "\n",
+            args.out / "paths.png": png,
+        }
+        if first.mapping is not None:
+            from tnapf_sim.viz.figures import mapping_result
+
+            mp = first.mapping
+            files[args.out / "mapping.png"] = mapping_result(
+                mp.grid, mp.truth, mp.estimate, mp.odometry, mp.truth_poses
+            )
+        write_files(files)
+        if recorder is not None:
+            recorder.close()
+            recorder = None
+    except (TnapfError, ValueError) as exc:
+        if progress is not None:
+            progress.close()
+        print(f"run: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if recorder is not None:  # a run that failed leaves no half-written video
+            recorder.abort()
+    print(text)
+    written = ", ".join(str(p) for p in files) + (f", {args.record}" if args.record else "")
+    print(f"wrote {written}")
+    failed = [
+        n for r in runs for n, p in r["planners"].items() if not (p.get("drive") or {}).get("reached_goal")
+    ]
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

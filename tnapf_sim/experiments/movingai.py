@@ -1,0 +1,64 @@
+"""A Moving AI scenario file against its optima: optimal A* must reproduce each, TNAPF must find a
+valid path for each (its suboptimality is measured)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from tnapf_sim.errors import TnapfError
+from tnapf_sim.grid.movingai import read_map, read_scen
+from tnapf_sim.planning import plan
+from tnapf_sim.planning.validate import path_problem
+
+#: How near an optimal A* length must be to the listed optimum.
+TOLERANCE = 1e-6
+
+
+def run(map_path: Path, scen_path: Path, limit: int | None = None, stride: int = 1) -> dict:
+    grid = read_map(map_path)
+    scenarios = read_scen(scen_path)[::stride][:limit]
+    blocked = grid.blocked()
+    worst = 0.0
+    mismatches = 0
+    invalid = 0
+    ratios = []
+    t_opt = t_tn = 0.0
+    # The first call of each kernel loads (or compiles) it; keep that out of the search times.
+    for name in ("astar", "tnapf"):
+        plan(np.zeros((2, 2), bool), (0, 0), (1, 1), planner=name)
+    for s in scenarios:
+        if (s.height, s.width) != grid.shape:
+            raise TnapfError(
+                f"{scen_path}: scenario for a {s.width} x {s.height} map, map is {grid.width} x {grid.height}"
+            )
+        for what, cell in (("start", s.start), ("goal", s.goal)):
+            if not (0 <= cell[0] < grid.height and 0 <= cell[1] < grid.width) or blocked[cell]:
+                inside = 0 <= cell[0] < grid.height and 0 <= cell[1] < grid.width
+                raise TnapfError(
+                    f"{scen_path}: line {s.line}: the scenario's {what} (x {cell[1]}, y {cell[0]}) is "
+                    f"{'on a blocked cell of' if inside else 'outside'} {map_path}"
+                )
+        opt = plan(grid, s.start, s.goal, planner="astar", heuristic="octile")
+        tn = plan(grid, s.start, s.goal, planner="tnapf")
+        t_opt += opt.search_time_s
+        t_tn += tn.search_time_s
+        err = abs(opt.length_cells - s.optimal_length)
+        worst = max(worst, err)
+        mismatches += err > TOLERANCE
+        if not tn.success or path_problem(blocked, tn.path, s.start, s.goal) is not None:
+            invalid += 1
+        elif s.optimal_length > 0:
+            ratios.append(tn.length_cells / s.optimal_length)
+    return {
+        "map": str(map_path),
+        "scenarios": len(scenarios),
+        "optimal_mismatches": int(mismatches),
+        "max_abs_error": worst,
+        "tnapf_invalid": int(invalid),
+        "tnapf_mean_suboptimality_pct": 100.0 * (float(np.mean(ratios)) - 1.0) if ratios else 0.0,
+        "tnapf_max_suboptimality_pct": 100.0 * (float(np.max(ratios)) - 1.0) if ratios else 0.0,
+        "astar_octile_time_s": t_opt,
+        "tnapf_time_s": t_tn,
+    }

@@ -1,0 +1,370 @@
+"""Compiled TNAPF, part one: obstacle processing (Algorithm I, eq. 7-8).
+
+The obstacle cells on the line to the goal seed regions of 8-connected obstacles; each region's
+bounding rectangle becomes virtual obstacles unless that would cover the goal or the walked path
+or cut the only passage, and a switching area is set round it. docs/algorithm.md gives the rules.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from tnapf_sim.planning._kernels_common import (
+    DC,
+    DR,
+)
+from tnapf_sim.planning._tnapf_counters import (
+    _FILLED,
+    _REG,
+    _REJ_COVER,
+    _REJ_CUT,
+)
+
+# How much wider than a rectangle the windows are in which its free ring cells must connect for
+# the cheap "cannot cut a passage" tests. Any widths give the same fills (a failed test falls back
+# to a reachability search, and a passed one implies reachability), so they are fixed: with whole
+# regions a window as wide as the region's own would be a map-wide search for every rectangle.
+_RING_PADS = (5, 40)
+
+
+@njit(cache=True)
+def _first_blocked_on_line(work, r0, c0, r1, c1):
+    """First cell after (r0, c0) on the Bresenham line to (r1, c1) that is blocked, or (-1, -1)."""
+    dx = abs(c1 - c0)
+    dy = -abs(r1 - r0)
+    sx = 1 if c0 < c1 else -1
+    sy = 1 if r0 < r1 else -1
+    err = dx + dy
+    c = c0
+    r = r0
+    while not (c == c1 and r == r1):
+        e2 = 2 * err
+        if e2 >= dy:
+            err += dy
+            c += sx
+        if e2 <= dx:
+            err += dx
+            r += sy
+        if work[r, c] != 0:
+            return r, c
+    return -1, -1
+
+
+@njit(cache=True)
+def _supercover_line(r0, c0, r1, c1, out_r, out_c):
+    """Every cell after (r0, c0) that the segment between the two cell centres passes through.
+
+    Where the segment runs exactly through a cell corner, both cells beside the corner are taken
+    too: the line touches them, and a robot on it would clip them. Returns the number of cells.
+    """
+    nr = abs(r1 - r0)
+    nc = abs(c1 - c0)
+    sr = 1 if r1 > r0 else -1
+    sc = 1 if c1 > c0 else -1
+    r = r0
+    c = c0
+    ir = 0
+    ic = 0
+    m = 0
+    while ir < nr or ic < nc:
+        # Which cell edge the segment crosses next: compare (ic + 1/2) / nc with (ir + 1/2) / nr.
+        decision = (1 + 2 * ic) * nr - (1 + 2 * ir) * nc
+        if decision == 0:
+            out_r[m] = r
+            out_c[m] = c + sc
+            out_r[m + 1] = r + sr
+            out_c[m + 1] = c
+            m += 2
+            r += sr
+            c += sc
+            ir += 1
+            ic += 1
+        elif decision < 0:
+            c += sc
+            ic += 1
+        else:
+            r += sr
+            ir += 1
+        out_r[m] = r
+        out_c[m] = c
+        m += 1
+    return m
+
+
+@njit(cache=True)
+def _line_seeds(work, original, cr, cc, gr, gc, supercover, seeds_r, seeds_c):
+    """The obstacle cells ahead on the line from (cr, cc) to the goal (Algorithm I's Intersect list).
+
+    With ``supercover`` every cell the segment passes through (the region processing skips the
+    free and the already processed ones, which purifies the list to one seed per region);
+    otherwise only the first blocked cell of the Bresenham line, if it is a real obstacle. Returns
+    how many cells were written to ``seeds_r`` / ``seeds_c``.
+    """
+    if supercover:
+        return _supercover_line(cr, cc, gr, gc, seeds_r, seeds_c)
+    br, bc = _first_blocked_on_line(work, cr, cc, gr, gc)
+    if br < 0 or original[br, bc] == 0:
+        return 0
+    seeds_r[0] = br
+    seeds_c[0] = bc
+    return 1
+
+
+@njit(cache=True)
+def _grow_region(original, processed, sr, sc, radius, stack_r, stack_c):
+    """8-neighbour depth-first growth (Algorithm I) from a seed, confined to a local window.
+
+    Returns the bounding box (r0, r1, c0, c1) of the grown cells, which are marked processed.
+    """
+    h, w = original.shape
+    wr0 = max(sr - radius, 0)
+    wr1 = min(sr + radius, h - 1)
+    wc0 = max(sc - radius, 0)
+    wc1 = min(sc + radius, w - 1)
+    r0, r1, c0, c1 = sr, sr, sc, sc
+    top = 0
+    stack_r[0] = sr
+    stack_c[0] = sc
+    processed[sr, sc] = True
+    top = 1
+    while top > 0:
+        top -= 1
+        r = stack_r[top]
+        c = stack_c[top]
+        r0 = min(r0, r)
+        r1 = max(r1, r)
+        c0 = min(c0, c)
+        c1 = max(c1, c)
+        for k in range(8):
+            nr = r + DR[k]
+            nc = c + DC[k]
+            if nr < wr0 or nr > wr1 or nc < wc0 or nc > wc1:
+                continue
+            if original[nr, nc] != 0 and not processed[nr, nc]:
+                processed[nr, nc] = True
+                stack_r[top] = nr
+                stack_c[top] = nc
+                top += 1
+    return r0, r1, c0, c1
+
+
+@njit(cache=True)
+def _ring_cell_free(work, r, c):
+    h, w = work.shape
+    return 0 <= r < h and 0 <= c < w and work[r, c] == 0
+
+
+@njit(cache=True)
+def _ring_free_runs(work, r0, r1, c0, c1):
+    """Number of runs of free cells on the closed ring of cells around the rectangle.
+
+    The ring is a 4-connected cycle; with at most one free run, any path that crossed the rectangle
+    can walk around it instead, so filling the rectangle cannot cut a passage.
+    """
+    length = 2 * (r1 - r0 + 1) + 2 * (c1 - c0 + 1) + 4
+    ring = np.empty(length, np.bool_)
+    i = 0
+    for c in range(c0 - 1, c1 + 2):
+        ring[i] = _ring_cell_free(work, r0 - 1, c)
+        i += 1
+    for r in range(r0, r1 + 2):
+        ring[i] = _ring_cell_free(work, r, c1 + 1)
+        i += 1
+    for c in range(c1, c0 - 2, -1):
+        ring[i] = _ring_cell_free(work, r1 + 1, c)
+        i += 1
+    for r in range(r1, r0 - 1, -1):
+        ring[i] = _ring_cell_free(work, r, c0 - 1)
+        i += 1
+    runs = 0
+    free_cells = 0
+    for j in range(length):
+        if ring[j]:
+            free_cells += 1
+            if not ring[j - 1]:  # j - 1 == -1 wraps to the last cell: the ring is cyclic
+                runs += 1
+    if runs == 0 and free_cells > 0:
+        runs = 1
+    return runs
+
+
+@njit(cache=True)
+def _ring_connected_nearby(work, r0, r1, c0, c1, pad, eight, queue, mark, stamp):
+    """Whether all free ring cells around the rectangle connect within a window ``pad`` cells wider.
+
+    Sufficient for a safe fill (any path through the rectangle can then go round it) and cheap,
+    so the map-wide search is needed only when this fails.
+    """
+    h, w = work.shape
+    wr0 = max(r0 - pad, 0)
+    wr1 = min(r1 + pad, h - 1)
+    wc0 = max(c0 - pad, 0)
+    wc1 = min(c1 + pad, w - 1)
+    tail = 0
+    for r in range(r0 - 1, r1 + 2):
+        for c in range(c0 - 1, c1 + 2):
+            on_ring = r == r0 - 1 or r == r1 + 1 or c == c0 - 1 or c == c1 + 1
+            if on_ring and _ring_cell_free(work, r, c):
+                if tail == 0:
+                    queue[0] = r * w + c
+                    mark[queue[0]] = stamp
+                    tail = 1
+    head = 0
+    step = 1 if eight else 2
+    while head < tail:
+        u = queue[head]
+        head += 1
+        ur = u // w
+        uc = u - ur * w
+        for k in range(0, 8, step):
+            vr = ur + DR[k]
+            vc = uc + DC[k]
+            if vr < wr0 or vr > wr1 or vc < wc0 or vc > wc1 or work[vr, vc] != 0:
+                continue
+            v = vr * w + vc
+            if mark[v] != stamp:
+                mark[v] = stamp
+                queue[tail] = v
+                tail += 1
+    for r in range(r0 - 1, r1 + 2):
+        for c in range(c0 - 1, c1 + 2):
+            on_ring = r == r0 - 1 or r == r1 + 1 or c == c0 - 1 or c == c1 + 1
+            if on_ring and _ring_cell_free(work, r, c) and mark[r * w + c] != stamp:
+                return False
+    return True
+
+
+@njit(cache=True)
+def _reachable_greedy(work, sr, sc, gr, gc, eight, heap_n, heap_key, mark, stamp):
+    """Whether (gr, gc) is reachable from (sr, sc) on the working grid: a greedy best-first search
+    (nearest to the goal first), which on open maps reaches the goal after a sliver of the cells
+    a breadth-first search would visit. ``mark == stamp`` flags this call's visits."""
+    h, w = work.shape
+    goal = gr * w + gc
+    size = 1
+    heap_n[0] = sr * w + sc
+    heap_key[0] = 0.0
+    mark[heap_n[0]] = stamp
+    step = 1 if eight else 2
+    while size > 0:
+        u = heap_n[0]
+        if u == goal:
+            return True
+        size -= 1
+        xn = heap_n[size]
+        xk = heap_key[size]
+        i = 0
+        while True:
+            child = 2 * i + 1
+            if child >= size:
+                break
+            if child + 1 < size and heap_key[child + 1] < heap_key[child]:
+                child += 1
+            if heap_key[child] >= xk:
+                break
+            heap_n[i] = heap_n[child]
+            heap_key[i] = heap_key[child]
+            i = child
+        heap_n[i] = xn
+        heap_key[i] = xk
+        ur = u // w
+        uc = u - ur * w
+        for k in range(0, 8, step):
+            vr = ur + DR[k]
+            vc = uc + DC[k]
+            if vr < 0 or vr >= h or vc < 0 or vc >= w or work[vr, vc] != 0:
+                continue
+            v = vr * w + vc
+            if mark[v] == stamp:
+                continue
+            mark[v] = stamp
+            key = float(max(abs(vr - gr), abs(vc - gc)))
+            i = size
+            size += 1
+            while i > 0:
+                p = (i - 1) >> 1
+                if heap_key[p] <= key:
+                    break
+                heap_n[i] = heap_n[p]
+                heap_key[i] = heap_key[p]
+                i = p
+            heap_n[i] = v
+            heap_key[i] = key
+    return False
+
+
+@njit(cache=True)
+def _process_region(
+    original,
+    work,
+    processed,
+    virtual,
+    switching,
+    on_path,
+    seed_r,
+    seed_c,
+    cr,
+    cc,
+    gr,
+    gc,
+    radius,
+    margin,
+    use_rectangles,
+    policy,
+    counters,
+    scratch_r,
+    scratch_c,
+    queue,
+    mark,
+    stamp,
+    heap_key,
+):
+    """Algorithm I and eq. 7-8 for one local region, plus its switching area. Returns the stamp."""
+    h, w = original.shape
+    r0, r1, c0, c1 = _grow_region(original, processed, seed_r, seed_c, radius, scratch_r, scratch_c)
+    counters[_REG] += 1
+    if use_rectangles:
+        covers = r0 <= gr <= r1 and c0 <= gc <= c1
+        for r in range(r0, r1 + 1):
+            if covers:
+                break
+            for c in range(c0, c1 + 1):
+                if on_path[r, c]:
+                    covers = True
+                    break
+        if covers:
+            counters[_REJ_COVER] += 1
+        else:
+            filled = 0
+            for r in range(r0, r1 + 1):
+                for c in range(c0, c1 + 1):
+                    if work[r, c] == 0:
+                        work[r, c] = 1
+                        scratch_r[filled] = r
+                        scratch_c[filled] = c
+                        filled += 1
+            safe = True
+            if filled > 0 and _ring_free_runs(work, r0, r1, c0, c1) > 1:
+                # Cheap sufficient tests in growing windows first, then the exact one.
+                safe = False
+                for pad in _RING_PADS:
+                    stamp += 1
+                    if _ring_connected_nearby(work, r0, r1, c0, c1, pad, policy == 2, queue, mark, stamp):
+                        safe = True
+                        break
+                if not safe:
+                    stamp += 1
+                    safe = _reachable_greedy(work, cr, cc, gr, gc, policy == 2, queue, heap_key, mark, stamp)
+            if safe:
+                for i in range(filled):
+                    virtual[scratch_r[i], scratch_c[i]] = 1
+                counters[_FILLED] += 1
+            else:
+                for i in range(filled):
+                    work[scratch_r[i], scratch_c[i]] = 0
+                counters[_REJ_CUT] += 1
+    for r in range(max(r0 - margin, 0), min(r1 + margin, h - 1) + 1):
+        for c in range(max(c0 - margin, 0), min(c1 + margin, w - 1) + 1):
+            switching[r, c] = True
+    return stamp
