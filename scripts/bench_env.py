@@ -16,7 +16,7 @@ import time
 import gymnasium as gym
 import numpy as np
 
-import tnapf_sim  # noqa: F401  (registers the env)
+import tnapf_sim.envs  # noqa: F401  (registers the env)
 
 
 def main(argv: list[str] | None = None) -> int:

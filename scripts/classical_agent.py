@@ -10,7 +10,7 @@ import sys
 
 import gymnasium as gym
 
-import tnapf_sim  # noqa: F401  (registers the env)
+import tnapf_sim.envs  # noqa: F401  (registers the env)
 from tnapf_sim.envs.classical import ClassicalPolicy, run_episode
 
 

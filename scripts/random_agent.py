@@ -10,7 +10,7 @@ import sys
 
 import gymnasium as gym
 
-import tnapf_sim  # noqa: F401  (registers the env)
+import tnapf_sim.envs  # noqa: F401  (registers the env)
 
 
 def main(argv: list[str] | None = None) -> int:

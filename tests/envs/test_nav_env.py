@@ -6,7 +6,6 @@ import pybullet as p
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import tnapf_sim  # noqa: F401
 from tnapf_sim.envs import ENV_ID
 from tnapf_sim.envs.classical import ClassicalPolicy, run_episode
 
@@ -102,3 +101,18 @@ def test_classical_policy_reaches_the_corridor_goal(planner):
     assert result["reached_goal"] and result["collisions"] == 0
     assert result["steps"] < 1200 and result["return"] > 40
     env.close()
+
+
+def test_the_module_prefix_registers_the_env_in_a_fresh_interpreter():
+    import subprocess
+    import sys
+
+    code = (
+        "import gymnasium as gym, sys\n"
+        "assert 'tnapf_sim/Nav-v0' not in gym.registry\n"
+        "env = gym.make('tnapf_sim.envs:tnapf_sim/Nav-v0')\n"
+        "print(type(env.unwrapped).__name__)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "NavEnv"

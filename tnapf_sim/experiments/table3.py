@@ -4,8 +4,43 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from tnapf_sim.experiments.stats import mean_ci
-from tnapf_sim.nav.pipeline import BASELINE, PAPER_TABLE3
+
+#: Table 3's rows: the paper's A* (ROS global_planner on the cost grid), the paper's planner on
+#: the same grid (lethal and inscribed cells blocked, as a replacement of global_planner's
+#: expander sees them), and our optimal 8-neighbour A* for reference.
+DEFAULT_PLANNERS = ("global_planner", "tnapf", "astar")
+#: Options a Table 3 row runs with unless told otherwise: the reference A* is the optimal one.
+ROW_OPTIONS = {"astar": {"heuristic": "octile"}}
+#: The row the paper's planner is compared against, as in the paper.
+BASELINE = "global_planner"
+
+#: The paper's Table 3 (TurtleBot 2 in its 5.5 x 6 m corridor, ROS global_planner, 0.1 m grid).
+PAPER_TABLE3 = {
+    "global_planner": {"path_length_cm": 686.140, "planning_time_s": 6.785},
+    "tnapf": {"path_length_cm": 658.698, "planning_time_s": 6.018},
+    "optimization_pct": {"length": 3.999, "time": 11.304},
+}
+
+
+def optimization_pct(base: dict, proposed: dict) -> dict:
+    """The paper's "optimization effect": how much lower the proposed figure is, in % of the base."""
+
+    def pct(key: str) -> float | None:
+        b, p = base.get(key), proposed.get(key)
+        if b is None or p is None or not np.isfinite(b) or not np.isfinite(p) or b == 0:
+            return None
+        return 100.0 * (b - p) / b
+
+    return {
+        "length": pct("path_length_cm"),
+        "time": pct("planning_time_s"),
+        "nodes": pct("nodes_searched"),
+        "nodes_paper": pct("nodes_paper"),
+    }
+
 
 ROW_NAMES = {
     "global_planner": "A* (ROS global_planner)",

@@ -17,6 +17,13 @@ from tnapf_sim.errors import (
     TnapfError,
     UnknownOptionError,
 )
+from tnapf_sim.experiments.table3 import (
+    BASELINE,
+    DEFAULT_PLANNERS,
+    PAPER_TABLE3,
+    ROW_OPTIONS,
+    optimization_pct,
+)
 from tnapf_sim.grid.costmap import CostGrid, cells_to_waypoints, make_cost_grid
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.mapping_run import run_mapping
@@ -27,22 +34,6 @@ from tnapf_sim.sim import SimConfig
 from tnapf_sim.slam import GmappingConfig
 from tnapf_sim.slam.quality import map_quality
 from tnapf_sim.world import WorldSpec, rasterize_like
-
-#: Table 3's rows: the paper's A* (ROS global_planner on the cost grid), the paper's planner on
-#: the same grid (lethal and inscribed cells blocked, as a replacement of global_planner's
-#: expander sees them), and our optimal 8-neighbour A* for reference.
-DEFAULT_PLANNERS = ("global_planner", "tnapf", "astar")
-#: Options a Table 3 row runs with unless told otherwise: the reference A* is the optimal one.
-ROW_OPTIONS = {"astar": {"heuristic": "octile"}}
-#: The row the paper's planner is compared against, as in the paper.
-BASELINE = "global_planner"
-
-#: The paper's Table 3 (TurtleBot 2 in its 5.5 x 6 m corridor, ROS global_planner, 0.1 m grid).
-PAPER_TABLE3 = {
-    "global_planner": {"path_length_cm": 686.140, "planning_time_s": 6.785},
-    "tnapf": {"path_length_cm": 658.698, "planning_time_s": 6.018},
-    "optimization_pct": {"length": 3.999, "time": 11.304},
-}
 
 
 class MapMismatchError(TnapfError, ValueError):
@@ -60,23 +51,6 @@ class NavigationRun:
     drives: dict[str, DriveOutcome] = field(default_factory=dict)
     mapping: object | None = None  # the MappingResult when the map was built in this run
     cost_grid: CostGrid | None = None  # the costmap_2d-style grid the planners ran on
-
-
-def optimization_pct(base: dict, proposed: dict) -> dict:
-    """The paper's "optimization effect": how much lower the proposed figure is, in % of the base."""
-
-    def pct(key: str) -> float | None:
-        b, p = base.get(key), proposed.get(key)
-        if b is None or p is None or not np.isfinite(b) or not np.isfinite(p) or b == 0:
-            return None
-        return 100.0 * (b - p) / b
-
-    return {
-        "length": pct("path_length_cm"),
-        "time": pct("planning_time_s"),
-        "nodes": pct("nodes_searched"),
-        "nodes_paper": pct("nodes_paper"),
-    }
 
 
 def planning_error_code(exc: PlanningError) -> str:
