@@ -18,6 +18,7 @@ import sys
 import numpy as np
 
 from tnapf_sim.experiments.table1 import Table1Config, make_map
+from tnapf_sim.planning import PlanStatus
 from tnapf_sim.planning.planners import tnapf_search
 
 
@@ -39,7 +40,7 @@ def main() -> int:
                 r = tnapf_search(
                     blocked, start, goal, grid.resolution, local_search=args.local_search, exit_nearer=nearer
                 )
-                if r.reason == "iteration_bound":
+                if r.status == PlanStatus.ITERATION_BOUND:
                     bound_hits += 1
                 else:
                     most = max(most, r.details["iterations"])

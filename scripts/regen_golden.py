@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 from tnapf_sim.atomic import write_files
+from tnapf_sim.experiments.table3 import without_wall_clock
 from tnapf_sim.nav.pipeline import run_navigation
 from tnapf_sim.world import load_world, resolve_world
 
@@ -22,7 +23,9 @@ GOLDEN = Path(__file__).resolve().parent.parent / "tests" / "golden" / "corridor
 
 def main() -> int:
     run = run_navigation(load_world(resolve_world("corridor")), seed=0)
-    write_files({GOLDEN: json.dumps(run.metrics, indent=2, sort_keys=True) + "\n"})
+    # wall-clock figures are left out: they measure the machine, not the code
+    metrics = without_wall_clock(json.loads(json.dumps(run.metrics)))
+    write_files({GOLDEN: json.dumps(metrics, indent=2, sort_keys=True) + "\n"})
     print(f"wrote {GOLDEN}")
     return 0
 

@@ -16,16 +16,16 @@ import numpy as np
 import pytest
 
 from tests.conftest import ROOT
+from tests.nav.golden import GOLDEN, compare
 from tests.planning.helpers import worst_spur
+from tnapf_sim.experiments.table3 import without_wall_clock
 from tnapf_sim.grid.costmap import make_costmap
 from tnapf_sim.nav.navigation import NavConfig
 from tnapf_sim.nav.pipeline import run_navigation
 from tnapf_sim.planning import plan
+from tnapf_sim.planning.validate import path_problem
 from tnapf_sim.types import Pose2D
 from tnapf_sim.world import load_world, resolve_world
-
-GOLDEN = ROOT / "tests" / "golden" / "corridor_seed0.json"
-WALL_CLOCK = {"planning_time_s", "mapping_wall_time_s", "time"}  # "time" inside optimization_pct
 
 
 @pytest.fixture(scope="module")
@@ -33,26 +33,29 @@ def corridor_run():
     return run_navigation(load_world(resolve_world("corridor")), seed=0)
 
 
-def compare(actual, expected, path="metrics"):
-    if isinstance(expected, dict):
-        assert isinstance(actual, dict) and set(actual) == set(expected), f"{path}: keys differ"
-        for key in expected:
-            if key not in WALL_CLOCK:
-                compare(actual[key], expected[key], f"{path}.{key}")
-    elif isinstance(expected, list):
-        assert isinstance(actual, (list, tuple)) and len(actual) == len(expected), f"{path}: lengths differ"
-        for i, (a, e) in enumerate(zip(actual, expected, strict=True)):
-            compare(a, e, f"{path}[{i}]")
-    elif isinstance(expected, float) and not isinstance(actual, bool):
-        assert math.isclose(actual, expected, rel_tol=1e-6, abs_tol=1e-9), f"{path}: {actual} != {expected}"
-    else:
-        assert actual == expected, f"{path}: {actual!r} != {expected!r}"
-
-
 def test_corridor_metrics_match_the_golden_file(corridor_run):
     expected = json.loads(GOLDEN.read_text())
-    actual = json.loads(json.dumps(corridor_run.metrics))
+    assert expected == without_wall_clock(expected)  # the golden file holds no machine-speed figure
+    actual = without_wall_clock(json.loads(json.dumps(corridor_run.metrics)))
     compare(actual, expected)
+
+
+def test_every_planned_path_is_legal_and_no_shorter_than_the_optimum(corridor_run):
+    # independent of the golden file: the paths themselves, checked against the cost grid
+    world = load_world(resolve_world("corridor"))
+    cg = corridor_run.cost_grid
+    blocked = cg.grid.blocked()
+    start = cg.grid.world_to_cell(world.start.x, world.start.y)
+    goal = cg.grid.world_to_cell(world.goal.x, world.goal.y)
+    optimum = plan(cg, start, goal, planner="astar", heuristic="octile").length_m * 100
+    for name, entry in corridor_run.metrics["planners"].items():
+        r = plan(cg, start, goal, planner=name, **entry["options"])
+        assert r.length_m * 100 == pytest.approx(entry["path_length_cm"], rel=1e-12), name
+        if r.polyline is None:  # grid paths: legal moves, and the octile A* is optimal
+            assert path_problem(blocked, r.path, start, goal) is None, name
+            assert entry["path_length_cm"] >= optimum - 1e-9, name
+        else:  # global_planner's polyline is any-angle: never below the straight line
+            assert entry["path_length_cm"] >= 100 * cg.resolution * math.dist(start, goal), name
 
 
 def test_corridor_floors(corridor_run):
@@ -210,6 +213,25 @@ def test_an_obstacle_missing_from_the_map_stops_the_robot_and_it_replans_round(c
     assert d["collisions"] == 0
     assert d["recoveries"] >= 1 and d["replans"] >= 1
     assert d["reached_goal"], d["reason"]
+
+
+def test_a_replan_whose_goal_is_covered_by_what_the_robot_saw_ends_as_none(corridor_run):
+    """When the obstacles a recovery adds cover the goal cell, the replan reports no path (the
+    drive then ends as replanning_failed) instead of raising the planner's OccupiedCellError."""
+    from tnapf_sim.nav.navigation import _replan
+
+    world = load_world(resolve_world("corridor"))
+    costmap = corridor_run.costmap
+    blocked = costmap.blocked().copy()
+    goal_cell = costmap.world_to_cell(world.goal.x, world.goal.y)
+    blocked[goal_cell] = True
+    for name in ("astar", "global_planner"):
+        new = _replan(
+            costmap, world.start, world.goal, name, {}, NavConfig(), blocked, corridor_run.cost_grid.costs
+        )
+        assert new is None, name
+    blocked[goal_cell] = False
+    assert _replan(costmap, world.start, world.goal, "astar", {}, NavConfig(), blocked) is not None
 
 
 def test_planner_options_reach_the_plan_and_the_record(corridor_run):

@@ -7,7 +7,7 @@ import pytest
 
 from tnapf_sim.grid.costmap import CostGrid
 from tnapf_sim.grid.occupancy import OccupancyGrid
-from tnapf_sim.planning import plan
+from tnapf_sim.planning import PlanStatus, plan
 
 
 def quadratic(ta, tc, cost):
@@ -99,5 +99,5 @@ def test_no_path_and_unreachable_goal_are_typed_failures():
     blocked[:, 3] = True
     for expander in ("astar", "dijkstra"):
         r = plan(blocked, (1, 1), (4, 5), planner="global_planner", expander=expander)
-        assert not r.success and r.reason == "no_path" and r.details["failed_stage"] == "potential"
+        assert not r.success and r.status == PlanStatus.NO_PATH and r.details["failed_stage"] == "potential"
         assert math.isinf(r.length_m)

@@ -6,7 +6,7 @@ from hypothesis import strategies as st
 
 from tnapf_sim.grid import is_reachable
 from tnapf_sim.grid.random_maps import random_map
-from tnapf_sim.planning import plan
+from tnapf_sim.planning import PlanStatus, plan
 from tnapf_sim.planning.validate import path_length_cells, path_problem
 
 POLICIES = ("forbid", "allow_one", "allow")
@@ -51,7 +51,7 @@ def test_paths_are_legal_and_planners_agree_on_existence(problem):
             assert abs(path_length_cells(r.path) - r.length_cells) < 1e-9, name
             assert r.nodes_searched == np.count_nonzero(r.search_counts)
         else:
-            assert r.reason == "no_path" and len(r.path) == 0
+            assert r.status == PlanStatus.NO_PATH and len(r.path) == 0
     if exists:
         assert abs(results["octile"].length_cells - results["dijkstra"].length_cells) < 1e-9
         optimum = results["octile"].length_cells
@@ -81,4 +81,4 @@ def test_iteration_bound_is_reported_not_hung():
     blocked[5:25, 15] = True
     for name, opt in (("astar", "max_expansions"), ("tnapf", "max_iterations")):
         r = plan(blocked, (15, 0), (15, 29), planner=name, **{opt: 3})
-        assert not r.success and r.reason == "iteration_bound"
+        assert not r.success and r.status == PlanStatus.ITERATION_BOUND

@@ -18,7 +18,7 @@ from scipy.sparse.csgraph import dijkstra
 from tnapf_sim.grid.costmap import make_cost_grid
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.grid.random_maps import random_map
-from tnapf_sim.planning import plan
+from tnapf_sim.planning import PlanStatus, plan
 
 MAPS = 10_000
 OPTION_VALUES = {
@@ -143,7 +143,7 @@ def test_tnapf_finds_a_legal_path_exactly_when_one_exists_and_always_stops(outco
         assert not (d["virtual_obstacles"] & blocked).any(), where
         assert r.nodes_searched == np.count_nonzero(r.search_counts), where
         if not exists:
-            assert r.reason == "no_path" and len(r.path) == 0, where
+            assert r.status == PlanStatus.NO_PATH and len(r.path) == 0, where
             continue
         assert illegal_step(blocked, r.path, start, goal, policy) is None, where
         assert len({tuple(c) for c in r.path}) == len(r.path), where  # no cell twice

@@ -10,8 +10,9 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
-from tests.nav.test_table3_golden import GOLDEN, compare
+from tests.nav.golden import GOLDEN, compare
 from tnapf_sim.errors import TnapfError
+from tnapf_sim.experiments.table3 import without_wall_clock
 from tnapf_sim.nav.pipeline import run_navigation
 from tnapf_sim.viz.frames import FrameSize
 from tnapf_sim.viz.recorder import RunRecorder
@@ -43,7 +44,7 @@ def test_video_reads_back_with_the_right_frames(recorded):
 
 def test_recording_does_not_change_the_metrics(recorded):
     _, run = recorded
-    compare(json.loads(json.dumps(run.metrics)), json.loads(GOLDEN.read_text()))
+    compare(without_wall_clock(json.loads(json.dumps(run.metrics))), json.loads(GOLDEN.read_text()))
 
 
 def test_gif_and_bad_outputs(tmp_path):

@@ -106,13 +106,19 @@ def _main(args) -> int:
     finally:
         if progress is not None:
             progress.close()
+
+    def num(value, spec: str, scale: float = 1.0) -> str:
+        # a route that moves too little for any filter update leaves some figures undefined
+        return "n/a" if value is None else format(scale * value, spec)
+
     print(
         f"{world.name}: {q['updates']} updates over {result.sim_seconds:.0f} s simulated in "
-        f"{result.wall_seconds:.1f} s wall (median update {report['update_ms_median']:.0f} ms)\n"
-        f"occupied F1 {q['occupied_f1']:.3f} (precision {q['occupied_precision']:.3f}, recall "
-        f"{q['occupied_recall']:.3f}), free IoU {q['iou_free']:.3f}, mean obstacle error "
-        f"{100 * q['mean_obstacle_error_m']:.1f} cm\n"
-        f"trajectory ATE {100 * q['ate_m']:.1f} cm (raw odometry {100 * q['odometry_ate_m']:.1f} cm)\n"
+        f"{result.wall_seconds:.1f} s wall (median update {num(report['update_ms_median'], '.0f')} ms)\n"
+        f"occupied F1 {num(q['occupied_f1'], '.3f')} (precision {num(q['occupied_precision'], '.3f')}, "
+        f"recall {num(q['occupied_recall'], '.3f')}), free IoU {num(q['iou_free'], '.3f')}, mean obstacle "
+        f"error {num(q['mean_obstacle_error_m'], '.1f', 100)} cm\n"
+        f"trajectory ATE {num(q['ate_m'], '.1f', 100)} cm "
+        f"(raw odometry {num(q['odometry_ate_m'], '.1f', 100)} cm)\n"
         f"wrote {args.out}/map.yaml, map.pgm, quality.json"
     )
     if not result.finished:

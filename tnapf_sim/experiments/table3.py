@@ -42,6 +42,23 @@ def optimization_pct(base: dict, proposed: dict) -> dict:
     }
 
 
+#: Figures of a run that depend on the machine's speed (``time`` is inside ``optimization_pct``).
+WALL_CLOCK = frozenset({"planning_time_s", "mapping_wall_time_s", "time"})
+
+
+def without_wall_clock(metrics):
+    """A run's metrics without the figures that depend on the machine's speed: what a
+    regression compares and what the golden file holds."""
+    if isinstance(metrics, dict):
+        # the paper's own figures are constants, whatever their names
+        return {
+            k: v if k == "paper" else without_wall_clock(v) for k, v in metrics.items() if k not in WALL_CLOCK
+        }
+    if isinstance(metrics, (list, tuple)):
+        return [without_wall_clock(v) for v in metrics]
+    return metrics
+
+
 ROW_NAMES = {
     "global_planner": "A* (ROS global_planner)",
     "tnapf": "proposed (TNAPF)",

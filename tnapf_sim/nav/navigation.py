@@ -3,6 +3,7 @@ collision monitor, a bounded recovery, and the figures of the drive."""
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass, field
 
@@ -10,6 +11,7 @@ import numpy as np
 
 from tnapf_sim.control.collision_monitor import CollisionMonitorConfig, must_stop, slow_down
 from tnapf_sim.control.pure_pursuit import GoalChecker, PurePursuitConfig, RegulatedPurePursuit
+from tnapf_sim.errors import PlanningError
 from tnapf_sim.grid.costmap import (
     LETHAL_OBSTACLE,
     CostGrid,
@@ -99,8 +101,22 @@ def polyline_distance(points: np.ndarray, path: np.ndarray) -> np.ndarray:
     return out
 
 
+class DriveStatus(enum.StrEnum):
+    """How a drive ended."""
+
+    REACHED = "reached"
+    TIMEOUT = "timeout"  # max_drive_time ran out
+    BLOCKED = "blocked"  # the collision monitor stopped it more often than max_recoveries allow
+    REPLANNING_FAILED = "replanning_failed"  # after a recovery no path was left (goal unreachable)
+
+
 @dataclass
 class DriveOutcome:
+    """A drive's figures, judged on ground truth, and its true and estimated tracks.
+
+    ``reason`` is ``status`` as text, empty when the goal was reached (as metrics.json has it).
+    """
+
     reached_goal: bool
     reason: str
     collisions: int
@@ -118,9 +134,14 @@ class DriveOutcome:
     trajectory: np.ndarray = field(repr=False)
     estimates: np.ndarray = field(repr=False)
 
+    @property
+    def status(self) -> DriveStatus:
+        return DriveStatus.REACHED if self.reached_goal else DriveStatus(self.reason)
+
     def metrics(self) -> dict:
         return {
             "reached_goal": self.reached_goal,
+            "status": self.status.value,
             "reason": self.reason,
             "collisions": self.collisions,
             "final_position_error_m": self.final_position_error_m,
@@ -167,7 +188,7 @@ def drive(
     blocked = costmap.blocked(config.unknown_is_blocked)
     true_xy, est_xy, errors = [], [], []
     recoveries = replans = 0
-    reason = "timeout"
+    reason = DriveStatus.TIMEOUT.value
     reached = False
     time_to_goal = None
     backoff_steps = 0
@@ -187,7 +208,7 @@ def drive(
                     new = _replan(costmap, estimate, goal, planner, planner_options, config, blocked, costs)
                     replans += 1
                     if new is None:
-                        reason = "replanning_failed"
+                        reason = DriveStatus.REPLANNING_FAILED.value
                         break
                     controller.set_path(new)
             elif config.goal.position_reached(estimate, goal):
@@ -203,7 +224,7 @@ def drive(
                 command = slow_down(last_scan, command, config.monitor)
                 if must_stop(last_scan, command, config.monitor):
                     if recoveries >= config.max_recoveries:
-                        reason = "blocked"
+                        reason = DriveStatus.BLOCKED.value
                         break
                     recoveries += 1
                     # what stopped the robot goes into the planning grid, as a costmap's obstacle
@@ -267,7 +288,10 @@ def _replan(costmap, estimate, goal, planner, options, config, blocked, costs=No
     grid = OccupancyGrid.from_blocked(blocked, costmap.resolution, costmap.origin)
     if costs is not None:
         grid = CostGrid(np.where(blocked, LETHAL_OBSTACLE, costs).astype(np.uint8), grid)
-    result = plan(grid, start, goal_cell, planner=planner, **options)
+    try:
+        result = plan(grid, start, goal_cell, planner=planner, **options)
+    except PlanningError:  # what the robot saw covers the goal cell (or it left the grid)
+        return None
     if not result.success:
         return None
     cells = smooth(result.points(), blocked, config.smoothing)

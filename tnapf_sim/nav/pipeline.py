@@ -11,8 +11,6 @@ from typing import Any
 import numpy as np
 
 from tnapf_sim.errors import (
-    OccupiedCellError,
-    OutOfBoundsError,
     PlanningError,
     TnapfError,
     UnknownOptionError,
@@ -29,6 +27,7 @@ from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.mapping_run import run_mapping
 from tnapf_sim.nav.navigation import DriveOutcome, NavConfig, drive
 from tnapf_sim.planning import plan, resolve_options
+from tnapf_sim.planning.base import status_of_error
 from tnapf_sim.planning.smoothing import smooth
 from tnapf_sim.sim import SimConfig
 from tnapf_sim.slam import GmappingConfig
@@ -51,16 +50,6 @@ class NavigationRun:
     drives: dict[str, DriveOutcome] = field(default_factory=dict)
     mapping: object | None = None  # the MappingResult when the map was built in this run
     cost_grid: CostGrid | None = None  # the costmap_2d-style grid the planners ran on
-
-
-def planning_error_code(exc: PlanningError) -> str:
-    """The code of a planning error that ends a plan before it starts (the sentence is beside it)."""
-    text = str(exc)
-    if isinstance(exc, OccupiedCellError):
-        return "goal_occupied" if text.startswith("goal") else "start_occupied"
-    if isinstance(exc, OutOfBoundsError):
-        return "goal_out_of_bounds" if text.startswith("goal") else "start_out_of_bounds"
-    return "invalid_request"
 
 
 def _check_map_fits(grid: OccupancyGrid, world: WorldSpec, source: str) -> None:
@@ -200,13 +189,15 @@ def run_navigation(
                 cost_grid, start, goal, name, config.planning_repeats, **options
             )
         except PlanningError as exc:  # start or goal blocked on the costmap, outside it...
-            entry.update(success=False, reason=planning_error_code(exc), reason_text=str(exc),
+            status = status_of_error(exc)
+            entry.update(success=False, status=status.value if status else "invalid_request", reason=str(exc),
                          path_length_cm=None, planning_time_s=None, nodes_searched=None,
                          nodes_paper=None, drive=None)  # fmt: skip
             metrics["planners"][name] = entry
             continue
         entry.update(
             success=bool(result.success),
+            status=result.status.value,
             reason=result.reason,
             path_length_cm=100.0 * result.length_m if result.success else None,
             planning_time_s=median_time,

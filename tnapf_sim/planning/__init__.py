@@ -3,6 +3,7 @@
 from tnapf_sim.planning import planners as _planners  # noqa: F401  (registers the planners)
 from tnapf_sim.planning.base import (
     PlanResult,
+    PlanStatus,
     available_planners,
     parse_option,
     plan,
@@ -12,6 +13,7 @@ from tnapf_sim.planning.base import (
 
 __all__ = [
     "PlanResult",
+    "PlanStatus",
     "available_planners",
     "parse_option",
     "plan",

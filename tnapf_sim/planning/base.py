@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import enum
 import math
 import time
 from collections.abc import Callable, Mapping
@@ -24,12 +25,35 @@ from tnapf_sim.grid.costmap import CostGrid
 from tnapf_sim.grid.occupancy import OccupancyGrid
 
 
+class PlanStatus(enum.StrEnum):
+    """How a plan ended. Requests that cannot start raise instead (see :func:`plan`); the
+    pipeline records their statuses, START_OCCUPIED to GOAL_OUT_OF_BOUNDS, from those errors."""
+
+    OK = "ok"
+    NO_PATH = "no_path"
+    ITERATION_BOUND = "iteration_bound"
+    START_OCCUPIED = "start_occupied"
+    GOAL_OCCUPIED = "goal_occupied"
+    START_OUT_OF_BOUNDS = "start_out_of_bounds"
+    GOAL_OUT_OF_BOUNDS = "goal_out_of_bounds"
+
+
+def status_of_error(exc: PlanningError) -> PlanStatus | None:
+    """The status of a request :func:`plan` refused (None for a malformed one)."""
+    goal = str(exc).startswith("goal")
+    if isinstance(exc, OccupiedCellError):
+        return PlanStatus.GOAL_OCCUPIED if goal else PlanStatus.START_OCCUPIED
+    if isinstance(exc, OutOfBoundsError):
+        return PlanStatus.GOAL_OUT_OF_BOUNDS if goal else PlanStatus.START_OUT_OF_BOUNDS
+    return None
+
+
 @dataclass(frozen=True, eq=False)
 class PlanResult:
     """What every planner returns.
 
     Attributes:
-        success: whether ``path`` joins start and goal.
+        success: whether ``path`` joins start and goal (``status`` is OK).
         path: ``(N, 2)`` int64 cells ``(row, col)`` from start to goal; empty when unsuccessful.
         length_m: path length in metres (cells times resolution); ``inf`` when unsuccessful.
         length_cells: path length in cell edges (straight 1, diagonal sqrt 2).
@@ -38,7 +62,7 @@ class PlanResult:
         nodes_expanded: cells taken from the open set (A*) or stepped on (tnapf).
         time_s: wall time of the :func:`plan` call, validation and result packing included.
         planner: registry name of the planner that ran.
-        reason: why it failed ("no_path", "iteration_bound"); empty on success.
+        reason: why it failed, in words, beside ``status``; empty on success.
         search_counts: ``(H, W)`` int32, how many times each cell's cost was evaluated.
         details: planner-specific figures (tnapf: step counts per mode, masks of virtual
             obstacles and of the switching area).
@@ -74,6 +98,7 @@ class PlanResult:
     diagonal_steps: int | None = None
     monotone: bool = False
     polyline: np.ndarray | None = None
+    status: PlanStatus = PlanStatus.OK
 
     def points(self) -> np.ndarray:
         """The path as float ``(row, col)`` points: the polyline if there is one, else the cells."""

@@ -26,6 +26,7 @@ from tnapf_sim.planning._tnapf_kernel import COUNTERS, tnapf_kernel
 from tnapf_sim.planning.base import (
     Option,
     PlanResult,
+    PlanStatus,
     boolean,
     choice,
     non_negative_int,
@@ -35,7 +36,12 @@ from tnapf_sim.planning.base import (
     register_planner,
 )
 
-_REASONS = {FOUND: "", BOUND_HIT: "iteration_bound"}
+_STATUS = {FOUND: PlanStatus.OK, BOUND_HIT: PlanStatus.ITERATION_BOUND}
+_REASONS = {
+    PlanStatus.OK: "",
+    PlanStatus.NO_PATH: "no path joins start and goal",
+    PlanStatus.ITERATION_BOUND: "the iteration bound was reached before the goal",
+}
 _NO_LIMIT = np.iinfo(np.int64).max
 
 _CORNER = Option(
@@ -67,7 +73,8 @@ def _result(
         nodes_paper=int(nodes_paper),
         time_s=0.0,
         planner="",
-        reason=_REASONS.get(status, "no_path"),
+        reason=_REASONS[_STATUS.get(status, PlanStatus.NO_PATH)],
+        status=_STATUS.get(status, PlanStatus.NO_PATH),
         search_counts=evals,
         details=details or {},
         search_time_s=search_time,
