@@ -1,4 +1,5 @@
 import pickle
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -27,8 +28,12 @@ def test_registered_on_import_and_passes_the_env_checker():
     assert ENV_ID in gym.registry and gym.registry[ENV_ID].max_episode_steps == 1200
     env = gym.make(ENV_ID, render_mode="rgb_array")
     # The action space is in physical units on purpose (docs/env.md); that is the checker's only remark.
-    with pytest.warns(UserWarning, match="symmetric and normalized"):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         check_env(env.unwrapped, skip_render_check=False)
+    assert [str(w.message) for w in caught if "symmetric and normalized" in str(w.message)] == [
+        str(w.message) for w in caught
+    ] and len(caught) == 1
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == (320, 640, 3) and frame.dtype == np.uint8 and frame.std() > 5

@@ -1,6 +1,13 @@
 """Helpers the planning and navigation tests share (not tests themselves)."""
 
+import math
+
 import numpy as np
+from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+MOVES = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
 
 
 def worst_spur(path):
@@ -10,3 +17,32 @@ def worst_spur(path):
     near = np.abs(p[:, None, :] - p[None, :, :]).max(axis=2) <= 1
     i, j = np.nonzero(np.triu(near, 1))
     return int((j - i).max(initial=0))
+
+
+def reachable(blocked, start, goal, policy):
+    structure = ndimage.generate_binary_structure(2, 2 if policy == "allow" else 1)
+    labels, _ = ndimage.label(~blocked, structure)
+    return labels[start] != 0 and labels[start] == labels[goal]
+
+
+def optimum(blocked, start, goal, policy):
+    """Shortest 8-neighbour path length (straight 1, diagonal sqrt 2) by scipy's Dijkstra."""
+    h, w = blocked.shape
+    rows, cols, cost = [], [], []
+    free = ~blocked
+    for dr, dc in MOVES:
+        r0, r1 = max(0, -dr), min(h, h - dr)
+        c0, c1 = max(0, -dc), min(w, w - dc)
+        ok = free[r0:r1, c0:c1] & free[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
+        if dr and dc and policy != "allow":
+            a = free[r0 + dr : r1 + dr, c0:c1]
+            b = free[r0:r1, c0 + dc : c1 + dc]
+            ok &= (a & b) if policy == "forbid" else (a | b)
+        rr, cc = np.nonzero(ok)
+        rows.append((rr + r0) * w + cc + c0)
+        cols.append((rr + r0 + dr) * w + cc + c0 + dc)
+        cost.append(np.full(len(rr), math.sqrt(2.0) if dr and dc else 1.0))
+    graph = coo_matrix(
+        (np.concatenate(cost), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w,) * 2
+    )
+    return dijkstra(graph.tocsr(), indices=start[0] * w + start[1])[goal[0] * w + goal[1]]

@@ -3,8 +3,9 @@
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
-from tnapf_sim.grid import is_reachable
+from tests.planning.helpers import optimum, reachable
 from tnapf_sim.grid.random_maps import random_map
 from tnapf_sim.planning import PlanStatus, plan
 from tnapf_sim.planning.validate import path_length_cells, path_problem
@@ -14,30 +15,26 @@ POLICIES = ("forbid", "allow_one", "allow")
 
 @st.composite
 def problems(draw):
+    """A map and two free cells, drawn so that hypothesis can shrink a failing map cell by cell."""
     h = draw(st.integers(2, 24))
     w = draw(st.integers(2, 24))
-    density = draw(st.floats(0.0, 0.55))
-    seed = draw(st.integers(0, 2**32 - 1))
-    rng = np.random.default_rng(seed)
-    blocked = rng.random((h, w)) < density
-    free = np.argwhere(~blocked)
+    density = draw(st.integers(0, 55))
+    levels = draw(arrays(np.uint8, (h, w), elements=st.integers(0, 99)))
+    blocked = levels < density
+    free = [tuple(int(v) for v in cell) for cell in np.argwhere(~blocked)]
     if len(free) < 2:
         blocked[0, 0] = blocked[h - 1, w - 1] = False
-        free = np.argwhere(~blocked)
-    i, j = rng.choice(len(free), 2, replace=False)
-    return (
-        blocked,
-        tuple(int(v) for v in free[i]),
-        tuple(int(v) for v in free[j]),
-        draw(st.sampled_from(POLICIES)),
-    )
+        free = [(0, 0), (h - 1, w - 1)]
+    start = draw(st.sampled_from(free))
+    goal = draw(st.sampled_from([c for c in free if c != start]))
+    return blocked, start, goal, draw(st.sampled_from(POLICIES))
 
 
 @settings(max_examples=2500, deadline=None)
 @given(problems())
 def test_paths_are_legal_and_planners_agree_on_existence(problem):
     blocked, start, goal, policy = problem
-    exists = is_reachable(blocked, start, goal, policy)
+    exists = reachable(blocked, start, goal, policy)  # scipy's component labelling
     results = {
         "manhattan": plan(blocked, start, goal, planner="astar", corner_cutting=policy),
         "octile": plan(blocked, start, goal, planner="astar", heuristic="octile", corner_cutting=policy),
@@ -53,10 +50,13 @@ def test_paths_are_legal_and_planners_agree_on_existence(problem):
         else:
             assert r.status == PlanStatus.NO_PATH and len(r.path) == 0
     if exists:
-        assert abs(results["octile"].length_cells - results["dijkstra"].length_cells) < 1e-9
-        optimum = results["octile"].length_cells
-        assert results["manhattan"].length_cells >= optimum - 1e-9
-        assert results["tnapf"].length_cells >= optimum - 1e-9
+        # the optimum from scipy's Dijkstra on the move graph, not from another of our kernels
+        best = optimum(blocked, start, goal, policy)
+        assert abs(results["octile"].length_cells - best) < 1e-9
+        assert abs(results["dijkstra"].length_cells - best) < 1e-9
+        optimum_len = best
+        assert results["manhattan"].length_cells >= optimum_len - 1e-9
+        assert results["tnapf"].length_cells >= optimum_len - 1e-9
     tn = results["tnapf"].details
     assert tn["iterations"] <= tn["iteration_bound"]
     assert not (tn["virtual_obstacles"] & blocked).any()

@@ -143,8 +143,15 @@ def test_restricted_search_widens_when_it_runs_dry():
     )
     goal = (2, 2)
     blocked[goal] = False
-    r = plan(blocked, (3, 0), goal, planner="tnapf", rectangles=False)
-    assert r.success
+    r = plan(blocked, (3, 0), goal, planner="tnapf", rectangles=False, local_search="open_list")
+    assert r.success and r.details["full_expansion_fallbacks"] >= 1  # the widening did run
+    # the chain needs no widening: it backs off instead, and finds the goal too
+    chain = plan(blocked, (3, 0), goal, planner="tnapf", rectangles=False)
+    assert (
+        chain.success
+        and chain.details["chain_backoffs"] >= 1
+        and chain.details["full_expansion_fallbacks"] == 0
+    )
 
 
 def test_ablations_change_the_planner():

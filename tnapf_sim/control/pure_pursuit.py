@@ -63,7 +63,7 @@ class PurePursuitConfig:
 class GoalChecker:
     """Arrival: within ``xy_goal_tolerance`` of the goal (and ``yaw_goal_tolerance`` of its heading
     when ``check_yaw``). Nav2's SimpleGoalChecker defaults are 0.25 m / 0.25 rad; the paper's
-    figures need better, so the xy default here is 0.02 m."""
+    figures need better, so the xy default here is 0.01 m."""
 
     xy_goal_tolerance: float = 0.01
     yaw_goal_tolerance: float = 0.25

@@ -31,7 +31,7 @@ class MappingResult:
     Attributes:
         grid: the published trinary map.
         truth: the ground-truth raster on the same cells.
-        quality: map and trajectory figures (see :func:`summarize`).
+        quality: map and trajectory figures (see :func:`tnapf_sim.slam.quality.map_quality`).
         estimate / odometry / truth_poses: ``(n, 3)`` poses at each scan the map was built from:
             the best particle's trajectory, raw wheel odometry and ground truth.
         update_seconds: wall time of each gated filter update.

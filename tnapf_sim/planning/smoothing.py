@@ -15,8 +15,14 @@ def line_is_free(blocked: np.ndarray, a: tuple[int, int], b: tuple[int, int]) ->
     """
     (r0, c0), (r1, c1) = a, b
     dr, dc = r1 - r0, c1 - c0
-    steps = 2 * max(abs(dr), abs(dc)) + 1
-    for t in np.linspace(0.0, 1.0, steps + 1):
+    # The segment changes cell where it crosses a cell edge, at t = (k + 1/2) / |d| on each axis.
+    # Those points themselves (a point on an edge or a corner touches every cell round it) and
+    # the midpoints between them visit every cell the segment passes through. Evenly spaced
+    # samples missed the exact corner of a diagonal step and slipped between two obstacles.
+    crossings = {(k + 0.5) / abs(d) for d in (dr, dc) if d for k in range(abs(d))}
+    ts = sorted({0.0, 1.0} | crossings)
+    ts = ts + [(p + q) / 2 for p, q in zip(ts[:-1], ts[1:], strict=True)]
+    for t in ts:
         r, c = r0 + t * dr, c0 + t * dc
         for rr in {int(np.floor(r + 0.5 - 1e-9)), int(np.floor(r + 0.5 + 1e-9))}:
             for cc in {int(np.floor(c + 0.5 - 1e-9)), int(np.floor(c + 0.5 + 1e-9))}:

@@ -1,4 +1,4 @@
-"""PyBullet simulation: the only package that imports pybullet (the video camera excepted)."""
+"""PyBullet simulation (world, robot, lidar, camera): the only package that imports pybullet."""
 
 # isort: off
 from tnapf_sim.sim import _quiet_import  # noqa: F401  (first: keeps pybullet's banner off stderr)

@@ -13,9 +13,6 @@ from numba import njit, prange
 
 from tnapf_sim.localization.hill_climb import pose_move
 
-#: cells short of a hit at which freeing stops (see integrate_scan)
-FREE_SHORT = 0.0
-
 
 @njit(cache=True)
 def integrate_scan(
@@ -46,7 +43,7 @@ def integrate_scan(
         # a hit frees the cells up to one cell short of it: the last one or two cells before a
         # surface also hold the returns that fell short of it (range noise), and freeing them
         # erased the wall's front layer, leaving the back layer and a map grown behind the surface
-        free_len = length - FREE_SHORT if kind == 1 else length
+        free_len = length
         if free_len < 0.0:
             free_len = 0.0
         cx = int(math.floor(sx))

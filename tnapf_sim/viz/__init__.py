@@ -1,1 +1,1 @@
-"""Figures (matplotlib) and, later, videos: the only package that imports matplotlib."""
+"""Figures (matplotlib) and videos (PIL frames, imageio): the only package that imports matplotlib."""

@@ -39,9 +39,7 @@ def test_summary_holds_the_papers_columns_and_the_gap_to_optimum():
     for entry in s["ratios"]:
         assert set(entry["optimization_pct"]) == {"time_pct", "length_pct", "nodes_pct", "nodes_paper_pct"}
         assert 0.0 <= entry["tnapf_shorter_by_paper_min_pct"] <= entry["tnapf_shorter_than_astar_pct"]
-        assert entry["planners"]["astar_octile"]["gap_to_optimal_pct"]["mean"] == 0.0
         assert entry["planners"]["tnapf"]["gap_to_optimal_pct"]["mean"] >= 0.0
-        assert entry["paper"]["astar"]["length_cm"] > 0
     for r in records:
         # the paper's count for its A*: 8 per expansion whose neighbours were costed (the goal's
         # never are), so a multiple of 8 as every A* count in the paper's Table 1

@@ -1,0 +1,65 @@
+"""The statistics behind every table, against scipy, and Table 3's summary over seeds."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from tnapf_sim.experiments.stats import mean_ci
+from tnapf_sim.experiments.table3 import format_summary, optimization_pct, summarize_runs, without_wall_clock
+
+
+def test_mean_ci_is_scipys_t_interval():
+    x = np.array([3.1, 2.7, 3.9, 3.3, 2.8, 3.0])
+    lo, hi = stats.t.interval(0.95, len(x) - 1, loc=x.mean(), scale=stats.sem(x))
+    got = mean_ci(x)
+    assert got["mean"] == pytest.approx(x.mean()) and got["n"] == 6
+    assert got["ci"] == pytest.approx((hi - lo) / 2)
+    assert mean_ci([5.0]) == {"mean": 5.0, "ci": 0.0, "n": 1}
+    empty = mean_ci([math.nan, math.inf])
+    assert empty["n"] == 0 and math.isnan(empty["mean"])
+
+
+def run(seed, tnapf_cm, base_cm, reached=True):
+    def entry(cm, nodes):
+        drive = {
+            "reached_goal": reached, "collisions": 0, "final_position_error_m": 0.03,
+            "mean_localization_error_m": 0.02, "max_localization_error_m": 0.04,
+            "time_to_goal_s": 20.0, "min_clearance_m": 0.1,
+        }  # fmt: skip
+        return {"success": True, "path_length_cm": cm, "planning_time_s": 1e-4, "nodes_searched": nodes,
+                "nodes_paper": 3 * nodes, "options": {}, "drive": drive}  # fmt: skip
+
+    planners = {"global_planner": entry(base_cm, 900), "tnapf": entry(tnapf_cm, 80)}
+    metrics = {"seed": seed, "planners": planners, "map": {"f1": 0.99, "ate_m": 0.02}}
+    metrics["optimization_pct"] = optimization_pct(planners["global_planner"], planners["tnapf"])
+    return metrics
+
+
+def test_summary_over_seeds_counts_and_averages_what_the_runs_say():
+    runs = [run(0, 700.0, 740.0), run(1, 710.0, 750.0, reached=False)]
+    s = summarize_runs(runs)
+    assert s["seeds"] == [0, 1]
+    tn = s["planners"]["tnapf"]
+    assert (tn["runs"], tn["planned"], tn["reached_goal"], tn["collisions"]) == (2, 2, 1, 0)
+    assert tn["path_length_cm"]["mean"] == pytest.approx(705.0)
+    assert tn["nodes_paper"]["mean"] == pytest.approx(240.0)
+    length = s["optimization_pct"]["length"]
+    assert length["mean"] == pytest.approx(np.mean([100 * 40 / 740, 100 * 40 / 750]))
+    text = format_summary(s)
+    assert "over 2 seeds (0..1)" in text and "1/2" in text and "proposed (TNAPF)" in text
+    assert "length 5.37" in text
+
+
+def test_wall_clock_figures_are_left_out_but_the_papers_constants_kept():
+    metrics = {
+        "planners": {"tnapf": {"planning_time_s": 1.0, "nodes_paper": 3}},
+        "optimization_pct": {"time": 5.0, "length": 1.0},
+        "paper": {"tnapf": {"planning_time_s": 6.0}},
+    }
+    assert without_wall_clock(metrics) == {
+        "planners": {"tnapf": {"nodes_paper": 3}},
+        "optimization_pct": {"length": 1.0},
+        "paper": {"tnapf": {"planning_time_s": 6.0}},
+    }
