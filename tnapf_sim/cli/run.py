@@ -57,14 +57,22 @@ def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentPars
 
     ap = parser(prog, DESCRIPTION)
     ap.add_argument(
+        "--config",
+        type=Path,
+        default=None,
+        help="a run configuration: a YAML file of its keys (world, seed, seeds, planners, "
+        "planner_options, map, navigation, sim, slam), or a run's own metrics.json to repeat that run; "
+        "the flags below override it",
+    )
+    ap.add_argument(
         "--world",
-        default="corridor",
-        help=f"a shipped world ({', '.join(available_worlds())}) or a world file",
+        default=None,
+        help=f"a shipped world ({', '.join(available_worlds())}) or a world file (default: corridor)",
     )
     ap.add_argument(
         "--planners",
         type=_planners,
-        default="global_planner,tnapf,astar",
+        default=None,
         help="comma-separated planner names, from: "
         + ", ".join(available_planners())
         + " (default: global_planner,tnapf,astar: the paper's A*, its planner, and A* with the "
@@ -79,19 +87,27 @@ def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentPars
         help="override one planner option, e.g. tnapf.heuristic=octile (repeatable; without it, the "
         "paper's settings)",
     )
-    ap.add_argument("--seed", type=int, default=0, help="seed of the (first) run")
+    ap.add_argument("--seed", type=int, default=None, help="seed of the (first) run (default: 0)")
     ap.add_argument(
-        "--seeds", type=int, default=1, help="runs with seeds SEED, SEED+1, ... and statistics over them"
+        "--seeds",
+        type=int,
+        default=None,
+        help="runs with seeds SEED, SEED+1, ... and statistics over them (default: 1)",
     )
     ap.add_argument(
         "--map", type=Path, default=None, help="a ROS map_server map.yaml to use instead of mapping"
     )
     add_out(ap, "out/run")
     ap.add_argument(
-        "--smoothing", default="none", choices=("none", "shortcut"), help="applied to every planner"
+        "--smoothing",
+        default=None,
+        choices=("none", "shortcut"),
+        help="applied to every planner (default: none)",
     )
-    ap.add_argument("--inflation", type=float, default=0.25, help="inscribed (inflation) radius in metres")
-    ap.add_argument("--gui", action="store_true", help="show the PyBullet window")
+    ap.add_argument(
+        "--inflation", type=float, default=None, help="inscribed (inflation) radius in metres (default: 0.25)"
+    )
+    ap.add_argument("--gui", action="store_true", default=None, help="show the PyBullet window")
     ap.add_argument(
         "--record",
         type=Path,
@@ -126,12 +142,42 @@ def _clean(obj):
 
 def _check_numbers(args) -> None:
     """Bad numbers end here, named by their flags, before any work."""
-    if args.seeds < 1:
+    if args.seeds is not None and args.seeds < 1:
         raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
-    if not (math.isfinite(args.inflation) and args.inflation > 0):
+    if args.inflation is not None and not (math.isfinite(args.inflation) and args.inflation > 0):
         raise ValueError(f"--inflation must be a positive number of metres, got {args.inflation:g}")
     if args.fps < 1:
         raise ValueError(f"--fps must be at least 1, got {args.fps}")
+
+
+def run_config(args):
+    """The run's configuration tree: --config (or the defaults) with the flags given on top."""
+    from dataclasses import replace
+
+    from tnapf_sim.nav.run_config import RunConfig, load_run_config
+
+    cfg = load_run_config(args.config) if args.config is not None else RunConfig()
+    changes = {
+        key: value
+        for key, value in (
+            ("world", args.world),
+            ("seed", args.seed),
+            ("seeds", args.seeds),
+            ("planners", args.planners),
+            ("map", None if args.map is None else str(args.map)),
+        )
+        if value is not None
+    }
+    nav = cfg.navigation
+    if args.smoothing is not None:
+        nav = replace(nav, smoothing=args.smoothing)
+    if args.inflation is not None:
+        nav = replace(nav, inflation_radius=args.inflation)
+    options = {name: dict(opts) for name, opts in cfg.planner_options.items()}
+    for planner, name, value in args.planner_option:
+        options.setdefault(planner, {})[name] = value
+    sim = replace(cfg.sim, gui=True) if args.gui else cfg.sim
+    return replace(cfg, **changes, navigation=nav, sim=sim, planner_options=options)
 
 
 def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.run") -> int:
@@ -147,46 +193,42 @@ def _main(args) -> int:
         check_out(args.out, PRODUCES, args.overwrite)
         if args.record is not None:
             check_out(args.record.parent, (args.record.name,), args.overwrite)
+        from tnapf_sim.config_tree import to_data
         from tnapf_sim.experiments.table3 import format_run, format_summary, summarize_runs
-        from tnapf_sim.nav.navigation import NavConfig
         from tnapf_sim.nav.pipeline import run_navigation
-        from tnapf_sim.sim import SimConfig
         from tnapf_sim.world import load_world, resolve_world
 
-        world = load_world(resolve_world(args.world))
+        cfg = run_config(args)
+        world = load_world(resolve_world(cfg.world))
         grid = None
-        if args.map is not None:
+        if cfg.map is not None:
             from tnapf_sim.grid.rosmap import load_map
 
-            grid = load_map(args.map)
-        config = NavConfig(smoothing=args.smoothing, inflation_radius=args.inflation)
-        sim_config = SimConfig(gui=args.gui)
+            grid = load_map(cfg.map)
         if args.record is not None:
             from tnapf_sim.viz.recorder import RunRecorder
 
-            recorder = RunRecorder(args.record, args.fps, _frame_size(args.frame_size), sim_config.control_hz)
-        overrides: dict[str, dict] = {}
-        for planner, name, value in args.planner_option:
-            overrides.setdefault(planner, {})[name] = value
+            recorder = RunRecorder(args.record, args.fps, _frame_size(args.frame_size), cfg.sim.control_hz)
         progress = Progress("run")
         runs = []
         first = None
-        for k in range(args.seeds):
+        for k in range(cfg.seeds):
             run = run_navigation(
-                world, args.planners, seed=args.seed + k, grid=grid, map_source=str(args.map or ""),
-                config=config, sim_config=sim_config, recorder=recorder if k == 0 else None,
-                planner_options=overrides, progress=progress,
+                world, cfg.planners, seed=cfg.seed + k, grid=grid, map_source=str(cfg.map or ""),
+                config=cfg.navigation, sim_config=cfg.sim, slam_config=cfg.slam,
+                recorder=recorder if k == 0 else None, planner_options=cfg.planner_options, progress=progress,
             )  # fmt: skip
             runs.append(run.metrics)
             if first is None:
                 first = run
-            if args.seeds > 1:
-                say("run", f"seed {args.seed + k} ({k + 1} of {args.seeds}): " + ", ".join(
+            if cfg.seeds > 1:
+                say("run", f"seed {cfg.seed + k} ({k + 1} of {cfg.seeds}): " + ", ".join(
                     f"{n} {'reached' if (p.get('drive') or {}).get('reached_goal') else 'FAILED'}"
                     for n, p in run.metrics["planners"].items()))  # fmt: skip
         metrics = dict(runs[0])
+        metrics["config"] = to_data(cfg)  # the whole tree: --config metrics.json repeats this run
         text = format_run(metrics)
-        if args.seeds > 1:
+        if cfg.seeds > 1:
             metrics["runs"] = runs
             metrics["summary"] = summarize_runs(runs)
             text += "\n\n" + format_summary(metrics["summary"])
@@ -199,7 +241,7 @@ def _main(args) -> int:
             {name: d.trajectory for name, d in first.drives.items()},
             (world.start.x, world.start.y),
             (world.goal.x, world.goal.y),
-            title=f"{world.name}, seed {args.seed}: planned (solid) and driven (dotted)",
+            title=f"{world.name}, seed {cfg.seed}: planned (solid) and driven (dotted)",
         )
         files = {
             args.out / "metrics.json": json.dumps(_clean(metrics), indent=2) + "\n",

@@ -1,0 +1,72 @@
+"""One configuration tree for a run: strict from YAML, written whole into metrics.json, and a run
+repeated from its own metrics.json gives the same metrics (timings apart)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from tnapf_sim.config_tree import ConfigError, build, to_data
+from tnapf_sim.experiments.table3 import without_wall_clock
+from tnapf_sim.nav.run_config import RunConfig, load_run_config
+
+
+def test_the_tree_goes_to_data_and_back_unchanged():
+    cfg = RunConfig()
+    data = json.loads(json.dumps(to_data(cfg)))
+    assert build(RunConfig, data) == cfg
+    assert set(data) == {
+        "world",
+        "seed",
+        "seeds",
+        "planners",
+        "planner_options",
+        "map",
+        "navigation",
+        "sim",
+        "slam",
+    }
+    assert data["navigation"]["inflation_radius"] == 0.25 and data["sim"]["robot"]["base_radius"] == 0.176
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("navigation: {inflation_radus: 0.3}", "config.navigation.inflation_radus: unknown key"),
+        ("navigation: {inflation_radus: 0.3}", "did you mean 'inflation_radius'?"),
+        ("sim: {lidar: {beams: 3.5}}", "config.sim.lidar.beams: expected an integer, got 3.5"),
+        ("seeds: 0", "config: seeds must be at least 1, got 0"),
+        ("navigation: {smoothing: spline}", "config.navigation: smoothing must be one of none, shortcut"),
+        ("slam: 3", "config.slam: expected a mapping of settings, got 3"),
+    ],
+)
+def test_bad_settings_name_the_file_and_the_key_path(tmp_path, text, message):
+    path = tmp_path / "run.yaml"
+    path.write_text(text + "\n")
+    with pytest.raises(ConfigError) as err:
+        load_run_config(path)
+    assert str(err.value).startswith(f"{path}: ") and message in str(err.value)
+
+
+def test_a_run_repeated_from_its_own_metrics_gives_the_same_metrics(tmp_path):
+    first, again = tmp_path / "a", tmp_path / "b"
+    cmd = [sys.executable, "-m", "tnapf_sim.cli", "run"]
+    done = subprocess.run(
+        [*cmd, "--planners", "astar", "--seed", "3", "--planner-option", "astar.heuristic=octile",
+         "--inflation", "0.26", "--out", str(first)],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    metrics = json.loads((first / "metrics.json").read_text())
+    assert metrics["config"]["seed"] == 3 and metrics["config"]["navigation"]["inflation_radius"] == 0.26
+    assert metrics["config"]["planner_options"] == {"astar": {"heuristic": "octile"}}
+    done = subprocess.run(
+        [*cmd, "--config", str(first / "metrics.json"), "--out", str(again)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    repeat = json.loads((again / "metrics.json").read_text())
+    assert without_wall_clock(repeat) == without_wall_clock(metrics)

@@ -1,0 +1,76 @@
+"""The whole configuration of a navigation run, as one tree: what ``tnapf-sim run`` reads from
+``--config`` (YAML, or a run's own metrics.json) and writes into metrics.json under ``config``."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from tnapf_sim.config_tree import ConfigError, build
+from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
+from tnapf_sim.nav.navigation import NavConfig
+from tnapf_sim.sim import SimConfig
+from tnapf_sim.slam import GmappingConfig
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Everything a run depends on; the same tree gives the same metrics (timings apart).
+
+    Attributes:
+        world: a shipped world's name or a world file.
+        seed / seeds: the first seed and how many runs (seed, seed + 1, ...).
+        planners: registry names, one Table 3 row each.
+        planner_options: planner name -> options over its defaults (and the rows' own, see
+            experiments.table3.ROW_OPTIONS).
+        map: a ROS map.yaml to plan on instead of mapping, or None.
+        navigation / sim / slam: the cost grid, controller and drive; the simulator, robot and
+            sensors; gmapping-lite.
+    """
+
+    world: str = "corridor"
+    seed: int = 0
+    seeds: int = 1
+    planners: tuple[str, ...] = DEFAULT_PLANNERS
+    planner_options: dict = field(default_factory=dict)
+    map: str | None = None
+    navigation: NavConfig = field(default_factory=NavConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+    slam: GmappingConfig = field(default_factory=GmappingConfig)
+
+    def __post_init__(self) -> None:
+        if self.seeds < 1:
+            raise ValueError(f"seeds must be at least 1, got {self.seeds}")
+        if not self.planners or not all(isinstance(p, str) for p in self.planners):
+            raise ValueError(f"planners must be a list of planner names, got {self.planners!r}")
+        if not isinstance(self.planner_options, dict) or not all(
+            isinstance(v, dict) for v in self.planner_options.values()
+        ):
+            raise ValueError("planner_options must map planner names to mappings of options")
+
+
+def load_run_config(path: Path) -> RunConfig:
+    """A RunConfig from a YAML file of its keys, or from the ``config`` of a run's metrics.json.
+
+    Raises:
+        ConfigError: one line naming the file and the key path.
+    """
+    try:
+        text = Path(path).read_text()
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    try:
+        data = json.loads(text) if Path(path).suffix == ".json" else yaml.safe_load(text)
+    except (json.JSONDecodeError, yaml.YAMLError) as exc:
+        raise ConfigError(
+            f"{path}: not valid {'JSON' if Path(path).suffix == '.json' else 'YAML'}: {exc}"
+        ) from None
+    if isinstance(data, dict) and "config" in data and "planners" in data and Path(path).suffix == ".json":
+        data = data["config"]  # a run's metrics.json: repeat the run it records
+    try:
+        return build(RunConfig, data or {}, "config")
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
