@@ -14,7 +14,7 @@ PACKAGE = ROOT / "tnapf_sim"
 
 #: Every package and top-level module, by layer; a module may import its own layer and those below.
 LAYERS = [
-    ("values", {"", "types", "errors", "yaml_reader", "config_tree", "atomic", "resources"}),
+    ("values", {"", "types", "errors", "yaml_reader", "config_tree", "defaults", "atomic", "resources"}),
     ("grid", {"grid", "world"}),
     ("algorithms", {"planning", "slam", "control", "localization"}),
     ("simulator", {"sim"}),

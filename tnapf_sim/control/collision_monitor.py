@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tnapf_sim.defaults import KOBUKI_RADIUS
 from tnapf_sim.types import Scan, Twist2D
 
 
@@ -26,7 +27,7 @@ class CollisionMonitorConfig:
         the 0.5 m/s cruise the robot needs 35 cm and touched a box the map did not know).
     """
 
-    robot_radius: float = 0.176
+    robot_radius: float = KOBUKI_RADIUS
     stop_margin: float = 0.05
     min_points: int = 3
     slowdown_margin: float = 0.6

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from tnapf_sim.control.pure_pursuit import RegulatedPurePursuit
+from tnapf_sim.defaults import INFLATION_RADIUS, PLANNING_RESOLUTION
 from tnapf_sim.grid.costmap import cells_to_waypoints, make_costmap
 from tnapf_sim.localization.map_matcher import MapLocalizer
 from tnapf_sim.planning import plan
@@ -20,7 +21,9 @@ from tnapf_sim.types import Pose2D, Scan, Twist2D
 
 
 class ClassicalPolicy:
-    def __init__(self, planner: str = "astar", inflation_radius: float = 0.25, **planner_options) -> None:
+    def __init__(
+        self, planner: str = "astar", inflation_radius: float = INFLATION_RADIUS, **planner_options
+    ) -> None:
         self.planner = planner
         self.inflation_radius = inflation_radius
         self.options = planner_options
@@ -32,7 +35,7 @@ class ClassicalPolicy:
     def reset(self, env, info: dict) -> None:
         """Plan from the reported start to the env's goal; raises if there is no path."""
         base = env.unwrapped
-        costmap = make_costmap(base.truth, 0.1, self.inflation_radius)
+        costmap = make_costmap(base.truth, PLANNING_RESOLUTION, self.inflation_radius)
         start = Pose2D(*info["odom_pose"])
         s = costmap.world_to_cell(start.x, start.y)
         g = costmap.world_to_cell(base.goal.x, base.goal.y)

@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from tnapf_sim.control.collision_monitor import CollisionMonitorConfig, must_stop, slow_down
 from tnapf_sim.control.pure_pursuit import GoalChecker, PurePursuitConfig, RegulatedPurePursuit
+from tnapf_sim.defaults import INFLATION_RADIUS, PLANNING_RESOLUTION
 from tnapf_sim.errors import PlanningError
 from tnapf_sim.grid.costmap import (
     LETHAL_OBSTACLE,
@@ -46,10 +47,13 @@ class NavConfig:
         max_drive_time: simulated seconds a drive may take before it is given up.
         max_recoveries: how many back-off-and-replan recoveries before giving up.
         backoff_distance / backoff_speed: the recovery's reverse move.
+        controller / goal / matcher: regulated pure pursuit, the goal checker, the localiser.
+        monitor: the collision monitor's zones; the robot's radius in it is taken from the
+            simulated robot (``SimConfig.robot.base_radius``) when a drive starts.
     """
 
-    planning_resolution: float = 0.1
-    inflation_radius: float = 0.25
+    planning_resolution: float = PLANNING_RESOLUTION
+    inflation_radius: float = INFLATION_RADIUS
     cost_inflation_radius: float = 0.55
     cost_scaling_factor: float = 10.0
     unknown_is_blocked: bool = True
@@ -181,6 +185,8 @@ def drive(
     recorder does), so a run's figures are the same with or without one.
     """
     goal = world.goal
+    # the monitor guards the robot being simulated: its radius is that robot's, not a copy
+    monitor = replace(config.monitor, robot_radius=sim_config.robot.base_radius)
     controller = RegulatedPurePursuit(config.controller, dt=1.0 / sim_config.control_hz)
     controller.set_path(waypoints)
     planned = np.asarray(waypoints, dtype=float)
@@ -221,8 +227,8 @@ def drive(
                 command = Twist2D(0.0, max(-1.0, min(1.0, 2.0 * error)))
             else:
                 command = controller.compute_command(estimate, velocity)
-                command = slow_down(last_scan, command, config.monitor)
-                if must_stop(last_scan, command, config.monitor):
+                command = slow_down(last_scan, command, monitor)
+                if must_stop(last_scan, command, monitor):
                     if recoveries >= config.max_recoveries:
                         reason = DriveStatus.BLOCKED.value
                         break

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 from tnapf_sim.control.limits import VelocityLimits
+from tnapf_sim.defaults import KOBUKI_RADIUS
 
 
 def _positive(owner: str, name: str, value: float) -> None:
@@ -32,7 +33,7 @@ class RobotConfig:
     urdf: str = "kobuki.urdf"
     wheel_radius: float = 0.035
     wheel_separation: float = 0.230
-    base_radius: float = 0.176
+    base_radius: float = KOBUKI_RADIUS
     limits: VelocityLimits = field(default_factory=VelocityLimits)
     wheel_torque: float = 1.0
 

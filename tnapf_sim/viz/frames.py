@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
+from tnapf_sim.defaults import KOBUKI_RADIUS
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.types import Pose2D, Scan
 
@@ -137,7 +138,7 @@ class TopDownPanel:
             d.line(
                 [self.to_px(x, y) for x, y in track[:: max(1, len(track) // 400)]], fill=TRACK_RGB, width=1
             )
-        r = 0.176 * self.scale
+        r = KOBUKI_RADIUS * self.scale
         for pose, colour in ((true_pose, (200, 30, 30)), (estimate, (30, 30, 200))):
             if pose is None:
                 continue
