@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from tnapf_sim.control.collision_monitor import CollisionMonitorConfig, must_stop
-from tnapf_sim.control.pure_pursuit import GoalChecker, PurePursuitConfig, RegulatedPurePursuit
+from tnapf_sim.control.goal_checker import GoalChecker, RotateToGoal
+from tnapf_sim.control.pure_pursuit import PurePursuitConfig, RegulatedPurePursuit
 from tnapf_sim.types import Pose2D, Scan, Twist2D
 
 
@@ -79,3 +80,12 @@ def test_collision_monitor_stops_only_for_returns_in_the_way():
     beside = scan_with(math.pi / 2, 0.2)
     assert not must_stop(beside, Twist2D(0.2, 0.0), cfg)
     assert not must_stop(scan_with(0.0, 0.4), Twist2D(0.2, 0.0), cfg)
+
+
+def test_rotate_to_goal_turns_the_short_way_and_is_capped():
+    rotate = RotateToGoal()
+    at = Pose2D(1.0, 1.0, 0.0)
+    assert rotate.compute_command(at, Pose2D(1.0, 1.0, 0.2)).omega == pytest.approx(0.4)
+    assert rotate.compute_command(at, Pose2D(1.0, 1.0, -3.0)).omega == -1.0
+    assert rotate.compute_command(Pose2D(1.0, 1.0, 3.0), Pose2D(1.0, 1.0, -3.0)).omega > 0  # across +-pi
+    assert rotate.compute_command(at, Pose2D(1.0, 1.0, 0.2)).v == 0.0

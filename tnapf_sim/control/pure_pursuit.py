@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tnapf_sim.types import Pose2D, Twist2D, wrap_angle
+from tnapf_sim.types import Pose2D, Twist2D
 
 
 @dataclass(frozen=True)
@@ -57,25 +57,6 @@ class PurePursuitConfig:
                 raise ValueError(f"controller.{name} must be a positive number, got {value}")
         if self.min_lookahead_dist > self.max_lookahead_dist:
             raise ValueError("controller.min_lookahead_dist must not exceed max_lookahead_dist")
-
-
-@dataclass(frozen=True)
-class GoalChecker:
-    """Arrival: within ``xy_goal_tolerance`` of the goal (and ``yaw_goal_tolerance`` of its heading
-    when ``check_yaw``). Nav2's SimpleGoalChecker defaults are 0.25 m / 0.25 rad; the paper's
-    figures need better, so the xy default here is 0.01 m."""
-
-    xy_goal_tolerance: float = 0.01
-    yaw_goal_tolerance: float = 0.25
-    check_yaw: bool = True
-
-    def position_reached(self, pose: Pose2D, goal: Pose2D) -> bool:
-        return math.hypot(goal.x - pose.x, goal.y - pose.y) <= self.xy_goal_tolerance
-
-    def reached(self, pose: Pose2D, goal: Pose2D) -> bool:
-        if not self.position_reached(pose, goal):
-            return False
-        return not self.check_yaw or abs(wrap_angle(goal.yaw - pose.yaw)) <= self.yaw_goal_tolerance
 
 
 def _closest_on_segment(p, a, b) -> tuple[np.ndarray, float]:

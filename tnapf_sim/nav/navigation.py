@@ -10,7 +10,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from tnapf_sim.control.collision_monitor import CollisionMonitorConfig, must_stop, slow_down
-from tnapf_sim.control.pure_pursuit import GoalChecker, PurePursuitConfig, RegulatedPurePursuit
+from tnapf_sim.control.goal_checker import GoalChecker, RotateToGoal
+from tnapf_sim.control.pure_pursuit import PurePursuitConfig, RegulatedPurePursuit
 from tnapf_sim.defaults import INFLATION_RADIUS, PLANNING_RESOLUTION
 from tnapf_sim.errors import PlanningError
 from tnapf_sim.grid.costmap import (
@@ -22,10 +23,11 @@ from tnapf_sim.grid.costmap import (
 )
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.localization.map_matcher import MapLocalizer, MatcherConfig
+from tnapf_sim.nav.observers import DriveObserver
 from tnapf_sim.planning import plan
 from tnapf_sim.planning.smoothing import smooth
 from tnapf_sim.sim import SimConfig, Simulation
-from tnapf_sim.types import Twist2D, wrap_angle
+from tnapf_sim.types import Twist2D
 from tnapf_sim.world import WorldSpec
 
 
@@ -172,7 +174,7 @@ def drive(
     config: NavConfig,
     sim_config: SimConfig,
     seed: int,
-    observer=None,
+    observer: DriveObserver | None = None,
     costs: np.ndarray | None = None,
 ) -> DriveOutcome:
     """Drive from the world's start along ``waypoints`` to its goal; every loop is bounded.
@@ -188,6 +190,7 @@ def drive(
     # the monitor guards the robot being simulated: its radius is that robot's, not a copy
     monitor = replace(config.monitor, robot_radius=sim_config.robot.base_radius)
     controller = RegulatedPurePursuit(config.controller, dt=1.0 / sim_config.control_hz)
+    rotate = RotateToGoal()
     controller.set_path(waypoints)
     planned = np.asarray(waypoints, dtype=float)
     localizer = MapLocalizer(grid, config.matcher)
@@ -218,13 +221,12 @@ def drive(
                         break
                     controller.set_path(new)
             elif config.goal.position_reached(estimate, goal):
-                error = wrap_angle(goal.yaw - estimate.yaw)
-                if not config.goal.check_yaw or abs(error) <= config.goal.yaw_goal_tolerance:
+                if config.goal.reached(estimate, goal):
                     reached = True
                     reason = ""
                     time_to_goal = sim.time
                     break
-                command = Twist2D(0.0, max(-1.0, min(1.0, 2.0 * error)))
+                command = rotate.compute_command(estimate, goal)
             else:
                 command = controller.compute_command(estimate, velocity)
                 command = slow_down(last_scan, command, monitor)

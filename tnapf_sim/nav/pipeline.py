@@ -26,6 +26,7 @@ from tnapf_sim.grid.costmap import CostGrid, cells_to_waypoints, make_cost_grid
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.mapping_run import run_mapping
 from tnapf_sim.nav.navigation import DriveOutcome, NavConfig, drive
+from tnapf_sim.nav.observers import RunProgress, RunRecorder
 from tnapf_sim.planning import plan, resolve_options
 from tnapf_sim.planning.base import status_of_error
 from tnapf_sim.planning.smoothing import smooth
@@ -88,9 +89,9 @@ def run_navigation(
     config: NavConfig | None = None,
     sim_config: SimConfig | None = None,
     slam_config: GmappingConfig | None = None,
-    recorder=None,
+    recorder: RunRecorder | None = None,
     planner_options: Mapping[str, Mapping[str, Any]] | None = None,
-    progress=None,
+    progress: RunProgress | None = None,
 ) -> NavigationRun:
     """Map (unless ``grid`` is given), then plan and drive with each planner; every figure in one dict.
 
@@ -219,7 +220,7 @@ def run_navigation(
             np.sum(np.hypot(*np.diff(costmap.cells_to_world(cells), axis=0).T))
         )
         observers = []
-        if recorder is not None:  # anything with begin_drive() and on_step(), e.g. viz.RunRecorder
+        if recorder is not None:
             recorder.begin_drive(name, grid, costmap, waypoints, dict(result.details))
             observers.append(recorder.on_step)
         if progress is not None:
