@@ -1,5 +1,5 @@
-"""Defaults that several layers share, written once (sources in ../docs and FACTS: the Kobuki's
-geometry from kobuki_description, the paper's 0.1 m planning cells)."""
+"""Defaults that several layers share, written once: the Kobuki's geometry (its
+kobuki_description URDF, as robots/kobuki.urdf) and the paper's 0.1 m planning cells."""
 
 #: Radius of the Kobuki base's collision cylinder (m): the robot, the collision monitor, figures.
 KOBUKI_RADIUS = 0.176
