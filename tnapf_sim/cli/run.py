@@ -182,7 +182,7 @@ def run_config(args):
 
 def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.run") -> int:
     args = build_parser(prog).parse_args(argv)
-    return guarded(prog.split()[-1] if prog.startswith("tnapf-sim") else "run", lambda: _main(args))
+    return guarded("run", lambda: _main(args))
 
 
 def _main(args) -> int:
