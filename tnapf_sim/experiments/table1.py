@@ -59,6 +59,10 @@ OPTIMAL = "astar_octile"
 
 @dataclass(frozen=True)
 class Table1Config:
+    """A Table 1 run: maps per obstacle ratio, the seed of the map draws, the map edge (cells),
+    the ratios, the generator and its blob size, the cell size (m), timed calls per planner and
+    map, worker processes, and options over TNAPF's defaults (ablations)."""
+
     maps: int = 100
     seed: int = 0
     size: int = 20

@@ -160,6 +160,9 @@ PlannerFn = Callable[..., PlanResult]
 
 @dataclass(frozen=True)
 class PlannerSpec:
+    """A registered planner: its name, its function, its options and a one-line summary;
+    ``wants_costs`` planners are given the grid itself (a CostGrid's costs), not a blocked mask."""
+
     name: str
     func: PlannerFn
     options: Mapping[str, Option]

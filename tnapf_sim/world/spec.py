@@ -44,6 +44,8 @@ DEFAULT_WALL_THICKNESS = 0.1
 
 @dataclass(frozen=True)
 class Bounds:
+    """The world's extent in metres (x to the right, y up, as the map frame)."""
+
     xmin: float
     ymin: float
     xmax: float
@@ -63,6 +65,8 @@ class Bounds:
 
 @dataclass(frozen=True)
 class Wall:
+    """A polyline wall (m), ``thickness`` wide and ``height`` tall; ``closed`` joins its ends."""
+
     points: tuple[tuple[float, float], ...]
     thickness: float = DEFAULT_WALL_THICKNESS
     height: float = DEFAULT_HEIGHT
@@ -77,6 +81,8 @@ class Wall:
 
 @dataclass(frozen=True)
 class Box:
+    """A box obstacle: centre and size (m), yaw (rad), height (m) and an optional name."""
+
     center: tuple[float, float]
     size: tuple[float, float]
     yaw: float = 0.0
@@ -86,6 +92,8 @@ class Box:
 
 @dataclass(frozen=True)
 class Cylinder:
+    """An upright cylinder obstacle: centre and radius (m), height (m) and an optional name."""
+
     center: tuple[float, float]
     radius: float
     height: float = DEFAULT_HEIGHT
@@ -94,6 +102,9 @@ class Cylinder:
 
 @dataclass(frozen=True)
 class Polygon:
+    """A prism on a simple polygon (m, convex or not; split into convex parts for the
+    simulator), ``height`` tall, with an optional name."""
+
     vertices: tuple[tuple[float, float], ...]
     height: float = DEFAULT_HEIGHT
     name: str = ""
