@@ -254,12 +254,7 @@ def drive(
             errors.append(truth.distance_to(estimate))
             if observer is not None:
                 observer(sim, truth, estimate, last_scan, step.command)
-        # come to rest so the final pose is a standing one (bounded: 2 s)
-        for _ in range(2 * sim_config.control_hz):
-            if abs(sim.robot.executed.v) < 1e-9 and abs(sim.robot.executed.omega) < 1e-9:
-                break
-            step = sim.step(Twist2D())
-            true_xy.append((step.true_pose.x, step.true_pose.y))
+        true_xy.extend(_come_to_rest(sim, sim_config.control_hz))
         final = sim.true_pose()
         collisions = len(sim.collisions)
         min_clearance = sim.min_clearance
@@ -285,6 +280,18 @@ def drive(
         trajectory=traj,
         estimates=np.array(est_xy) if est_xy else np.zeros((0, 2)),
     )
+
+
+def _come_to_rest(sim: Simulation, control_hz: int) -> list[tuple[float, float]]:
+    """Stop commanding, so that the final pose is a standing one (bounded: 2 s); the true
+    positions passed on the way."""
+    track = []
+    for _ in range(2 * control_hz):
+        if abs(sim.robot.executed.v) < 1e-9 and abs(sim.robot.executed.omega) < 1e-9:
+            break
+        step = sim.step(Twist2D())
+        track.append((step.true_pose.x, step.true_pose.y))
+    return track
 
 
 def _replan(costmap, estimate, goal, planner, options, config, blocked, costs=None) -> np.ndarray | None:
