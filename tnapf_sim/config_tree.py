@@ -100,3 +100,43 @@ def to_data(obj: Any) -> Any:
     if isinstance(obj, dict):
         return {k: to_data(v) for k, v in obj.items()}
     return obj
+
+
+# -- the checks every configuration class uses, with messages that name the key path ------------
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def require_positive(section: str, obj: Any, *names: str) -> None:
+    """Each named attribute of ``obj`` is a finite number above 0 (ValueError names
+    ``section.name``)."""
+    for name in names:
+        value = getattr(obj, name)
+        if not _is_number(value) or value <= 0:
+            raise ValueError(f"{section}.{name} must be a positive number, got {value!r}")
+
+
+def require_non_negative(section: str, obj: Any, *names: str) -> None:
+    """Each named attribute is a finite number of at least 0."""
+    for name in names:
+        value = getattr(obj, name)
+        if not _is_number(value) or value < 0:
+            raise ValueError(f"{section}.{name} must be a non-negative number, got {value!r}")
+
+
+def require_count(section: str, obj: Any, *names: str, minimum: int = 1) -> None:
+    """Each named attribute is an integer of at least ``minimum``."""
+    for name in names:
+        value = getattr(obj, name)
+        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+            raise ValueError(f"{section}.{name} must be an integer of at least {minimum}, got {value!r}")
+
+
+def require_fraction(section: str, obj: Any, *names: str) -> None:
+    """Each named attribute is a number in [0, 1]."""
+    for name in names:
+        value = getattr(obj, name)
+        if not _is_number(value) or not 0.0 <= value <= 1.0:
+            raise ValueError(f"{section}.{name} must be a number in [0, 1], got {value!r}")

@@ -37,7 +37,10 @@ def test_the_tree_goes_to_data_and_back_unchanged():
         ("navigation: {inflation_radus: 0.3}", "did you mean 'inflation_radius'?"),
         ("sim: {lidar: {beams: 3.5}}", "config.sim.lidar.beams: expected an integer, got 3.5"),
         ("seeds: 0", "config: seeds must be at least 1, got 0"),
-        ("navigation: {smoothing: spline}", "config.navigation: smoothing must be one of none, shortcut"),
+        (
+            "navigation: {smoothing: spline}",
+            "config.navigation: navigation.smoothing must be one of none, shortcut",
+        ),
         ("slam: 3", "config.slam: expected a mapping of settings, got 3"),
     ],
 )

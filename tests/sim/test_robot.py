@@ -77,7 +77,7 @@ def test_start_pose_where_the_robot_does_not_fit():
     ("kwargs", "message"),
     [
         ({"control_hz": 7}, "must divide physics_hz"),
-        ({"physics_hz": 0}, "positive integer"),
+        ({"physics_hz": 0}, "sim.physics_hz must be an integer of at least 1"),
         ({"solver_iterations": 0}, "solver_iterations"),
     ],
 )

@@ -149,7 +149,7 @@ def test_degenerate_weights_trigger_resampling():
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"particles": 0}, "particles must be a positive integer"),
+        ({"particles": 0}, "gmapping.particles must be an integer of at least 1"),
         ({"srr": -0.1}, "srr must be a non-negative number"),
         ({"delta": 0.0}, "delta must be a positive number"),
         ({"resampleThreshold": 1.5}, "strictly between 0 and 1"),

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tnapf_sim.config_tree import require_count, require_non_negative, require_positive
 from tnapf_sim.defaults import KOBUKI_RADIUS
 from tnapf_sim.types import Scan, Twist2D
 
@@ -34,12 +35,9 @@ class CollisionMonitorConfig:
     slowdown_speed: float = 0.15
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.robot_radius) and self.robot_radius > 0 and self.stop_margin >= 0):
-            raise ValueError("collision monitor: robot_radius must be positive and stop_margin non-negative")
-        if not isinstance(self.min_points, int) or self.min_points < 1:
-            raise ValueError(
-                f"collision monitor: min_points must be a positive integer, got {self.min_points}"
-            )
+        require_positive("monitor", self, "robot_radius")
+        require_non_negative("monitor", self, "stop_margin")
+        require_count("monitor", self, "min_points")
 
 
 def _in_way(scan: Scan, command: Twist2D, config: CollisionMonitorConfig, reach: float) -> int:

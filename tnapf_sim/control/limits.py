@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from tnapf_sim.config_tree import require_positive
 from tnapf_sim.types import Twist2D
 
 
@@ -30,7 +31,9 @@ class VelocityLimits:
     max_wheel_speed: float = 0.7
 
     def __post_init__(self) -> None:
-        for name in (
+        require_positive(
+            "limits",
+            self,
             "max_linear",
             "max_angular",
             "linear_accel",
@@ -38,10 +41,7 @@ class VelocityLimits:
             "angular_accel",
             "angular_decel",
             "max_wheel_speed",
-        ):
-            value = getattr(self, name)
-            if not math.isfinite(value) or value <= 0:
-                raise ValueError(f"velocity limit {name} must be a positive number, got {value}")
+        )
 
 
 def _ramp(target: float, current: float, accel: float, decel: float, dt: float) -> float:

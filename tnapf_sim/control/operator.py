@@ -12,6 +12,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from tnapf_sim.config_tree import require_positive
 from tnapf_sim.types import Pose2D, Twist2D, wrap_angle
 
 
@@ -36,9 +37,7 @@ class OperatorConfig:
     approach_distance: float = 0.4
 
     def __post_init__(self) -> None:
-        for name, value in vars(self).items():
-            if not math.isfinite(value) or value <= 0:
-                raise ValueError(f"operator.{name} must be a positive number, got {value}")
+        require_positive("operator", self, *vars(self))
 
 
 class WaypointOperator:

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tnapf_sim.config_tree import require_positive
 from tnapf_sim.types import Pose2D, Twist2D
 
 
@@ -50,11 +51,7 @@ class PurePursuitConfig:
     regulated_linear_scaling_min_speed: float = 0.25
 
     def __post_init__(self) -> None:
-        for name, value in vars(self).items():
-            if isinstance(value, bool):
-                continue
-            if not math.isfinite(value) or value <= 0:
-                raise ValueError(f"controller.{name} must be a positive number, got {value}")
+        require_positive("controller", self, *(k for k, v in vars(self).items() if not isinstance(v, bool)))
         if self.min_lookahead_dist > self.max_lookahead_dist:
             raise ValueError("controller.min_lookahead_dist must not exceed max_lookahead_dist")
 

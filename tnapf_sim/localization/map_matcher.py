@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 from scipy import ndimage
 
+from tnapf_sim.config_tree import require_count, require_fraction, require_positive
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.localization.hill_climb import pose_move
 from tnapf_sim.types import Pose2D, Scan, wrap_angle
@@ -41,14 +42,9 @@ class MatcherConfig:
     max_correction: float = 0.3
 
     def __post_init__(self) -> None:
-        for name in ("sigma", "max_range", "lstep", "astep", "max_correction"):
-            v = getattr(self, name)
-            if not math.isfinite(v) or v <= 0:
-                raise ValueError(f"matcher.{name} must be a positive number, got {v}")
-        if not isinstance(self.iterations, int) or self.iterations < 1:
-            raise ValueError(f"matcher.iterations must be a positive integer, got {self.iterations}")
-        if not 0.0 <= self.min_inlier_fraction <= 1.0:
-            raise ValueError(f"matcher.min_inlier_fraction must be in [0, 1], got {self.min_inlier_fraction}")
+        require_positive("matcher", self, "sigma", "max_range", "lstep", "astep", "max_correction")
+        require_count("matcher", self, "iterations")
+        require_fraction("matcher", self, "min_inlier_fraction")
 
 
 @njit(cache=True)

@@ -9,6 +9,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from tnapf_sim.config_tree import require_count, require_positive
 from tnapf_sim.control.collision_monitor import CollisionMonitorConfig, must_stop, slow_down
 from tnapf_sim.control.goal_checker import GoalChecker, RotateToGoal
 from tnapf_sim.control.pure_pursuit import PurePursuitConfig, RegulatedPurePursuit
@@ -74,8 +75,12 @@ class NavConfig:
         from tnapf_sim.planning.smoothing import SMOOTHING
 
         if self.smoothing not in SMOOTHING:
-            raise ValueError(f"smoothing must be one of {', '.join(SMOOTHING)}, got {self.smoothing!r}")
-        for name in (
+            raise ValueError(
+                f"navigation.smoothing must be one of {', '.join(SMOOTHING)}, got {self.smoothing!r}"
+            )
+        require_positive(
+            "navigation",
+            self,
             "planning_resolution",
             "inflation_radius",
             "cost_inflation_radius",
@@ -83,14 +88,9 @@ class NavConfig:
             "max_drive_time",
             "backoff_distance",
             "backoff_speed",
-        ):
-            v = getattr(self, name)
-            if not math.isfinite(v) or v <= 0:
-                raise ValueError(f"navigation.{name} must be a positive number, got {v}")
-        for name in ("planning_repeats", "max_recoveries"):
-            v = getattr(self, name)
-            if not isinstance(v, int) or v < (1 if name == "planning_repeats" else 0):
-                raise ValueError(f"navigation.{name} must be a non-negative integer, got {v!r}")
+        )
+        require_count("navigation", self, "planning_repeats")
+        require_count("navigation", self, "max_recoveries", minimum=0)
 
 
 def polyline_distance(points: np.ndarray, path: np.ndarray) -> np.ndarray:

@@ -5,18 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+from tnapf_sim.config_tree import require_count, require_non_negative, require_positive
 from tnapf_sim.control.limits import VelocityLimits
 from tnapf_sim.defaults import KOBUKI_RADIUS
-
-
-def _positive(owner: str, name: str, value: float) -> None:
-    if not math.isfinite(value) or value <= 0:
-        raise ValueError(f"{owner}.{name} must be a positive number, got {value}")
-
-
-def _non_negative(owner: str, name: str, value: float) -> None:
-    if not math.isfinite(value) or value < 0:
-        raise ValueError(f"{owner}.{name} must be a non-negative number, got {value}")
 
 
 @dataclass(frozen=True)
@@ -38,8 +29,7 @@ class RobotConfig:
     wheel_torque: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("wheel_radius", "wheel_separation", "base_radius", "wheel_torque"):
-            _positive("robot", name, getattr(self, name))
+        require_positive("robot", self, "wheel_radius", "wheel_separation", "base_radius", "wheel_torque")
 
 
 @dataclass(frozen=True)
@@ -59,8 +49,8 @@ class OdometryConfig:
     wheel_scale_error: tuple[float, float] = (0.001, -0.001)
 
     def __post_init__(self) -> None:
-        _positive("odometry", "ticks_per_revolution", self.ticks_per_revolution)
-        _non_negative("odometry", "wheel_noise", self.wheel_noise)
+        require_positive("odometry", self, "ticks_per_revolution")
+        require_non_negative("odometry", self, "wheel_noise")
         if len(self.wheel_scale_error) != 2 or not all(
             math.isfinite(e) and abs(e) < 0.5 for e in self.wheel_scale_error
         ):
@@ -99,18 +89,15 @@ class LidarConfig:
     def __post_init__(self) -> None:
         if not isinstance(self.beams, int) or not 1 <= self.beams <= 100_000:
             raise ValueError(f"lidar.beams must be an integer in [1, 100000], got {self.beams}")
-        _positive("lidar", "range_min", self.range_min)
-        _positive("lidar", "range_max", self.range_max)
+        require_positive("lidar", self, "range_min", "range_max")
         if self.range_max <= self.range_min:
             raise ValueError(f"lidar.range_max ({self.range_max}) must exceed range_min ({self.range_min})")
         if not (math.isfinite(self.rate_hz) and 1.0 <= self.rate_hz <= 10.0):
             raise ValueError(f"lidar.rate_hz must be within the A1's 1-10 Hz, got {self.rate_hz}")
-        _non_negative("lidar", "noise_fraction", self.noise_fraction)
-        _non_negative("lidar", "noise_min", self.noise_min)
+        require_non_negative("lidar", self, "noise_fraction", "noise_min")
         if not 0.0 <= self.dropout < 1.0:
             raise ValueError(f"lidar.dropout must be a probability in [0, 1), got {self.dropout}")
-        if not isinstance(self.threads, int) or self.threads < 0:
-            raise ValueError(f"lidar.threads must be a non-negative integer, got {self.threads}")
+        require_count("lidar", self, "threads", minimum=0)
 
     def noiseless(self) -> LidarConfig:
         return replace(self, noise_fraction=0.0, noise_min=0.0, dropout=0.0)
@@ -144,21 +131,15 @@ class SimConfig:
     cone_friction: bool = False
 
     def __post_init__(self) -> None:
-        for name in ("physics_hz", "control_hz"):
-            value = getattr(self, name)
-            if not isinstance(value, int) or value <= 0:
-                raise ValueError(f"sim.{name} must be a positive integer, got {value!r}")
+        require_count("sim", self, "physics_hz", "control_hz")
         if self.physics_hz % self.control_hz:
             raise ValueError(
                 f"sim.control_hz ({self.control_hz}) must divide physics_hz ({self.physics_hz}) so that "
                 "every command lasts a whole number of physics steps"
             )
         _ = self.scan_steps  # raises if the lidar rate is not reachable
-        if not isinstance(self.solver_iterations, int) or self.solver_iterations < 1:
-            raise ValueError(
-                f"sim.solver_iterations must be a positive integer, got {self.solver_iterations!r}"
-            )
-        _non_negative("sim", "collision_gap", self.collision_gap)
+        require_count("sim", self, "solver_iterations")
+        require_non_negative("sim", self, "collision_gap")
 
     @property
     def control_steps(self) -> int:

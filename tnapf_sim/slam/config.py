@@ -7,6 +7,8 @@ import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
+from tnapf_sim.config_tree import require_count, require_non_negative, require_positive
+
 
 @dataclass(frozen=True)
 class GmappingConfig:
@@ -70,16 +72,11 @@ class GmappingConfig:
     clamp_max: float = 3.5
 
     def __post_init__(self) -> None:
-        def bad(name: str, what: str) -> ValueError:
-            return ValueError(f"gmapping parameter {name} must be {what}, got {getattr(self, name)!r}")
-
-        for name in ("particles", "kernelSize", "iterations"):
-            v = getattr(self, name)
-            if not isinstance(v, int) or isinstance(v, bool) or v < (1 if name != "kernelSize" else 0):
-                raise bad(name, "a positive integer" if name != "kernelSize" else "a non-negative integer")
-        if not isinstance(self.lskip, int) or self.lskip < 0:
-            raise bad("lskip", "a non-negative integer")
-        for name in (
+        require_count("gmapping", self, "particles", "iterations")
+        require_count("gmapping", self, "kernelSize", "lskip", minimum=0)
+        require_non_negative(
+            "gmapping",
+            self,
             "linearUpdate",
             "angularUpdate",
             "srr",
@@ -88,18 +85,12 @@ class GmappingConfig:
             "stt",
             "minimumScore",
             "maxUrange",
-        ):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
-                raise bad(name, "a non-negative number")
-        for name in ("sigma", "lstep", "astep", "lsigma", "ogain", "delta"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-                raise bad(name, "a positive number")
+        )
+        require_positive("gmapping", self, "sigma", "lstep", "astep", "lsigma", "ogain", "delta")
         for name in ("resampleThreshold", "occupied_thresh", "free_thresh", "p_occ", "p_free"):
             v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not 0.0 < v < 1.0:
-                raise bad(name, "a number strictly between 0 and 1")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 < v < 1.0:
+                raise ValueError(f"gmapping.{name} must be a number strictly between 0 and 1, got {v!r}")
         if self.p_occ <= 0.5 or self.p_free >= 0.5:
             raise ValueError(f"p_occ ({self.p_occ}) must exceed 0.5 and p_free ({self.p_free}) stay below it")
         if self.free_thresh >= self.occupied_thresh:
