@@ -181,39 +181,9 @@ TNAPF_LEGACY_OPTIONS = {
     },
     "three-neighbour A* with an attraction-only potential field (the paper's planner)",
 )
-def tnapf(
-    blocked,
-    start,
-    goal,
-    resolution,
-    heuristic,
-    corner_cutting,
-    region_radius,
-    switch_margin,
-    local_search,
-    line,
-    loops,
-    rectangles,
-    potential_field,
-    max_iterations,
-):
-    return tnapf_search(
-        blocked,
-        start,
-        goal,
-        resolution,
-        heuristic,
-        corner_cutting,
-        region_radius,
-        switch_margin,
-        local_search,
-        line,
-        loops,
-        rectangles,
-        potential_field,
-        max_iterations,
-        exit_nearer=True,
-    )
+def tnapf(blocked, start, goal, resolution, **options):
+    # the registry has checked every option; the exit rule is not one (see tnapf_search)
+    return tnapf_search(blocked, start, goal, resolution, **options, exit_nearer=True)
 
 
 def tnapf_search(
