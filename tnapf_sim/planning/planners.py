@@ -316,41 +316,13 @@ def global_planner(
     field = np.empty(nx * ny, np.float32)
     computed = np.zeros(nx * ny, np.bool_)
     quadratic = potential == "quadratic"
+    # both expanders take the grid, the ends, ROS's cycle bound (2 x cells) and the costs first
+    common = (flat, nx, ny, sx, sy, gx, gy, 2 * nx * ny, lethal_cost, neutral_cost)
     if expander == "astar":
-        found, expanded = astar_potentials(
-            flat,
-            nx,
-            ny,
-            sx,
-            sy,
-            gx,
-            gy,
-            2 * nx * ny,
-            lethal_cost,
-            neutral_cost,
-            allow_unknown,
-            quadratic,
-            field,
-            computed,
-        )
+        found, expanded = astar_potentials(*common, allow_unknown, quadratic, field, computed)
     else:
         found, expanded = dijkstra_potentials(
-            flat,
-            nx,
-            ny,
-            sx,
-            sy,
-            gx,
-            gy,
-            2 * nx * ny,
-            lethal_cost,
-            neutral_cost,
-            np.float32(cost_factor),
-            allow_unknown,
-            quadratic,
-            True,
-            field,
-            computed,
+            *common, np.float32(cost_factor), allow_unknown, quadratic, True, field, computed
         )
     ok = False
     points = np.empty((0, 2))
