@@ -18,7 +18,7 @@ from scipy import ndimage
 
 from tnapf_sim.config_tree import require_count, require_fraction, require_positive
 from tnapf_sim.grid.occupancy import OccupancyGrid
-from tnapf_sim.localization.hill_climb import pose_move
+from tnapf_sim.localization.hill_climb import hill_climb
 from tnapf_sim.types import Pose2D, Scan, wrap_angle
 
 
@@ -67,7 +67,8 @@ def _field_distance(field, x0, y0, res, x, y):
 
 
 @njit(cache=True)
-def _score(field, x0, y0, res, px, py, pa, ranges, angles, inv2s2, inlier_d):
+def _score(px, py, pa, field, x0, y0, res, ranges, angles, inv2s2, inlier_d):
+    """The summed beam likelihood of a pose, and how many beams end within ``inlier_d`` of an obstacle."""
     s = 0.0
     inliers = 0
     for i in range(ranges.shape[0]):
@@ -80,30 +81,10 @@ def _score(field, x0, y0, res, px, py, pa, ranges, angles, inv2s2, inlier_d):
 
 
 @njit(cache=True)
-def _hill_climb(field, x0, y0, res, px, py, pa, ranges, angles, inv2s2, inlier_d, lstep, astep, iterations):
-    best, _ = _score(field, x0, y0, res, px, py, pa, ranges, angles, inv2s2, inlier_d)
-    bx, by, ba = px, py, pa
-    ls, as_ = lstep, astep
-    halvings = 0
-    for _ in range(64 * (iterations + 1)):
-        if halvings >= iterations:
-            break
-        moved = False
-        cx, cy, ca, cs = bx, by, ba, best
-        for m in range(6):
-            tx, ty, ta = pose_move(bx, by, ba, m, ls, as_)
-            s, _ = _score(field, x0, y0, res, tx, ty, ta, ranges, angles, inv2s2, inlier_d)
-            if s > cs:
-                cx, cy, ca, cs = tx, ty, ta, s
-                moved = True
-        if moved:
-            bx, by, ba, best = cx, cy, ca, cs
-        else:
-            ls *= 0.5
-            as_ *= 0.5
-            halvings += 1
-    _, inliers = _score(field, x0, y0, res, bx, by, ba, ranges, angles, inv2s2, inlier_d)
-    return bx, by, ba, inliers
+def _match(field, x0, y0, res, px, py, pa, ranges, angles, inv2s2, inlier_d, lstep, astep, iterations):
+    args = (field, x0, y0, res, ranges, angles, inv2s2, inlier_d)
+    x, y, a = hill_climb(_score, args, px, py, pa, lstep, astep, iterations)
+    return x, y, a, _score(x, y, a, *args)[1]
 
 
 class MapLocalizer:
@@ -148,7 +129,7 @@ class MapLocalizer:
         ranges = np.ascontiguousarray(scan.ranges[use], dtype=np.float64)
         angles = np.ascontiguousarray(scan.angles[use], dtype=np.float64)
         g = self.grid
-        x, y, a, inliers = _hill_climb(
+        x, y, a, inliers = _match(
             self.field, g.origin[0], g.origin[1], g.resolution, pred.x, pred.y, pred.yaw, ranges, angles,
             1.0 / (2 * cfg.sigma**2), 2 * cfg.sigma, cfg.lstep, cfg.astep, cfg.iterations,
         )  # fmt: skip

@@ -1,4 +1,4 @@
-"""Compiled inner loops of gmapping-lite: beam integration, scan score, likelihood, hill climb.
+"""Compiled inner loops of gmapping-lite: beam integration, scan score, likelihood, scan matching.
 
 Maps are float32 log-odds arrays ``[row, col]`` with row 0 at the bottom, origin (x0, y0) of the
 lower-left corner, square cells of ``res`` metres, as everywhere in the project.
@@ -11,7 +11,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from tnapf_sim.localization.hill_climb import pose_move
+from tnapf_sim.localization.hill_climb import hill_climb
 
 
 @njit(cache=True)
@@ -172,65 +172,11 @@ def score_and_likelihood(
 
 
 @njit(cache=True)
-def hill_climb(
-    logodds,
-    hits,
-    x0,
-    y0,
-    res,
-    px,
-    py,
-    pyaw,
-    ranges,
-    angles,
-    use,
-    kernel,
-    sigma,
-    lsigma,
-    l_hit,
-    lstep,
-    astep,
-    iterations,
-):
-    """gmapping's scan matcher: greedy moves of +-lstep in x and y and +-astep in yaw, halving the
-    steps when no move improves the score, ``iterations`` halvings at most.
-
-    Returns the best pose, its score, its log-likelihood and the number of matched beams.
-    """
-    best_x, best_y, best_a = px, py, pyaw
-    best, _, _ = score_and_likelihood(
+def _pose_score(px, py, pyaw, logodds, hits, x0, y0, res, ranges, angles, use, kernel, sigma, lsigma, l_hit):
+    """:func:`score_and_likelihood` with the pose first, as :func:`hill_climb` calls a score."""
+    return score_and_likelihood(
         logodds, hits, x0, y0, res, px, py, pyaw, ranges, angles, use, kernel, sigma, lsigma, l_hit
     )
-    ls = lstep
-    as_ = astep
-    refinements = 0
-    # each pass either improves the score or halves the steps; bounded for safety
-    for _ in range(64 * (iterations + 1)):
-        if refinements >= iterations:
-            break
-        moved = False
-        cand_x, cand_y, cand_a = best_x, best_y, best_a
-        cand = best
-        for m in range(6):
-            tx, ty, ta = pose_move(best_x, best_y, best_a, m, ls, as_)
-            s, _, _ = score_and_likelihood(
-                logodds, hits, x0, y0, res, tx, ty, ta, ranges, angles, use, kernel, sigma, lsigma, l_hit
-            )
-            if s > cand:
-                cand = s
-                cand_x, cand_y, cand_a = tx, ty, ta
-                moved = True
-        if moved:
-            best = cand
-            best_x, best_y, best_a = cand_x, cand_y, cand_a
-        else:
-            ls *= 0.5
-            as_ *= 0.5
-            refinements += 1
-    s, lik, n = score_and_likelihood(
-        logodds, hits, x0, y0, res, best_x, best_y, best_a, ranges, angles, use, kernel, sigma, lsigma, l_hit
-    )
-    return best_x, best_y, best_a, s, lik, n
 
 
 @njit(cache=True, parallel=True)
@@ -265,35 +211,16 @@ def match_particles(
     matched = np.empty(n)
     for i in prange(n):
         px, py, pa = poses[i, 0], poses[i, 1], poses[i, 2]
-        bx, by, ba, s, lik, m = hill_climb(
-            maps[i],
-            hits[i],
-            x0,
-            y0,
-            res,
-            px,
-            py,
-            pa,
-            ranges,
-            angles,
-            use,
-            kernel,
-            sigma,
-            lsigma,
-            l_hit,
-            lstep,
-            astep,
-            iterations,
-        )
+        args = (maps[i], hits[i], x0, y0, res, ranges, angles, use, kernel, sigma, lsigma, l_hit)
+        bx, by, ba = hill_climb(_pose_score, args, px, py, pa, lstep, astep, iterations)
+        s, lik, m = _pose_score(bx, by, ba, *args)
         if s > minimum_score:
             out[i, 0], out[i, 1], out[i, 2] = bx, by, ba
             loglik[i] = lik
             matched[i] = m
         else:
             out[i, 0], out[i, 1], out[i, 2] = px, py, pa
-            _, l0, m0 = score_and_likelihood(
-                maps[i], hits[i], x0, y0, res, px, py, pa, ranges, angles, use, kernel, sigma, lsigma, l_hit
-            )
+            _, l0, m0 = _pose_score(px, py, pa, *args)
             loglik[i] = l0
             matched[i] = m0
     return out, loglik, matched
