@@ -24,7 +24,7 @@ GOLDEN = Path(__file__).resolve().parent.parent / "tests" / "golden" / "corridor
 def main() -> int:
     run = run_navigation(load_world(resolve_world("corridor")), seed=0)
     # wall-clock figures are left out: they measure the machine, not the code
-    metrics = without_wall_clock(json.loads(json.dumps(run.metrics)))
+    metrics = without_wall_clock(json.loads(json.dumps(run.metrics.to_json())))
     write_files({GOLDEN: json.dumps(metrics, indent=2, sort_keys=True) + "\n"})
     print(f"wrote {GOLDEN}")
     return 0

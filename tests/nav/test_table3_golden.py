@@ -36,7 +36,7 @@ def corridor_run():
 def test_corridor_metrics_match_the_golden_file(corridor_run):
     expected = json.loads(GOLDEN.read_text())
     assert expected == without_wall_clock(expected)  # the golden file holds no machine-speed figure
-    actual = without_wall_clock(json.loads(json.dumps(corridor_run.metrics)))
+    actual = without_wall_clock(json.loads(json.dumps(corridor_run.metrics.to_json())))
     compare(actual, expected)
 
 
@@ -48,38 +48,38 @@ def test_every_planned_path_is_legal_and_no_shorter_than_the_optimum(corridor_ru
     start = cg.grid.world_to_cell(world.start.x, world.start.y)
     goal = cg.grid.world_to_cell(world.goal.x, world.goal.y)
     optimum = plan(cg, start, goal, planner="astar", heuristic="octile").length_m * 100
-    for name, entry in corridor_run.metrics["planners"].items():
-        r = plan(cg, start, goal, planner=name, **entry["options"])
-        assert r.length_m * 100 == pytest.approx(entry["path_length_cm"], rel=1e-12), name
+    for name, entry in corridor_run.metrics.planners.items():
+        r = plan(cg, start, goal, planner=name, **entry.options)
+        assert r.length_m * 100 == pytest.approx(entry.path_length_cm, rel=1e-12), name
         if r.polyline is None:  # grid paths: legal moves, and the octile A* is optimal
             assert path_problem(blocked, r.path, start, goal) is None, name
-            assert entry["path_length_cm"] >= optimum - 1e-9, name
+            assert entry.path_length_cm >= optimum - 1e-9, name
         else:  # global_planner's polyline is any-angle: never below the straight line
-            assert entry["path_length_cm"] >= 100 * cg.resolution * math.dist(start, goal), name
+            assert entry.path_length_cm >= 100 * cg.resolution * math.dist(start, goal), name
 
 
 def test_corridor_floors(corridor_run):
-    planners = corridor_run.metrics["planners"]
+    planners = corridor_run.metrics.planners
     assert list(planners) == ["global_planner", "tnapf", "astar"]
-    assert planners["astar"]["options"] == {"heuristic": "octile"}
+    assert planners["astar"].options == {"heuristic": "octile"}
     for name in planners:
-        d = planners[name]["drive"]
-        assert d["reached_goal"] and d["collisions"] == 0, name
-        assert d["final_position_error_m"] <= 0.05, name
-        assert d["mean_localization_error_m"] <= 0.05, name
+        d = planners[name].drive
+        assert d.reached_goal and d.collisions == 0, name
+        assert d.final_position_error_m <= 0.05, name
+        assert d.mean_localization_error_m <= 0.05, name
     # the paper's direction of effect on nodes holds, in its own count and in distinct cells
-    assert planners["tnapf"]["nodes_paper"] < planners["global_planner"]["nodes_paper"]
-    assert planners["tnapf"]["nodes_searched"] < planners["global_planner"]["nodes_searched"]
+    assert planners["tnapf"].nodes_paper < planners["global_planner"].nodes_paper
+    assert planners["tnapf"].nodes_searched < planners["global_planner"].nodes_searched
 
 
 def test_paper_direction_of_effect_on_path_length(corridor_run):
     # Table 3: the paper's planner is shorter than global_planner's A* (3.999 % there). On the
     # built corridor map it is too (4.9 % on seed 0), and within 1 % of the 8-neighbour optimum.
-    planners = corridor_run.metrics["planners"]
-    tnapf, baseline = planners["tnapf"]["path_length_cm"], planners["global_planner"]["path_length_cm"]
+    planners = corridor_run.metrics.planners
+    tnapf, baseline = planners["tnapf"].path_length_cm, planners["global_planner"].path_length_cm
     assert tnapf < baseline
-    assert corridor_run.metrics["optimization_pct"]["length"] > 0
-    assert tnapf <= 1.01 * planners["astar"]["path_length_cm"]
+    assert corridor_run.metrics.optimization_pct["length"] > 0
+    assert tnapf <= 1.01 * planners["astar"].path_length_cm
 
 
 def test_the_cost_grid_blocks_what_the_binary_planning_grid_blocks(corridor_run):
@@ -109,9 +109,9 @@ def test_global_planners_plan_never_crosses_a_blocked_cell(corridor_run):
     assert (cg.costs[cells[:, 0], cells[:, 1]] < 253).all()
     straight = np.hypot(*np.subtract(goal, start))
     assert r.length_cells >= straight
-    entry = corridor_run.metrics["planners"]["global_planner"]
-    assert math.isclose(entry["path_length_cm"], r.length_m * 100, rel_tol=1e-12)
-    assert entry["straight_steps"] is None and entry["nodes_paper"] == 4 * r.nodes_expanded
+    entry = corridor_run.metrics.planners["global_planner"]
+    assert math.isclose(entry.path_length_cm, r.length_m * 100, rel_tol=1e-12)
+    assert entry.straight_steps is None and entry.nodes_paper == 4 * r.nodes_expanded
 
 
 def test_tnapfs_paths_on_built_maps_have_no_out_and_back_spur(corridor_run):
@@ -121,7 +121,7 @@ def test_tnapfs_paths_on_built_maps_have_no_out_and_back_spur(corridor_run):
     goal = cg.grid.world_to_cell(world.goal.x, world.goal.y)
     r = plan(cg, start, goal, planner="tnapf")
     assert worst_spur(r.path) <= 3
-    assert r.length_m * 100 == corridor_run.metrics["planners"]["tnapf"]["path_length_cm"]
+    assert r.length_m * 100 == corridor_run.metrics.planners["tnapf"].path_length_cm
 
 
 def test_the_papers_8_neighbour_astar_is_already_optimal_on_the_built_map(corridor_run):
@@ -132,7 +132,7 @@ def test_the_papers_8_neighbour_astar_is_already_optimal_on_the_built_map(corrid
     start = costmap.world_to_cell(world.start.x, world.start.y)
     goal = costmap.world_to_cell(world.goal.x, world.goal.y)
     manhattan = plan(costmap, start, goal, planner="astar", heuristic="manhattan")
-    optimum_cm = corridor_run.metrics["planners"]["astar"]["path_length_cm"]
+    optimum_cm = corridor_run.metrics.planners["astar"].path_length_cm
     assert math.isclose(manhattan.length_m * 100, optimum_cm, rel_tol=1e-9)
 
 
@@ -142,20 +142,20 @@ def test_a_non_corridor_world_runs_end_to_end():
     start = run.costmap.world_to_cell(world.start.x, world.start.y)
     goal = run.costmap.world_to_cell(world.goal.x, world.goal.y)
     assert worst_spur(plan(run.cost_grid, start, goal, planner="tnapf").path) <= 3
-    for name, entry in run.metrics["planners"].items():
-        assert entry["success"], name
-        d = entry["drive"]
-        assert d["reached_goal"] and d["collisions"] == 0, name
-        assert d["final_position_error_m"] <= 0.05, name
+    for name, entry in run.metrics.planners.items():
+        assert entry.success, name
+        d = entry.drive
+        assert d.reached_goal and d.collisions == 0, name
+        assert d.final_position_error_m <= 0.05, name
 
 
 def test_unreachable_goal_is_a_reported_failure_not_a_hang(corridor_run):
     world = load_world(resolve_world("corridor"))
     inside_rooms = dataclasses.replace(world, goal=Pose2D(2.8, 2.3, 0.0))  # free, but in a closed room
     run = run_navigation(inside_rooms, seed=0, grid=corridor_run.grid, map_source="built map")
-    for entry in run.metrics["planners"].values():
-        assert entry["success"] is False and entry["drive"] is None
-        assert "goal" in entry["reason"]  # the goal cell is unknown on the map, so blocked
+    for entry in run.metrics.planners.values():
+        assert entry.success is False and entry.drive is None
+        assert "goal" in entry.reason  # the goal cell is unknown on the map, so blocked
 
 
 def test_goal_inside_an_obstacle_or_a_map_that_does_not_fit_end_with_one_line(tmp_path, corridor_run):
@@ -209,10 +209,10 @@ def test_an_obstacle_missing_from_the_map_stops_the_robot_and_it_replans_round(c
         map_source="built map",
         planner_options={"astar": {"heuristic": "manhattan"}},
     )
-    d = run.metrics["planners"]["astar"]["drive"]
-    assert d["collisions"] == 0
-    assert d["recoveries"] >= 1 and d["replans"] >= 1
-    assert d["reached_goal"], d["reason"]
+    d = run.metrics.planners["astar"].drive
+    assert d.collisions == 0
+    assert d.recoveries >= 1 and d.replans >= 1
+    assert d.reached_goal, d.reason
 
 
 def test_a_replan_whose_goal_is_covered_by_what_the_robot_saw_ends_as_none(corridor_run):
@@ -244,15 +244,15 @@ def test_planner_options_reach_the_plan_and_the_record(corridor_run):
         map_source="built map",
         planner_options={"tnapf": {"heuristic": "octile"}},
     )
-    entry = run.metrics["planners"]["tnapf"]
-    assert entry["options"] == {"heuristic": "octile"}
+    entry = run.metrics.planners["tnapf"]
+    assert entry.options == {"heuristic": "octile"}
     start = run.costmap.world_to_cell(world.start.x, world.start.y)
     goal = run.costmap.world_to_cell(world.goal.x, world.goal.y)
     direct = plan(run.costmap, start, goal, planner="tnapf", heuristic="octile")
-    assert entry["nodes_searched"] == direct.nodes_searched
-    assert entry["path_length_cm"] == direct.length_m * 100
-    assert entry["drive"]["reached_goal"] and entry["drive"]["collisions"] == 0
-    assert corridor_run.metrics["planners"]["tnapf"]["options"] == {}
+    assert entry.nodes_searched == direct.nodes_searched
+    assert entry.path_length_cm == direct.length_m * 100
+    assert entry.drive.reached_goal and entry.drive.collisions == 0
+    assert corridor_run.metrics.planners["tnapf"].options == {}
 
 
 @pytest.mark.parametrize(

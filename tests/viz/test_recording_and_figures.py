@@ -44,7 +44,7 @@ def test_video_reads_back_with_the_right_frames(recorded):
 
 def test_recording_does_not_change_the_metrics(recorded):
     _, run = recorded
-    compare(without_wall_clock(json.loads(json.dumps(run.metrics))), json.loads(GOLDEN.read_text()))
+    compare(without_wall_clock(json.loads(json.dumps(run.metrics.to_json()))), json.loads(GOLDEN.read_text()))
 
 
 def test_gif_and_bad_outputs(tmp_path):
@@ -110,7 +110,7 @@ def test_table1_and_run_figures_and_the_report(tmp_path, recorded):
     assert _not_blank(png)
     run_dir = tmp_path / "run"
     run_dir.mkdir()
-    (run_dir / "metrics.json").write_text(json.dumps(run.metrics))
+    (run_dir / "metrics.json").write_text(json.dumps(run.metrics.to_json()))
     (run_dir / "paths.png").write_bytes(png)
     done = subprocess.run(
         [sys.executable, "-m", "tnapf_sim.cli", "report", str(run_dir), "--table1", str(t1)],

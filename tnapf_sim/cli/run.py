@@ -218,13 +218,13 @@ def _main(args) -> int:
                 config=cfg.navigation, sim_config=cfg.sim, slam_config=cfg.slam,
                 recorder=recorder if k == 0 else None, planner_options=cfg.planner_options, progress=progress,
             )  # fmt: skip
-            runs.append(run.metrics)
+            runs.append(run.metrics.to_json())
             if first is None:
                 first = run
             if cfg.seeds > 1:
                 say("run", f"seed {cfg.seed + k} ({k + 1} of {cfg.seeds}): " + ", ".join(
                     f"{n} {'reached' if (p.get('drive') or {}).get('reached_goal') else 'FAILED'}"
-                    for n, p in run.metrics["planners"].items()))  # fmt: skip
+                    for n, p in runs[-1]["planners"].items()))  # fmt: skip
         metrics = dict(runs[0])
         metrics["config"] = to_data(cfg)  # the whole tree: --config metrics.json repeats this run
         text = format_run(metrics)

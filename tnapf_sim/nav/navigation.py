@@ -144,7 +144,7 @@ class DriveOutcome:
     def status(self) -> DriveStatus:
         return DriveStatus.REACHED if self.reached_goal else DriveStatus(self.reason)
 
-    def metrics(self) -> dict:
+    def to_json(self) -> dict:
         return {
             "reached_goal": self.reached_goal,
             "status": self.status.value,
@@ -186,21 +186,9 @@ def drive(
     ``observer(sim, true_pose, estimate, last_scan, command)``; it must only look (a video
     recorder does), so a run's figures are the same with or without one.
     """
-    goal = world.goal
-    # the monitor guards the robot being simulated: its radius is that robot's, not a copy
-    monitor = replace(config.monitor, robot_radius=sim_config.robot.base_radius)
-    controller = RegulatedPurePursuit(config.controller, dt=1.0 / sim_config.control_hz)
-    rotate = RotateToGoal()
-    controller.set_path(waypoints)
-    planned = np.asarray(waypoints, dtype=float)
     localizer = MapLocalizer(grid, config.matcher)
-    blocked = costmap.blocked(config.unknown_is_blocked)
-    true_xy, est_xy, errors = [], [], []
-    recoveries = replans = 0
-    reason = DriveStatus.TIMEOUT.value
-    reached = False
-    time_to_goal = None
-    backoff_steps = 0
+    driver = _Driver(world, costmap, waypoints, planner, planner_options, config, sim_config, costs)
+    track = _Track()
     with Simulation(world, sim_config, seed=seed) as sim:
         # the operator gives the initial pose, as one does for AMCL; the first scan refines it
         localizer.reset(world.start, sim.odom_pose())
@@ -208,78 +196,137 @@ def drive(
         estimate = localizer.correct(record.scan, record.odom_pose)
         last_scan = record.scan
         velocity = Twist2D()
-        max_steps = round(config.max_drive_time * sim_config.control_hz)
-        for _ in range(max_steps):
-            if backoff_steps > 0:
-                command = Twist2D(-config.backoff_speed, 0.0)
-                backoff_steps -= 1
-                if backoff_steps == 0:
-                    new = _replan(costmap, estimate, goal, planner, planner_options, config, blocked, costs)
-                    replans += 1
-                    if new is None:
-                        reason = DriveStatus.REPLANNING_FAILED.value
-                        break
-                    controller.set_path(new)
-            elif config.goal.position_reached(estimate, goal):
-                if config.goal.reached(estimate, goal):
-                    reached = True
-                    reason = ""
-                    time_to_goal = sim.time
-                    break
-                command = rotate.compute_command(estimate, goal)
-            else:
-                command = controller.compute_command(estimate, velocity)
-                command = slow_down(last_scan, command, monitor)
-                if must_stop(last_scan, command, monitor):
-                    if recoveries >= config.max_recoveries:
-                        reason = DriveStatus.BLOCKED.value
-                        break
-                    recoveries += 1
-                    # what stopped the robot goes into the planning grid, as a costmap's obstacle
-                    # layer would add it, so the replan does not lead back into it
-                    blocked = mark_obstacles(costmap, blocked, last_scan, estimate, config.inflation_radius)
-                    backoff_steps = max(
-                        1, round(config.backoff_distance / config.backoff_speed * sim_config.control_hz)
-                    )
-                    command = Twist2D()
+        for _ in range(round(config.max_drive_time * sim_config.control_hz)):
+            command = driver.command(estimate, velocity, last_scan)
+            if command is None:
+                if driver.status is DriveStatus.REACHED:
+                    track.time_to_goal = sim.time
+                break
             step = sim.step(command)
             velocity = step.command
             for rec in step.scans:
                 localizer.correct(rec.scan, rec.odom_pose)
                 last_scan = rec.scan
             estimate = localizer.predict(step.odom_pose)
-            truth = step.true_pose
-            true_xy.append((truth.x, truth.y))
-            est_xy.append((estimate.x, estimate.y))
-            errors.append(truth.distance_to(estimate))
+            track.add(step.true_pose, estimate)
             if observer is not None:
-                observer(sim, truth, estimate, last_scan, step.command)
-        true_xy.extend(_come_to_rest(sim, sim_config.control_hz))
+                observer(sim, step.true_pose, estimate, last_scan, step.command)
+        track.true_xy.extend(_come_to_rest(sim, sim_config.control_hz))
         final = sim.true_pose()
         collisions = len(sim.collisions)
         min_clearance = sim.min_clearance
-        corrections, rejections = localizer.corrections, localizer.rejections
-    traj = np.array(true_xy) if true_xy else np.zeros((0, 2))
-    driven = float(np.sum(np.hypot(*np.diff(traj, axis=0).T))) if len(traj) > 1 else 0.0
-    xtrack = polyline_distance(traj, planned) if len(traj) and len(planned) > 1 else np.zeros(1)
-    return DriveOutcome(
-        reached_goal=reached,
-        reason=reason,
-        collisions=collisions,
-        final_position_error_m=float(math.hypot(final.x - goal.x, final.y - goal.y)),
-        mean_localization_error_m=float(np.mean(errors)) if errors else 0.0,
-        max_localization_error_m=float(np.max(errors)) if errors else 0.0,
-        cross_track_rmse_m=float(np.sqrt(np.mean(xtrack**2))),
-        driven_length_cm=100.0 * driven,
-        time_to_goal_s=time_to_goal,
-        min_clearance_m=float(min_clearance),
-        recoveries=recoveries,
-        replans=replans,
-        scan_corrections=corrections,
-        scan_rejections=rejections,
-        trajectory=traj,
-        estimates=np.array(est_xy) if est_xy else np.zeros((0, 2)),
-    )
+    return track.outcome(driver, localizer, final, world.goal, collisions, min_clearance)
+
+
+class _Driver:
+    """What to command at each control step: back off and replan after a stop, turn to the goal's
+    heading once there, else follow the path under the collision monitor. ``command`` returns
+    None when the drive ends; ``status`` then says how."""
+
+    def __init__(self, world, costmap, waypoints, planner, planner_options, config, sim_config, costs):
+        self.goal = world.goal
+        self.costmap = costmap
+        self.planner = planner
+        self.planner_options = planner_options
+        self.config = config
+        self.costs = costs
+        self.control_hz = sim_config.control_hz
+        # the monitor guards the robot being simulated: its radius is that robot's, not a copy
+        self.monitor = replace(config.monitor, robot_radius=sim_config.robot.base_radius)
+        self.controller = RegulatedPurePursuit(config.controller, dt=1.0 / sim_config.control_hz)
+        self.controller.set_path(waypoints)
+        self.rotate = RotateToGoal()
+        self.planned = np.asarray(waypoints, dtype=float)
+        self.blocked = costmap.blocked(config.unknown_is_blocked)
+        self.status = DriveStatus.TIMEOUT  # until the drive ends otherwise
+        self.recoveries = 0
+        self.replans = 0
+        self.backoff_steps = 0
+
+    def command(self, estimate, velocity, last_scan) -> Twist2D | None:
+        if self.backoff_steps > 0:
+            return self._back_off(estimate)
+        if self.config.goal.position_reached(estimate, self.goal):
+            if self.config.goal.reached(estimate, self.goal):
+                self.status = DriveStatus.REACHED
+                return None
+            return self.rotate.compute_command(estimate, self.goal)
+        return self._follow(estimate, velocity, last_scan)
+
+    def _back_off(self, estimate) -> Twist2D | None:
+        """Reverse for the back-off distance, then replan from where the robot is."""
+        self.backoff_steps -= 1
+        if self.backoff_steps == 0:
+            new = _replan(
+                self.costmap, estimate, self.goal, self.planner, self.planner_options, self.config,
+                self.blocked, self.costs,
+            )  # fmt: skip
+            self.replans += 1
+            if new is None:
+                self.status = DriveStatus.REPLANNING_FAILED
+                return None
+            self.controller.set_path(new)
+        return Twist2D(-self.config.backoff_speed, 0.0)
+
+    def _follow(self, estimate, velocity, last_scan) -> Twist2D | None:
+        """Pure pursuit, slowed and, when something is in the way, stopped by the monitor."""
+        command = self.controller.compute_command(estimate, velocity)
+        command = slow_down(last_scan, command, self.monitor)
+        if not must_stop(last_scan, command, self.monitor):
+            return command
+        if self.recoveries >= self.config.max_recoveries:
+            self.status = DriveStatus.BLOCKED
+            return None
+        self.recoveries += 1
+        # what stopped the robot goes into the planning grid, as a costmap's obstacle layer
+        # would add it, so the replan does not lead back into it
+        self.blocked = mark_obstacles(
+            self.costmap, self.blocked, last_scan, estimate, self.config.inflation_radius
+        )
+        cfg = self.config
+        self.backoff_steps = max(1, round(cfg.backoff_distance / cfg.backoff_speed * self.control_hz))
+        return Twist2D()
+
+
+@dataclass
+class _Track:
+    """The true and estimated positions of a drive, and the figures measured from them."""
+
+    true_xy: list = field(default_factory=list)
+    est_xy: list = field(default_factory=list)
+    errors: list = field(default_factory=list)
+    time_to_goal: float | None = None
+
+    def add(self, truth, estimate) -> None:
+        self.true_xy.append((truth.x, truth.y))
+        self.est_xy.append((estimate.x, estimate.y))
+        self.errors.append(truth.distance_to(estimate))
+
+    def outcome(self, driver, localizer, final, goal, collisions, min_clearance) -> DriveOutcome:
+        traj = np.array(self.true_xy) if self.true_xy else np.zeros((0, 2))
+        driven = float(np.sum(np.hypot(*np.diff(traj, axis=0).T))) if len(traj) > 1 else 0.0
+        planned = driver.planned
+        xtrack = polyline_distance(traj, planned) if len(traj) and len(planned) > 1 else np.zeros(1)
+        errors = self.errors
+        reached = driver.status is DriveStatus.REACHED
+        return DriveOutcome(
+            reached_goal=reached,
+            reason="" if reached else driver.status.value,
+            collisions=collisions,
+            final_position_error_m=float(math.hypot(final.x - goal.x, final.y - goal.y)),
+            mean_localization_error_m=float(np.mean(errors)) if errors else 0.0,
+            max_localization_error_m=float(np.max(errors)) if errors else 0.0,
+            cross_track_rmse_m=float(np.sqrt(np.mean(xtrack**2))),
+            driven_length_cm=100.0 * driven,
+            time_to_goal_s=self.time_to_goal,
+            min_clearance_m=float(min_clearance),
+            recoveries=driver.recoveries,
+            replans=driver.replans,
+            scan_corrections=localizer.corrections,
+            scan_rejections=localizer.rejections,
+            trajectory=traj,
+            estimates=np.array(self.est_xy) if self.est_xy else np.zeros((0, 2)),
+        )
 
 
 def _come_to_rest(sim: Simulation, control_hz: int) -> list[tuple[float, float]]:

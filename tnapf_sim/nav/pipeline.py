@@ -1,4 +1,9 @@
-"""The whole navigation experiment of the paper's Table 3: map, costmap, plan, localise, drive, measure."""
+"""The whole navigation experiment of the paper's Table 3: map, costmap, plan, localise, drive, measure.
+
+:func:`run_navigation` reads as its steps: check the planners' options, build (or check) the map,
+make the cost grid, then for each planner plan a row (:func:`_plan_row`) and drive it
+(:func:`_drive_row`).
+"""
 
 from __future__ import annotations
 
@@ -24,7 +29,8 @@ from tnapf_sim.experiments.table3 import (
 )
 from tnapf_sim.grid.costmap import CostGrid, cells_to_waypoints, make_cost_grid
 from tnapf_sim.grid.occupancy import OccupancyGrid
-from tnapf_sim.nav.mapping_run import run_mapping
+from tnapf_sim.nav.mapping_run import MappingResult, run_mapping
+from tnapf_sim.nav.metrics import CostmapMetrics, MapMetrics, PlannerMetrics, RunMetrics
 from tnapf_sim.nav.navigation import DriveOutcome, NavConfig, drive
 from tnapf_sim.nav.observers import RunProgress, RunRecorder
 from tnapf_sim.planning import plan, resolve_options
@@ -42,14 +48,15 @@ class MapMismatchError(TnapfError, ValueError):
 
 @dataclass
 class NavigationRun:
-    """One run's figures (``metrics``) and the arrays behind them, for figures and videos."""
+    """One run's figures (``metrics``; ``metrics.to_json()`` is metrics.json) and the arrays
+    behind them, for figures and videos."""
 
-    metrics: dict
+    metrics: RunMetrics
     grid: OccupancyGrid
     costmap: OccupancyGrid
     paths: dict[str, np.ndarray] = field(default_factory=dict)
     drives: dict[str, DriveOutcome] = field(default_factory=dict)
-    mapping: object | None = None  # the MappingResult when the map was built in this run
+    mapping: MappingResult | None = None  # when the map was built in this run
     cost_grid: CostGrid | None = None  # the costmap_2d-style grid the planners ran on
 
 
@@ -93,7 +100,7 @@ def run_navigation(
     planner_options: Mapping[str, Mapping[str, Any]] | None = None,
     progress: RunProgress | None = None,
 ) -> NavigationRun:
-    """Map (unless ``grid`` is given), then plan and drive with each planner; every figure in one dict.
+    """Map (unless ``grid`` is given), then plan and drive with each planner.
 
     ``progress``, if given, is told each stage (``progress.stage(text)``) and the simulated time
     within it (``progress.tick(seconds)``); it only looks, like ``recorder``.
@@ -110,7 +117,63 @@ def run_navigation(
     """
     config = config or NavConfig()
     sim_config = sim_config or SimConfig()
-    overrides = {name: dict(opts) for name, opts in (planner_options or {}).items()}
+    overrides = _checked_overrides(planners, planner_options or {})
+    mapping = None
+    if grid is None:
+        mapping = _build_map(world, seed, sim_config, slam_config, progress)
+        grid = mapping.grid
+        map_metrics = _built_map_metrics(mapping)
+    else:
+        map_metrics = _given_map_metrics(grid, world, map_source)
+    cost_grid = make_cost_grid(
+        grid,
+        config.planning_resolution,
+        inscribed_radius=config.inflation_radius,
+        inflation_radius=max(config.cost_inflation_radius, config.inflation_radius),
+        cost_scaling_factor=config.cost_scaling_factor,
+        unknown_is_blocked=config.unknown_is_blocked,
+    )
+    metrics = RunMetrics(
+        world=world.name,
+        seed=seed,
+        map=map_metrics,
+        costmap=CostmapMetrics(
+            resolution=cost_grid.grid.resolution,
+            inflation_radius_m=config.inflation_radius,
+            cost_inflation_radius_m=cost_grid.inflation_radius,
+            cost_scaling_factor=cost_grid.cost_scaling_factor,
+            unknown_is_blocked=config.unknown_is_blocked,
+            shape=cost_grid.grid.shape,
+        ),
+        smoothing=config.smoothing,
+        paper=PAPER_TABLE3,
+    )
+    run = NavigationRun(metrics, grid, cost_grid.grid, mapping=mapping, cost_grid=cost_grid)
+    for name in planners:
+        options = {**ROW_OPTIONS.get(name, {}), **overrides.get(name, {})}
+        entry = PlannerMetrics(planner=name, options=options, overrides=overrides.get(name, {}))
+        metrics.planners[name] = entry
+        if progress is not None:
+            progress.stage(f"planning with {name}")
+        result = _plan_row(entry, cost_grid, world, config.planning_repeats)
+        if result is None or not result.success:
+            continue
+        _drive_row(run, entry, result, world, config, sim_config, seed, recorder, progress)
+    if BASELINE in metrics.planners and "tnapf" in metrics.planners:
+        metrics.optimization_pct = optimization_pct(
+            metrics.planners[BASELINE].to_json(), metrics.planners["tnapf"].to_json()
+        )
+    if progress is not None:
+        progress.close()
+    return run
+
+
+def _checked_overrides(
+    planners: tuple[str, ...], planner_options: Mapping[str, Mapping[str, Any]]
+) -> dict[str, dict[str, Any]]:
+    """The per-planner overrides, checked before anything runs: unknown names and bad options
+    raise here, before mapping, with the closest valid name."""
+    overrides = {name: dict(opts) for name, opts in planner_options.items()}
     for name in overrides:
         if name not in planners:
             hint = difflib.get_close_matches(name, planners, n=1)
@@ -120,139 +183,104 @@ def run_navigation(
                 f"(planners: {', '.join(planners)}){extra}"
             )
     for name in planners:
-        # Unknown names and bad options raise here, before mapping, with the closest valid name.
         resolve_options(name, {**ROW_OPTIONS.get(name, {}), **overrides.get(name, {})})
-    mapping = None
-    if grid is None:
-        on_step = None
-        if progress is not None:
-            progress.stage(f"mapping {world.name} (seed {seed})")
-            on_step = lambda step: progress.tick(step.time)  # noqa: E731
-        mapping = run_mapping(
-            world, seed=seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step
-        )
-        grid = mapping.grid
-        map_info = {
-            "source": "gmapping-lite",
-            "resolution": grid.resolution,
-            "f1": mapping.quality["occupied_f1"],
-            "iou_free": mapping.quality["iou_free"],
-            "ate_m": mapping.quality["ate_m"],
-            "odometry_ate_m": mapping.quality["odometry_ate_m"],
-            "mapping_wall_time_s": mapping.wall_seconds,
-        }
-    else:
-        _check_map_fits(grid, world, map_source or "map")
-        truth = rasterize_like(world, grid) if grid.origin[2] == 0.0 else None
-        quality = map_quality(grid, truth, truth.world_to_cell(world.start.x, world.start.y)) if truth else {}
-        map_info = {
-            "source": map_source or "given",
-            "resolution": grid.resolution,
-            "f1": quality.get("occupied_f1"),
-            "iou_free": quality.get("iou_free"),
-            "ate_m": None,
-        }
-    cost_grid = make_cost_grid(
-        grid,
-        config.planning_resolution,
-        inscribed_radius=config.inflation_radius,
-        inflation_radius=max(config.cost_inflation_radius, config.inflation_radius),
-        cost_scaling_factor=config.cost_scaling_factor,
-        unknown_is_blocked=config.unknown_is_blocked,
+    return overrides
+
+
+def _build_map(world, seed, sim_config, slam_config, progress) -> MappingResult:
+    on_step = None
+    if progress is not None:
+        progress.stage(f"mapping {world.name} (seed {seed})")
+        on_step = lambda step: progress.tick(step.time)  # noqa: E731
+    return run_mapping(world, seed=seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step)
+
+
+def _built_map_metrics(mapping: MappingResult) -> MapMetrics:
+    q = mapping.quality
+    return MapMetrics(
+        source="gmapping-lite",
+        resolution=mapping.grid.resolution,
+        f1=q["occupied_f1"],
+        iou_free=q["iou_free"],
+        ate_m=q["ate_m"],
+        odometry_ate_m=q["odometry_ate_m"],
+        mapping_wall_time_s=mapping.wall_seconds,
     )
+
+
+def _given_map_metrics(grid: OccupancyGrid, world: WorldSpec, source: str) -> MapMetrics:
+    _check_map_fits(grid, world, source or "map")
+    truth = rasterize_like(world, grid) if grid.origin[2] == 0.0 else None
+    quality = map_quality(grid, truth, truth.world_to_cell(world.start.x, world.start.y)) if truth else {}
+    return MapMetrics(
+        source=source or "given",
+        resolution=grid.resolution,
+        f1=quality.get("occupied_f1"),
+        iou_free=quality.get("iou_free"),
+    )
+
+
+def _plan_row(entry: PlannerMetrics, cost_grid: CostGrid, world: WorldSpec, repeats: int):
+    """Plan and time the row's planner; its figures go into ``entry``. The result, or None when
+    the request was refused (start or goal blocked on the costmap, or outside it)."""
     costmap = cost_grid.grid
-    blocked = costmap.blocked(config.unknown_is_blocked)
     start = costmap.world_to_cell(world.start.x, world.start.y)
     goal = costmap.world_to_cell(world.goal.x, world.goal.y)
-    metrics: dict = {
-        "world": world.name,
-        "seed": seed,
-        "map": map_info,
-        "costmap": {
-            "resolution": costmap.resolution,
-            "inflation_radius_m": config.inflation_radius,
-            "cost_inflation_radius_m": cost_grid.inflation_radius,
-            "cost_scaling_factor": cost_grid.cost_scaling_factor,
-            "unknown_is_blocked": config.unknown_is_blocked,
-            "shape": list(costmap.shape),
-        },
-        "smoothing": config.smoothing,
-        "planners": {},
-    }
-    run = NavigationRun(metrics, grid, costmap, mapping=mapping, cost_grid=cost_grid)
-    for name in planners:
-        options = {**ROW_OPTIONS.get(name, {}), **overrides.get(name, {})}
-        entry: dict = {"planner": name, "options": options, "overrides": overrides.get(name, {})}
-        if progress is not None:
-            progress.stage(f"planning with {name}")
-        try:
-            result, median_time = plan_and_time(
-                cost_grid, start, goal, name, config.planning_repeats, **options
-            )
-        except PlanningError as exc:  # start or goal blocked on the costmap, outside it...
-            status = status_of_error(exc)
-            entry.update(success=False, status=status.value if status else "invalid_request", reason=str(exc),
-                         path_length_cm=None, planning_time_s=None, nodes_searched=None,
-                         nodes_paper=None, drive=None)  # fmt: skip
-            metrics["planners"][name] = entry
-            continue
-        entry.update(
-            success=bool(result.success),
-            status=result.status.value,
-            reason=result.reason,
-            path_length_cm=100.0 * result.length_m if result.success else None,
-            planning_time_s=median_time,
-            nodes_searched=int(result.nodes_searched),
-            nodes_expanded=int(result.nodes_expanded),
-            nodes_paper=int(result.nodes_paper),
-            straight_steps=result.straight_steps,
-            diagonal_steps=result.diagonal_steps,
-            monotone=bool(result.monotone),
-        )
-        if not result.success:
-            entry["drive"] = None
-            metrics["planners"][name] = entry
-            continue
-        cells = smooth(result.points(), blocked, config.smoothing)
-        waypoints = cells_to_waypoints(costmap, cells, world.start, world.goal)
-        entry["waypoints"] = len(waypoints)
-        entry["smoothed_length_cm"] = 100.0 * float(
-            np.sum(np.hypot(*np.diff(costmap.cells_to_world(cells), axis=0).T))
-        )
-        observers = []
-        if recorder is not None:
-            recorder.begin_drive(name, grid, costmap, waypoints, dict(result.details))
-            observers.append(recorder.on_step)
-        if progress is not None:
-            progress.stage(f"driving {name}'s path", total=config.max_drive_time)
-            observers.append(lambda sim, *_: progress.tick(sim.time))
+    try:
+        result, median_time = plan_and_time(cost_grid, start, goal, entry.planner, repeats, **entry.options)
+    except PlanningError as exc:
+        status = status_of_error(exc)
+        entry.status = status.value if status else "invalid_request"
+        entry.reason = str(exc)
+        return None
+    entry.success = bool(result.success)
+    entry.status = result.status.value
+    entry.reason = result.reason
+    entry.path_length_cm = 100.0 * result.length_m if result.success else None
+    entry.planning_time_s = median_time
+    entry.nodes_searched = int(result.nodes_searched)
+    entry.nodes_expanded = int(result.nodes_expanded)
+    entry.nodes_paper = int(result.nodes_paper)
+    entry.straight_steps = result.straight_steps
+    entry.diagonal_steps = result.diagonal_steps
+    entry.monotone = bool(result.monotone)
+    return result
 
-        def observer(*step, _observers=tuple(observers)):
-            for look in _observers:
-                look(*step)
 
-        outcome = drive(
-            world,
-            grid,
-            costmap,
-            waypoints,
-            name,
-            options,
-            config,
-            sim_config,
-            seed,
-            observer if observers else None,
-            cost_grid.costs,
-        )
-        entry["drive"] = outcome.metrics()
-        run.paths[name] = waypoints
-        run.drives[name] = outcome
-        metrics["planners"][name] = entry
-    if BASELINE in metrics["planners"] and "tnapf" in metrics["planners"]:
-        metrics["optimization_pct"] = optimization_pct(
-            metrics["planners"][BASELINE], metrics["planners"]["tnapf"]
-        )
-    metrics["paper"] = PAPER_TABLE3
+def _drive_row(run, entry, result, world, config, sim_config, seed, recorder, progress) -> None:
+    """Smooth the row's path into waypoints and drive it; the drive goes into ``entry`` and ``run``."""
+    costmap = run.costmap
+    cells = smooth(result.points(), costmap.blocked(config.unknown_is_blocked), config.smoothing)
+    waypoints = cells_to_waypoints(costmap, cells, world.start, world.goal)
+    entry.waypoints = len(waypoints)
+    entry.smoothed_length_cm = 100.0 * float(
+        np.sum(np.hypot(*np.diff(costmap.cells_to_world(cells), axis=0).T))
+    )
+    observers = []
+    if recorder is not None:
+        recorder.begin_drive(entry.planner, run.grid, costmap, waypoints, dict(result.details))
+        observers.append(recorder.on_step)
     if progress is not None:
-        progress.close()
-    return run
+        progress.stage(f"driving {entry.planner}'s path", total=config.max_drive_time)
+        observers.append(lambda sim, *_: progress.tick(sim.time))
+
+    def observer(*step, _observers=tuple(observers)):
+        for look in _observers:
+            look(*step)
+
+    outcome = drive(
+        world,
+        run.grid,
+        costmap,
+        waypoints,
+        entry.planner,
+        entry.options,
+        config,
+        sim_config,
+        seed,
+        observer if observers else None,
+        run.cost_grid.costs,
+    )
+    entry.drive = outcome
+    run.paths[entry.planner] = waypoints
+    run.drives[entry.planner] = outcome

@@ -1,0 +1,49 @@
+"""The typed run records and their JSON form (what metrics.json and the golden file hold)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import fields
+from pathlib import Path
+
+from tnapf_sim.nav.metrics import CostmapMetrics, MapMetrics, PlannerMetrics, RunMetrics
+from tnapf_sim.nav.navigation import DriveOutcome
+
+GOLDEN = Path(__file__).parents[1] / "golden" / "corridor_seed0.json"
+
+
+def _names(cls) -> set[str]:
+    return {f.name for f in fields(cls)}
+
+
+def test_the_golden_file_has_exactly_the_records_fields_apart_from_wall_clock():
+    golden = json.loads(GOLDEN.read_text())
+    wall = {"planning_time_s", "mapping_wall_time_s"}
+    assert set(golden) == _names(RunMetrics)
+    assert set(golden["map"]) == _names(MapMetrics) - wall
+    assert set(golden["costmap"]) == _names(CostmapMetrics)
+    drive_json = _names(DriveOutcome) - {"trajectory", "estimates"} | {"status"}
+    for entry in golden["planners"].values():
+        assert set(entry) == _names(PlannerMetrics) - wall
+        assert set(entry["drive"]) == drive_json
+
+
+def test_a_row_that_did_not_run_is_null_where_it_has_no_figure_and_json_clean():
+    run = RunMetrics(
+        world="w",
+        seed=3,
+        map=MapMetrics(source="given", resolution=0.05),
+        costmap=CostmapMetrics(0.1, 0.25, 0.55, 10.0, True, (4, 5)),
+        smoothing="none",
+    )
+    run.planners["astar"] = PlannerMetrics(
+        planner="astar", options={"heuristic": "octile"}, overrides={}, status="goal_occupied", reason="r"
+    )
+    data = json.loads(json.dumps(run.to_json()))
+    assert "optimization_pct" not in data  # no baseline row, no effect
+    assert data["costmap"]["shape"] == [4, 5]
+    row = data["planners"]["astar"]
+    assert row["success"] is False and row["drive"] is None and row["path_length_cm"] is None
+    assert row["status"] == "goal_occupied" and row["options"] == {"heuristic": "octile"}
+    run.optimization_pct = {"length": 1.5}
+    assert run.to_json()["optimization_pct"] == {"length": 1.5}

@@ -1,0 +1,125 @@
+"""A navigation run's figures as typed records; ``to_json()`` gives what metrics.json holds.
+
+The records are what the pipeline builds and what code reads; the JSON form is what is written,
+compared with the golden file, summarised over seeds and read back by ``--config metrics.json``.
+Its keys are the records' field names, so the two cannot drift apart.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from typing import Any, Protocol
+
+
+class _ToJson(Protocol):
+    def to_json(self) -> dict[str, Any]: ...
+
+
+def _plain(value: Any) -> Any:
+    if hasattr(value, "to_json"):
+        return value.to_json()
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _record_json(record: Any) -> dict[str, Any]:
+    return {f.name: _plain(getattr(record, f.name)) for f in fields(record)}
+
+
+@dataclass(frozen=True)
+class MapMetrics:
+    """The map the run planned on and how good it is against the world's ground truth.
+
+    Attributes:
+        source: "gmapping-lite" when built in the run, else the map file (or "given").
+        resolution: cell size (m).
+        f1 / iou_free: occupied-cell F1 and free-cell IoU against the rasterised world (None when
+            the map cannot be compared, e.g. a rotated map).
+        ate_m / odometry_ate_m: the mapping drive's absolute trajectory error (RMSE, m) of the SLAM
+            estimate and of raw odometry; None for a given map.
+        mapping_wall_time_s: wall time of the mapping drive; None for a given map.
+    """
+
+    source: str
+    resolution: float
+    f1: float | None = None
+    iou_free: float | None = None
+    ate_m: float | None = None
+    odometry_ate_m: float | None = None
+    mapping_wall_time_s: float | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        return _record_json(self)
+
+
+@dataclass(frozen=True)
+class CostmapMetrics:
+    """The grid the planners ran on (``shape`` is rows, columns)."""
+
+    resolution: float
+    inflation_radius_m: float
+    cost_inflation_radius_m: float
+    cost_scaling_factor: float
+    unknown_is_blocked: bool
+    shape: tuple[int, int]
+
+    def to_json(self) -> dict[str, Any]:
+        return _record_json(self)
+
+
+@dataclass
+class PlannerMetrics:
+    """One planner's row: its plan's figures and, when it found a path, its drive.
+
+    ``status`` is a :class:`~tnapf_sim.planning.base.PlanStatus` value ("invalid_request" when the
+    request itself was refused without a status); ``reason`` says why in words. The step, node and
+    path figures are None when the planner did not run or found no path.
+    """
+
+    planner: str
+    options: dict[str, Any]
+    overrides: dict[str, Any]
+    success: bool = False
+    status: str = "invalid_request"
+    reason: str = ""
+    path_length_cm: float | None = None
+    planning_time_s: float | None = None
+    nodes_searched: int | None = None
+    nodes_expanded: int | None = None
+    nodes_paper: int | None = None
+    straight_steps: int | None = None
+    diagonal_steps: int | None = None
+    monotone: bool | None = None
+    waypoints: int | None = None
+    smoothed_length_cm: float | None = None
+    drive: _ToJson | None = None  # the DriveOutcome
+
+    def to_json(self) -> dict[str, Any]:
+        return _record_json(self)
+
+
+@dataclass
+class RunMetrics:
+    """Every figure of one run (one world, one seed), Table 3's rows among them.
+
+    ``optimization_pct`` is the paper's "optimization effect" of TNAPF against its baseline row
+    (None when either row is not run); ``paper`` is the paper's own Table 3, for reference.
+    """
+
+    world: str
+    seed: int
+    map: MapMetrics
+    costmap: CostmapMetrics
+    smoothing: str
+    planners: dict[str, PlannerMetrics] = field(default_factory=dict)
+    optimization_pct: dict[str, float | None] | None = None
+    paper: dict[str, Any] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        data = _record_json(self)
+        if data["optimization_pct"] is None:  # metrics.json has no such key then
+            del data["optimization_pct"]
+        return data
