@@ -107,6 +107,12 @@ def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentPars
     ap.add_argument(
         "--inflation", type=float, default=None, help="inscribed (inflation) radius in metres (default: 0.25)"
     )
+    ap.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="run the seeds on an embedded Dask cluster of this many processes (1: in this process)",
+    )
     ap.add_argument("--gui", action="store_true", default=None, help="show the PyBullet window")
     ap.add_argument(
         "--record",
@@ -146,6 +152,8 @@ def _check_numbers(args) -> None:
         raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
     if args.inflation is not None and not (math.isfinite(args.inflation) and args.inflation > 0):
         raise ValueError(f"--inflation must be a positive number of metres, got {args.inflation:g}")
+    if args.workers < 1:
+        raise ValueError(f"--workers must be at least 1, got {args.workers}")
     if args.fps < 1:
         raise ValueError(f"--fps must be at least 1, got {args.fps}")
 
@@ -180,6 +188,45 @@ def run_config(args):
     return replace(cfg, **changes, navigation=nav, sim=sim, planner_options=options)
 
 
+def _run_seeds(cfg, workers: int, recorder, progress) -> list[dict]:
+    """Every seed's run as a job of the sweep runner: in this process with one worker (the first
+    seed then feeds the video), on an embedded Dask cluster with more. Each result holds the
+    run's metrics; the first also the arrays of its figures."""
+    from tnapf_sim.config_tree import to_data
+    from tnapf_sim.experiments.campaign import Job, navigation_params
+    from tnapf_sim.sweep.runner import run_jobs
+
+    data = to_data(cfg)
+    own = {"world", "seed", "seeds", "planners", "planner_options"}
+    config = {k: v for k, v in data.items() if k not in own}
+    jobs = [
+        Job(
+            "navigation",
+            navigation_params(cfg.world, cfg.seed + k, cfg.planners, cfg.planner_options, config),
+        )
+        for k in range(cfg.seeds)
+    ]
+    inline = workers == 1
+    hooks = {job.key: {"progress": progress} if inline else {} for job in jobs}
+    hooks[jobs[0].key] = {**hooks[jobs[0].key], "figure": True, "recorder": recorder}
+
+    def arrived(record, _outcome):
+        if cfg.seeds == 1 or record["status"] != "done":
+            return
+        seed = record["params"]["seed"]
+        say("run", f"seed {seed} ({seed - cfg.seed + 1} of {cfg.seeds}): " + ", ".join(
+            f"{n} {'reached' if (p.get('drive') or {}).get('reached_goal') else 'FAILED'}"
+            for n, p in record["result"]["metrics"]["planners"].items()))  # fmt: skip
+
+    outcome = run_jobs(
+        jobs, workers=workers, inline=inline, hooks=hooks, on_record=arrived, raise_errors=True
+    )
+    failed = [r for r in outcome.records.values() if r["status"] != "done"]
+    if failed:
+        raise TnapfError(f"seed {failed[0]['params']['seed']}: {failed[0]['error']}")
+    return outcome.results(jobs)
+
+
 def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.run") -> int:
     args = build_parser(prog).parse_args(argv)
     return guarded("run", lambda: _main(args))
@@ -195,36 +242,26 @@ def _main(args) -> int:
             check_out(args.record.parent, (args.record.name,), args.overwrite)
         from tnapf_sim.config_tree import to_data
         from tnapf_sim.experiments.table3 import format_run, format_summary, summarize_runs
-        from tnapf_sim.nav.pipeline import run_navigation
         from tnapf_sim.world import load_world, resolve_world
 
         cfg = run_config(args)
-        world = load_world(resolve_world(cfg.world))
-        grid = None
+        if args.workers > 1 and args.record is not None:
+            raise ValueError("--record watches the drives live in this process; use it with --workers 1")
+        if args.workers > 1 and cfg.sim.gui:
+            raise ValueError("--gui shows the drives of this process; use it with --workers 1")
+        world = load_world(resolve_world(cfg.world))  # a bad world or map ends here, before any job
         if cfg.map is not None:
             from tnapf_sim.grid.rosmap import load_map
 
-            grid = load_map(cfg.map)
+            load_map(cfg.map)
         if args.record is not None:
             from tnapf_sim.viz.recorder import RunRecorder
 
             recorder = RunRecorder(args.record, args.fps, _frame_size(args.frame_size), cfg.sim.control_hz)
         progress = Progress("run")
-        runs = []
-        first = None
-        for k in range(cfg.seeds):
-            run = run_navigation(
-                world, cfg.planners, seed=cfg.seed + k, grid=grid, map_source=str(cfg.map or ""),
-                config=cfg.navigation, sim_config=cfg.sim, slam_config=cfg.slam,
-                recorder=recorder if k == 0 else None, planner_options=cfg.planner_options, progress=progress,
-            )  # fmt: skip
-            runs.append(run.metrics.to_json())
-            if first is None:
-                first = run
-            if cfg.seeds > 1:
-                say("run", f"seed {cfg.seed + k} ({k + 1} of {cfg.seeds}): " + ", ".join(
-                    f"{n} {'reached' if (p.get('drive') or {}).get('reached_goal') else 'FAILED'}"
-                    for n, p in runs[-1]["planners"].items()))  # fmt: skip
+        results = _run_seeds(cfg, args.workers, recorder, progress)
+        runs = [r["metrics"] for r in results]
+        figure = results[0]["figure"]
         metrics = dict(runs[0])
         metrics["config"] = to_data(cfg)  # the whole tree: --config metrics.json repeats this run
         text = format_run(metrics)
@@ -235,10 +272,10 @@ def _main(args) -> int:
         from tnapf_sim.viz.figures import map_with_paths
 
         png = map_with_paths(
-            first.grid,
-            first.costmap,
-            first.paths,
-            {name: d.trajectory for name, d in first.drives.items()},
+            figure["grid"],
+            figure["costmap"],
+            figure["paths"],
+            figure["tracks"],
             (world.start.x, world.start.y),
             (world.goal.x, world.goal.y),
             title=f"{world.name}, seed {cfg.seed}: planned (solid) and driven (dotted)",
@@ -247,13 +284,10 @@ def _main(args) -> int:
             args.out / "metrics.json": json.dumps(_clean(metrics), indent=2) + "\n",
             args.out / "paths.png": png,
         }
-        if first.mapping is not None:
+        if figure["mapping"] is not None:
             from tnapf_sim.viz.figures import mapping_result
 
-            mp = first.mapping
-            files[args.out / "mapping.png"] = mapping_result(
-                mp.grid, mp.truth, mp.estimate, mp.odometry, mp.truth_poses
-            )
+            files[args.out / "mapping.png"] = mapping_result(*figure["mapping"])
         write_files(files)
         if recorder is not None:
             recorder.close()

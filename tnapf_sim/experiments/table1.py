@@ -1,12 +1,11 @@
 """Table 1 of the paper, reproduced: A* (Manhattan), optimal A* (octile) and TNAPF on 20 x 20 maps.
 
 Each map is drawn from its own seed (``[seed, ratio index, map index]``), so results do not depend
-on how the maps are split between worker processes.
+on how the maps are split between worker processes (the runner of ``tnapf_sim.sweep``).
 """
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import statistics
 import time
 from collections.abc import Callable, Iterable, Sequence
@@ -141,31 +140,38 @@ def run_map(cfg: Table1Config, ratio_index: int, map_index: int) -> dict:
     return record
 
 
-def _work(args):
-    cfg, jobs = args
-    return [run_map(cfg, ri, mi) for ri, mi in jobs]
+#: Maps per job when Table 1 is split between workers.
+CHUNK = 50
+
+
+def table1_jobs(cfg: Table1Config, chunk: int = CHUNK) -> list:
+    """Table 1 as jobs of at most ``chunk`` maps of one ratio, in ratio then map order."""
+    from tnapf_sim.config_tree import to_data
+    from tnapf_sim.experiments.campaign import Job, table1_params
+
+    data = to_data(cfg)
+    return [
+        Job("table1", table1_params(data, ri, first, min(first + chunk, cfg.maps)))
+        for ri in range(len(cfg.ratios))
+        for first in range(0, cfg.maps, chunk)
+    ]
 
 
 def run_table1(cfg: Table1Config, progress: Callable[[int], None] | None = None) -> list[dict]:
-    """All records, ordered by ratio then map index."""
-    jobs = [(ri, mi) for ri in range(len(cfg.ratios)) for mi in range(cfg.maps)]
-    # Compile (or load the cached kernels) once before forking so workers start warm.
-    run_map(Table1Config(maps=1, size=4, ratios=(0.0,), repeats=1, workers=1), 0, 0)
-    chunk = 50
-    chunks = [jobs[i : i + chunk] for i in range(0, len(jobs), chunk)]
-    records: list[dict] = []
-    if cfg.workers == 1 or len(chunks) == 1:
-        for c in chunks:
-            records.extend(_work((cfg, c)))
-            if progress:
-                progress(len(c))
-    else:
-        with mp.get_context("fork").Pool(cfg.workers) as pool:
-            for part in pool.imap(_work, [(cfg, c) for c in chunks]):
-                records.extend(part)
-                if progress:
-                    progress(len(part))
-    return records
+    """All records, ordered by ratio then map index; ``cfg.workers`` > 1 runs the chunks on an
+    embedded Dask cluster (the maps do not depend on which worker draws them)."""
+    from tnapf_sim.sweep.runner import run_jobs
+
+    jobs = table1_jobs(cfg)
+
+    def arrived(record, _outcome):
+        if progress is not None and record["status"] == "done":
+            progress(len(record["result"]["records"]))
+
+    outcome = run_jobs(
+        jobs, workers=cfg.workers, inline=cfg.workers == 1 or len(jobs) == 1, on_record=arrived
+    )
+    return [rec for result in outcome.results(jobs) for rec in result["records"]]
 
 
 def _pct(base: float, new: float) -> float:

@@ -1,0 +1,163 @@
+"""``tnapf-sim sweep``: a study of many runs from a spec, on this machine or a Dask cluster."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+from tnapf_sim.cli.common import Progress, guarded, interactive, parser, say
+from tnapf_sim.errors import TnapfError
+
+DESCRIPTION = """\
+Run every job of a study spec (worlds x planners x planner options x seeds, or Table 1's maps in
+chunks) on an embedded Dask cluster of --workers processes, or on a cluster started with
+`dask scheduler` / `dask worker` (--scheduler). Results go to DIR/results.parquet (one row per run
+and planner) and DIR/summary.json as jobs finish; rerunning the same spec into the same DIR runs
+only the jobs that are missing. See docs/sweeps.md.
+"""
+
+
+def build_parser(prog: str = "tnapf-sim sweep") -> argparse.ArgumentParser:
+    ap = parser(prog, DESCRIPTION)
+    ap.add_argument("spec", type=Path, nargs="?", help="the study's spec (YAML)")
+    ap.add_argument("--out", type=Path, help="the study's folder (resumed when it holds the same spec)")
+    ap.add_argument(
+        "--workers", type=int, default=os.cpu_count() or 1, help="worker processes of the embedded cluster"
+    )
+    ap.add_argument("--scheduler", help="a Dask scheduler's address, e.g. tcp://10.0.0.5:8786")
+    ap.add_argument("--retries", type=int, default=2, help="resubmissions of a job whose worker died")
+    ap.add_argument(
+        "--report", type=Path, metavar="DIR", help="print the summary of a study's folder and stop"
+    )
+    return ap
+
+
+def main(argv: list[str] | None = None, prog: str = "tnapf-sim sweep") -> int:
+    args = build_parser(prog).parse_args(argv)
+    return guarded("sweep", lambda: _main(args))
+
+
+class _JobProgress:
+    """Jobs done of the total with rate and time left: a bar in a terminal, else a plain line at
+    most every 10 s (and at the end)."""
+
+    def __init__(self, total: int) -> None:
+        self.total = total
+        self.seen = 0
+        self.t0 = time.monotonic()
+        self.last = self.t0
+        self.plain = not interactive()
+        self.bar = Progress("sweep", unit="job", bar=not self.plain)
+        if not self.plain:
+            self.bar.stage("jobs", total=total)
+
+    def __call__(self, record, outcome) -> None:
+        self.seen += 1
+        self.bar.advance(1)
+        now = time.monotonic()
+        if self.plain and (now - self.last >= 10.0 or self.seen == self.total):
+            self.last = now
+            ran = outcome.done + outcome.failed
+            rate = ran / (now - self.t0) if now > self.t0 else 0.0
+            left = (self.total - self.seen) / rate if rate > 0 else 0.0
+            text = (
+                f"{self.seen}/{self.total} jobs ({outcome.failed} failed, {outcome.skipped} skipped), "
+                f"{rate:.2f} jobs/s"
+            )
+            if rate > 0 and self.seen < self.total:
+                text += f", about {left:.0f} s left"
+            say("sweep", text)
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _report(folder: Path) -> int:
+    from tnapf_sim.experiments.campaign import format_summary_table
+
+    path = folder / "summary.json"
+    try:
+        summary = json.loads(path.read_text())
+        kind, jobs, groups = summary["experiment"], summary["jobs"], summary["groups"]
+    except FileNotFoundError:
+        raise TnapfError(f"--report {folder}: no summary.json (is it a sweep's --out folder?)") from None
+    except (OSError, json.JSONDecodeError, KeyError, TypeError) as exc:
+        raise TnapfError(f"{path}: not a sweep summary ({exc})") from None
+    print(format_summary_table(kind, groups))
+    print(
+        f"{jobs['total']} jobs: {jobs['done']} done, {jobs['failed']} failed, {jobs['skipped']} skipped "
+        f"(done by an earlier invocation), {jobs['retried']} resubmitted after a worker died"
+    )
+    return 1 if jobs["failed"] else 0
+
+
+def _main(args) -> int:
+    try:
+        if args.report is not None:
+            if args.spec is not None:
+                raise TnapfError("--report DIR prints a finished study; give no spec with it")
+            return _report(args.report)
+        if args.spec is None or args.out is None:
+            raise TnapfError("a spec and --out DIR are required (or --report DIR)")
+        if args.workers < 1:
+            raise TnapfError(f"--workers must be at least 1, got {args.workers}")
+        if args.retries < 0:
+            raise TnapfError(f"--retries must be at least 0, got {args.retries}")
+        if args.out.exists() and not args.out.is_dir():
+            raise TnapfError(f"--out {args.out}: exists and is not a folder")
+        from tnapf_sim.sweep.runner import run_jobs
+        from tnapf_sim.sweep.spec import load_spec
+        from tnapf_sim.sweep.store import ResultStore
+
+        spec = load_spec(args.spec)
+        store = ResultStore(args.out, spec.experiment, spec.data)
+        store.open()
+    except (TnapfError, ValueError) as exc:
+        print(f"sweep: error: {exc}", file=sys.stderr)
+        return 2
+    where = args.scheduler or f"an embedded cluster of {args.workers} worker(s)"
+    say("sweep", f"{len(spec.jobs)} jobs of {args.spec} on {where}; results in {args.out}")
+    progress = _JobProgress(len(spec.jobs))
+    outcome = None
+    try:
+        outcome = run_jobs(
+            spec.jobs,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            inline=False,
+            retries=args.retries,
+            store=store,
+            on_record=progress,
+        )
+    finally:
+        progress.close()
+        # also when interrupted: the table and summary then hold every job finished so far
+        if outcome is None:
+            records = {j.key: r for j in spec.jobs if (r := store.finished(j.key)) is not None}
+            counts = {"done": len(records), "failed": 0, "skipped": 0, "retried": 0}
+        else:
+            records, counts = outcome.records, outcome.counts()
+        summary = store.finish(spec.jobs, records, counts)
+    if outcome.skipped:
+        say("sweep", f"skipped {outcome.skipped} job(s) finished by an earlier run into {args.out}")
+    from tnapf_sim.experiments.campaign import format_summary_table
+
+    print(format_summary_table(spec.experiment, summary["groups"]))
+    jobs = summary["jobs"]
+    print(
+        f"{jobs['total']} jobs: {jobs['done']} done, {jobs['failed']} failed, {jobs['skipped']} skipped "
+        f"(done by an earlier invocation), {jobs['retried']} resubmitted after a worker died; "
+        f"wrote {args.out}/results.parquet, summary.json"
+    )
+    for record in outcome.records.values():
+        if record["status"] != "done":
+            print(f"sweep: job {record['key']} failed: {record['error']}", file=sys.stderr)
+    return 1 if jobs["failed"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,240 @@
+"""Running many jobs: in this process, on an embedded Dask ``LocalCluster``, or on a Dask cluster
+by address. Every way of running many jobs in the project (``sweep``, ``run --seeds``,
+``table1 --workers``) comes through :func:`run_jobs`.
+
+What the engine guarantees, and how:
+
+- A job's result depends on the job alone (its parameters hold every seed), so it is the same on
+  any worker and with any number of them.
+- A job that raises is a *failed* record with its error text; the others go on.
+- A job whose worker dies is submitted again, up to ``retries`` times; after that it is a failed
+  record saying so. On the embedded cluster the scheduler's own retry allowance is set to 0 so
+  that every death is counted here (a cluster started by ``dask scheduler`` keeps its own
+  ``distributed.scheduler.allowed-failures``, 3 by default, on top).
+- With a :class:`~tnapf_sim.sweep.store.ResultStore`, each record is written the moment it
+  arrives and jobs finished earlier are skipped, so an interrupted study loses at most the jobs in
+  flight.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from tnapf_sim.experiments.campaign import Job, run_job
+from tnapf_sim.sweep.store import ResultStore
+
+
+@dataclass
+class SweepOutcome:
+    """The records of every job (by key, in job order) and what became of the jobs.
+
+    ``skipped`` jobs were finished by an earlier invocation into the same store; ``retried``
+    counts resubmissions after a worker died.
+    """
+
+    records: dict[str, dict[str, Any]] = field(default_factory=dict)
+    done: int = 0
+    failed: int = 0
+    skipped: int = 0
+    retried: int = 0
+
+    def counts(self) -> dict[str, int]:
+        return {"done": self.done, "failed": self.failed, "skipped": self.skipped, "retried": self.retried}
+
+    def results(self, jobs: Sequence[Job]) -> list[dict[str, Any]]:
+        """The results of ``jobs`` in their order (with their ``figure`` arrays, where asked for).
+
+        Raises:
+            JobFailedError: a job failed (its key and error text).
+        """
+        out = []
+        for job in jobs:
+            record = self.records[job.key]
+            if record["status"] != "done":
+                raise JobFailedError(f"job {job.key} failed: {record['error']}")
+            figure = {"figure": record["figure"]} if "figure" in record else {}
+            out.append({**record["result"], **figure})
+        return out
+
+
+class JobFailedError(RuntimeError):
+    """A job whose result was needed did not finish."""
+
+
+def _interrupt_behind(exc: BaseException) -> bool:
+    """Whether Ctrl-C is behind ``exc`` (one arriving in compiled code surfaces as SystemError)."""
+    for _ in range(8):
+        if exc is None:
+            return False
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
+def execute(job: Job, raise_errors: bool = False, **hooks: Any) -> dict[str, Any]:
+    """Run one job and return its record; an exception becomes a failed record with its text
+    (or, with ``raise_errors``, goes on up)."""
+    t0 = time.perf_counter()
+    record: dict[str, Any] = {"key": job.key, "kind": job.kind, "params": job.params}
+    try:
+        result = run_job(job, **hooks)
+    except Exception as exc:
+        if raise_errors or _interrupt_behind(exc):
+            raise
+        record.update(status="failed", error=f"{type(exc).__name__}: {exc}", result=None)
+    else:
+        figure = result.pop("figure", None)
+        record.update(status="done", error=None, result=result)
+        if figure is not None:
+            record["figure"] = figure
+    record["job_seconds"] = time.perf_counter() - t0
+    return record
+
+
+def execute_on_worker(job: Job, **hooks: Any) -> dict[str, Any]:
+    """:func:`execute` on a Dask worker: one compiled thread per worker process, as the worker
+    has one task thread (numba's parallel loops give the same results on any thread count)."""
+    import numba
+
+    numba.set_num_threads(1)
+    return execute(job, **hooks)
+
+
+def local_cluster(workers: int):
+    """An embedded LocalCluster: ``workers`` processes of one thread, no dashboard, and no retry
+    allowance of its own (deaths are counted by :func:`run_jobs`)."""
+    import dask
+    from dask.distributed import LocalCluster
+
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        return LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",  # a free port: no clash with another cluster
+            silence_logs=logging.ERROR,
+        )
+
+
+def run_jobs(
+    jobs: Sequence[Job],
+    *,
+    workers: int = 1,
+    scheduler: str | None = None,
+    client: Any = None,
+    inline: bool | None = None,
+    retries: int = 2,
+    store: ResultStore | None = None,
+    on_record: Callable[[dict[str, Any], SweepOutcome], None] | None = None,
+    hooks: dict[str, dict[str, Any]] | None = None,
+    raise_errors: bool = False,
+) -> SweepOutcome:
+    """Run every job once and return their records.
+
+    Args:
+        workers: worker processes of the embedded cluster.
+        scheduler: a Dask scheduler's address (``tcp://host:8786``) to run on instead.
+        client: a ``dask.distributed.Client`` to run on (tests, notebooks); it is not closed.
+        inline: run in this process, one job after another. By default jobs run inline when one
+            worker and no scheduler or client is asked for.
+        retries: how many times a job whose worker died is submitted again.
+        store: where records are written as they arrive and earlier ones are found.
+        on_record: called with each record as it arrives (finished, failed or skipped).
+        hooks: per job key, keyword arguments for its job function; ``recorder`` and
+            ``progress`` only work inline, ``figure`` anywhere.
+        raise_errors: inline, let a job's exception end the call (a command that runs a few
+            jobs of its own reports the error as it is); on a cluster failures stay records.
+    """
+    if retries < 0:
+        raise ValueError(f"--retries must be >= 0, got {retries}")
+    if workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {workers}")
+    hooks = hooks or {}
+    outcome = SweepOutcome()
+    unique = list({job.key: job for job in jobs}.values())
+    pending = []
+    for job in unique:
+        earlier = store.finished(job.key) if store is not None else None
+        if earlier is None:
+            pending.append(job)
+            continue
+        outcome.records[job.key] = earlier
+        outcome.skipped += 1
+        if on_record is not None:
+            on_record(earlier, outcome)
+
+    def arrive(record: dict[str, Any]) -> None:
+        outcome.records[record["key"]] = record
+        if record["status"] == "done":
+            outcome.done += 1
+        else:
+            outcome.failed += 1
+        if store is not None:
+            store.put(record)
+        if on_record is not None:
+            on_record(record, outcome)
+
+    if inline is None:
+        inline = workers == 1 and scheduler is None and client is None
+    if inline:
+        for job in pending:
+            arrive(execute(job, raise_errors=raise_errors, **hooks.get(job.key, {})))
+    elif pending:
+        _run_on_dask(pending, workers, scheduler, client, retries, hooks, arrive, outcome)
+    outcome.records = {job.key: outcome.records[job.key] for job in unique if job.key in outcome.records}
+    return outcome
+
+
+def _run_on_dask(pending, workers, scheduler, client, retries, hooks, arrive, outcome) -> None:
+    from dask.distributed import Client, as_completed
+    from distributed.scheduler import KilledWorker
+
+    cluster = None
+    own_client = client is None
+    if own_client:
+        if scheduler is not None:
+            client = Client(scheduler, timeout="30s")
+        else:
+            cluster = local_cluster(workers)
+            client = Client(cluster)
+    try:
+        futures = {}
+        for job in pending:
+            future = client.submit(
+                execute_on_worker, job, key=f"{job.key}-0", pure=False, **hooks.get(job.key, {})
+            )
+            futures[future] = (job, 0)
+        flow = as_completed(list(futures))
+        for future in flow:
+            job, attempt = futures.pop(future)
+            if future.status == "finished":
+                arrive(future.result())
+            else:
+                exc = future.exception()
+                if isinstance(exc, KilledWorker) and attempt < retries:
+                    outcome.retried += 1
+                    again = client.submit(
+                        execute_on_worker, job, key=f"{job.key}-{attempt + 1}", pure=False,
+                        **hooks.get(job.key, {}),
+                    )  # fmt: skip
+                    futures[again] = (job, attempt + 1)
+                    flow.add(again)
+                else:
+                    why = (
+                        f"its worker died {attempt + 1} time(s) ({exc})"
+                        if isinstance(exc, KilledWorker)
+                        else f"{type(exc).__name__}: {exc}"
+                    )
+                    arrive({"key": job.key, "kind": job.kind, "params": job.params, "status": "failed",
+                            "error": why, "result": None, "job_seconds": None})  # fmt: skip
+            future.release()
+    finally:
+        if own_client:
+            client.close()
+            if cluster is not None:
+                cluster.close()

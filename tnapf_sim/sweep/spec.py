@@ -1,0 +1,186 @@
+"""A study's specification (strict YAML, read like the world files) and the jobs it expands to.
+
+```yaml
+experiment: navigation            # or: table1
+worlds: [corridor, office]        # names or paths
+planners: [astar, tnapf]
+seeds: {start: 0, count: 20}
+planner_options:                  # lists expand as a grid
+  tnapf: {heuristic: [manhattan, octile]}
+config: {}                        # run-configuration overrides: navigation, sim, slam, map
+faults: {}                        # fault settings; lists expand likewise
+```
+
+For ``experiment: table1`` the keys are Table 1's options (``ratios``, ``maps``, ``size``,
+``generator``, ``blob_size``, ``resolution``, ``seed``, ``repeats``, ``tnapf_options``, whose
+lists expand as a grid) and ``chunk``, the maps per job.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tnapf_sim.config_tree import ConfigError, build
+from tnapf_sim.errors import InputFileError
+from tnapf_sim.experiments.campaign import Job, navigation_config, navigation_params, table1_params
+from tnapf_sim.yaml_reader import Node, load_yaml
+
+NAVIGATION_KEYS = ("experiment", "worlds", "planners", "seeds", "planner_options", "config", "faults")
+TABLE1_KEYS = (
+    "experiment", "ratios", "maps", "size", "generator", "blob_size", "resolution", "seed", "repeats",
+    "tnapf_options", "chunk",
+)  # fmt: skip
+#: Run-configuration keys a navigation spec sets with its own keys, not under ``config``.
+_OWN_KEYS = {"world", "seed", "seeds", "planners", "planner_options"}
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A parsed study: its experiment kind, the data as read (written to ``spec.yaml``) and its
+    jobs in a fixed order."""
+
+    experiment: str
+    data: dict[str, Any]
+    jobs: tuple[Job, ...]
+    source: str = ""
+
+
+def _grid(node: Node | None) -> list[dict[str, Any]]:
+    """The combinations of a mapping whose list values expand as a grid (``{}`` gives one)."""
+    if node is None:
+        return [{}]
+    items = node.as_mapping(node.value.keys() if isinstance(node.value, dict) else ())
+    names = list(items)
+    choices = []
+    for name in names:
+        value = items[name].value
+        if isinstance(value, list):
+            if not value:
+                raise items[name].expected("a value or a non-empty list of values")
+            choices.append(value)
+        else:
+            choices.append([value])
+    return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*choices)]
+
+
+def _names(node: Node) -> list[str]:
+    return [n.as_str() for n in node.as_list(min_length=1)]
+
+
+def _navigation(root: dict[str, Node], source: str) -> list[Job]:
+    from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
+
+    worlds = _names(root["worlds"]) if "worlds" in root else ["corridor"]
+    planners = _names(root["planners"]) if "planners" in root else list(DEFAULT_PLANNERS)
+    start, count = 0, 1
+    if "seeds" in root:
+        seeds = root["seeds"].as_mapping(("start", "count"), required=("count",))
+        start = seeds["start"].as_int(minimum=0) if "start" in seeds else 0
+        count = seeds["count"].as_int(minimum=1)
+    per_planner: list[list[tuple[str, dict[str, Any]]]] = []
+    if "planner_options" in root:
+        options = root["planner_options"].as_mapping(planners)
+        per_planner = [[(name, combo) for combo in _grid(node)] for name, node in options.items()]
+    option_sets = [dict(combo) for combo in itertools.product(*per_planner)]
+    config: dict[str, Any] = {}
+    if "config" in root:
+        node = root["config"]
+        if not isinstance(node.value, dict):
+            raise node.expected("a mapping of run-configuration settings")
+        own = sorted(_OWN_KEYS & set(node.value))
+        if own:
+            raise node.error(f"{own[0]!r} is set by the spec's own keys (worlds, seeds, planners, ...)")
+        config = dict(node.value)
+    fault_sets = _grid(root.get("faults"))
+    jobs = []
+    for world in worlds:
+        for options in option_sets:
+            for faults in fault_sets:
+                for seed in range(start, start + count):
+                    jobs.append(
+                        Job("navigation", navigation_params(world, seed, planners, options, config, faults))
+                    )
+    _check_navigation(jobs, root, source)
+    return jobs
+
+
+def _check_navigation(jobs: list[Job], root: dict[str, Node], source: str) -> None:
+    """Every distinct configuration is checked here, before a worker starts: the run tree, the
+    planner names and options, the worlds."""
+    from tnapf_sim.planning import resolve_options
+    from tnapf_sim.world import resolve_world
+
+    seen = set()
+    for job in jobs:
+        p = job.params
+        marker = (p["world"], repr(p["planner_options"]), repr(p["faults"]))
+        if marker in seen:
+            continue
+        seen.add(marker)
+        if p["faults"]:
+            raise root["faults"].error("fault settings are not supported yet (no fault model is built in)")
+        try:
+            cfg = navigation_config(p)
+            for name in cfg.planners:
+                resolve_options(name, p["planner_options"].get(name, {}))
+            resolve_world(p["world"])
+        except (ConfigError, ValueError) as exc:
+            raise InputFileError(f"{source}: {exc}") from None
+
+
+def _table1(root: dict[str, Node], source: str) -> list[Job]:
+    from tnapf_sim.config_tree import to_data
+    from tnapf_sim.experiments.table1 import Table1Config
+    from tnapf_sim.planning import resolve_options
+
+    data: dict[str, Any] = {}
+    for key in ("maps", "size", "seed", "repeats"):
+        if key in root:
+            data[key] = root[key].as_int(minimum=0 if key == "seed" else 1)
+    for key in ("blob_size", "resolution"):
+        if key in root:
+            data[key] = root[key].as_float(positive=True)
+    if "generator" in root:
+        data["generator"] = root["generator"].as_str()
+    if "ratios" in root:
+        data["ratios"] = [n.as_float(minimum=0.0, maximum=0.99) for n in root["ratios"].as_list(min_length=1)]
+    chunk = root["chunk"].as_int(minimum=1) if "chunk" in root else 50
+    jobs = []
+    for options in _grid(root.get("tnapf_options")):
+        try:
+            resolve_options("tnapf", options)
+            cfg = build(Table1Config, {**data, "tnapf_options": options, "workers": 1}, "table1")
+        except (ConfigError, ValueError) as exc:
+            raise InputFileError(f"{source}: {exc}") from None
+        cfg_data = to_data(cfg)
+        for ratio_index in range(len(cfg.ratios)):
+            for first in range(0, cfg.maps, chunk):
+                jobs.append(
+                    Job("table1", table1_params(cfg_data, ratio_index, first, min(first + chunk, cfg.maps)))
+                )
+    return jobs
+
+
+def parse_spec(root: Node) -> SweepSpec:
+    """A SweepSpec from a parsed YAML document.
+
+    Raises:
+        InputFileError: one line naming the file, the key path and what was expected.
+    """
+    if not isinstance(root.value, dict):
+        raise root.expected("a mapping with an 'experiment' key")
+    experiment = Node(root.value.get("experiment"), root.source, "experiment")
+    if experiment.value is None:
+        raise root.error("missing required key 'experiment' (navigation or table1)")
+    kind = experiment.as_str(("navigation", "table1"))
+    keys = root.as_mapping(NAVIGATION_KEYS if kind == "navigation" else TABLE1_KEYS)
+    jobs = _navigation(keys, root.source) if kind == "navigation" else _table1(keys, root.source)
+    return SweepSpec(kind, dict(root.value), tuple(jobs), root.source)
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    """Read and check a study specification file (see the module's docstring)."""
+    return parse_spec(load_yaml(path))
