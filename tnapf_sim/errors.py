@@ -36,3 +36,15 @@ class UnknownPlannerError(PlanningError, KeyError):
 
 class UnknownOptionError(PlanningError, TypeError):
     """A planner was given an option it does not take, or a value it does not accept."""
+
+
+def caused_by_ctrl_c(exc: BaseException | None) -> bool:
+    """Whether Ctrl-C is behind ``exc``: a KeyboardInterrupt that arrives inside a compiled
+    (numba) function comes out as a SystemError whose context is the KeyboardInterrupt."""
+    for _ in range(8):
+        if exc is None:
+            return False
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False

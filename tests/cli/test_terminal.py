@@ -17,17 +17,29 @@ import pytest
 from tests.conftest import MOVINGAI
 
 
-def run_in_pty(args, timeout=180.0):
-    """Run ``python -m ARGS`` with stdin, stdout and stderr on a pseudo-terminal; (status, output)."""
+def run_in_pty(args, timeout=180.0, ctrl_c_after=None):
+    """Run ``python -m ARGS`` with stdin, stdout and stderr on a pseudo-terminal; (status, output).
+
+    With ``ctrl_c_after`` (bytes), type Ctrl-C once the output shows them: the pty is then the
+    child's controlling terminal, so the SIGINT reaches its whole process group, workers included,
+    as in a real terminal.
+    """
     master, slave = pty.openpty()
     # a terminal has a size (a bare pty is 0 x 0, and progress bars then draw nothing)
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 30, 100, 0, 0))
     env = {k: v for k, v in os.environ.items() if k != "CI"}
+
+    def controlling_terminal():
+        os.setsid()
+        fcntl.ioctl(0, termios.TIOCSCTTY, 0)
+
     proc = subprocess.Popen(
-        [sys.executable, "-m", *args], stdin=slave, stdout=slave, stderr=slave, env=env, close_fds=True
-    )
+        [sys.executable, "-m", *args], stdin=slave, stdout=slave, stderr=slave, env=env, close_fds=True,
+        preexec_fn=controlling_terminal if ctrl_c_after is not None else None,
+    )  # fmt: skip
     os.close(slave)
     chunks = []
+    typed = False
     deadline = time.monotonic() + timeout
     try:
         while time.monotonic() < deadline:
@@ -40,6 +52,9 @@ def run_in_pty(args, timeout=180.0):
                 if not data:
                     break
                 chunks.append(data)
+                if ctrl_c_after is not None and not typed and ctrl_c_after in b"".join(chunks):
+                    os.write(master, b"\x03")
+                    typed = True
             elif proc.poll() is not None:
                 break
         else:
@@ -101,3 +116,22 @@ def test_report_in_a_terminal(tmp_path):
     status, out = run_in_pty(["tnapf_sim.cli", "report", str(run_dir)], timeout=60)
     assert status == 0 and "Traceback" not in out, out
     assert "## Table 3" in (run_dir / "report.md").read_text()
+
+
+def test_sweep_in_a_terminal_shows_jobs_rate_and_time_left_and_ctrl_c_is_clean(tmp_path):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(
+        "experiment: navigation\nplanners: [tnapf]\nseeds: {count: 4}\n"
+        "config: {navigation: {planning_repeats: 1}}\n"
+    )
+    out = tmp_path / "out"
+    args = ["tnapf_sim.cli", "sweep", str(spec), "--out", str(out), "--workers", "2"]
+    status, text = run_in_pty(args, ctrl_c_after=b"1/4")
+    assert status == 130, text
+    assert "s/job" in text and "<" in text  # tqdm's rate and time left
+    # the workers got the Ctrl-C too, and none of them printed a traceback
+    assert "Traceback" not in text and "KeyboardInterrupt" not in text
+    assert "finished job(s) are kept" in text
+    status, text = run_in_pty(args)
+    assert status == 0 and "Traceback" not in text, text
+    assert "skipped (done by an earlier invocation)" in text

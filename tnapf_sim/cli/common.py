@@ -10,7 +10,7 @@ import tempfile
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-from tnapf_sim.errors import TnapfError
+from tnapf_sim.errors import TnapfError, caused_by_ctrl_c
 
 #: Exit status of a command ended by Ctrl-C (128 + SIGINT), as shells report it.
 INTERRUPTED = 130
@@ -90,22 +90,10 @@ def guarded(prog: str, main: Callable[[], int]) -> int:
     try:
         return main()
     except BaseException as exc:
-        if not _interrupted(exc):
+        if not caused_by_ctrl_c(exc):
             raise
         print(f"{prog}: interrupted; no output file is left half-written", file=sys.stderr)
         return INTERRUPTED
-
-
-def _interrupted(exc: BaseException | None) -> bool:
-    """Whether Ctrl-C is behind ``exc``: a KeyboardInterrupt that arrives inside a compiled
-    (numba) function comes out as a SystemError whose context is the KeyboardInterrupt."""
-    for _ in range(8):
-        if exc is None:
-            return False
-        if isinstance(exc, KeyboardInterrupt):
-            return True
-        exc = exc.__cause__ or exc.__context__
-    return False
 
 
 class Progress:

@@ -9,8 +9,8 @@ import sys
 import time
 from pathlib import Path
 
-from tnapf_sim.cli.common import Progress, guarded, interactive, parser, say
-from tnapf_sim.errors import TnapfError
+from tnapf_sim.cli.common import INTERRUPTED, Progress, guarded, interactive, parser, say
+from tnapf_sim.errors import TnapfError, caused_by_ctrl_c
 
 DESCRIPTION = """\
 Run every job of a study spec (worlds x planners x planner options x seeds, or Table 1's maps in
@@ -59,7 +59,7 @@ class _JobProgress:
         self.seen += 1
         self.bar.advance(1)
         now = time.monotonic()
-        if self.plain and (now - self.last >= 10.0 or self.seen == self.total):
+        if self.plain and (self.seen == 1 or now - self.last >= 10.0 or self.seen == self.total):
             self.last = now
             ran = outcome.done + outcome.failed
             rate = ran / (now - self.t0) if now > self.t0 else 0.0
@@ -133,6 +133,12 @@ def _main(args) -> int:
             store=store,
             on_record=progress,
         )
+    except BaseException as exc:
+        if not caused_by_ctrl_c(exc):
+            raise
+        interrupted = True
+    else:
+        interrupted = False
     finally:
         progress.close()
         # also when interrupted: the table and summary then hold every job finished so far
@@ -142,6 +148,13 @@ def _main(args) -> int:
         else:
             records, counts = outcome.records, outcome.counts()
         summary = store.finish(spec.jobs, records, counts)
+    if interrupted:
+        print(
+            f"sweep: interrupted; the {summary['jobs']['done']} finished job(s) are kept in {args.out} "
+            "(run the same command again to resume)",
+            file=sys.stderr,
+        )
+        return INTERRUPTED
     if outcome.skipped:
         say("sweep", f"skipped {outcome.skipped} job(s) finished by an earlier run into {args.out}")
     from tnapf_sim.experiments.campaign import format_summary_table

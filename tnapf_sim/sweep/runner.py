@@ -24,6 +24,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from tnapf_sim.errors import caused_by_ctrl_c
 from tnapf_sim.experiments.campaign import Job, run_job
 from tnapf_sim.sweep.store import ResultStore
 
@@ -65,17 +66,6 @@ class JobFailedError(RuntimeError):
     """A job whose result was needed did not finish."""
 
 
-def _interrupt_behind(exc: BaseException) -> bool:
-    """Whether Ctrl-C is behind ``exc`` (one arriving in compiled code surfaces as SystemError)."""
-    for _ in range(8):
-        if exc is None:
-            return False
-        if isinstance(exc, KeyboardInterrupt):
-            return True
-        exc = exc.__cause__ or exc.__context__
-    return False
-
-
 def execute(job: Job, raise_errors: bool = False, **hooks: Any) -> dict[str, Any]:
     """Run one job and return its record; an exception becomes a failed record with its text
     (or, with ``raise_errors``, goes on up)."""
@@ -84,7 +74,7 @@ def execute(job: Job, raise_errors: bool = False, **hooks: Any) -> dict[str, Any
     try:
         result = run_job(job, **hooks)
     except Exception as exc:
-        if raise_errors or _interrupt_behind(exc):
+        if raise_errors or caused_by_ctrl_c(exc):
             raise
         record.update(status="failed", error=f"{type(exc).__name__}: {exc}", result=None)
     else:
@@ -103,6 +93,23 @@ def execute_on_worker(job: Job, **hooks: Any) -> dict[str, Any]:
 
     numba.set_num_threads(1)
     return execute(job, **hooks)
+
+
+def _ignore_ctrl_c() -> None:
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _ctrl_c_ignored():
+    """A worker plugin: Dask runs its ``setup`` on every worker, also on one restarted after a death."""
+    from distributed import WorkerPlugin
+
+    class CtrlCIgnored(WorkerPlugin):
+        def setup(self, worker) -> None:
+            _ignore_ctrl_c()
+
+    return CtrlCIgnored()
 
 
 def local_cluster(workers: int):
@@ -202,6 +209,9 @@ def _run_on_dask(pending, workers, scheduler, client, retries, hooks, arrive, ou
         else:
             cluster = local_cluster(workers)
             client = Client(cluster)
+            # Ctrl-C in a terminal reaches the whole process group: the embedded workers leave the
+            # shutdown to this process instead of each printing a traceback
+            client.register_plugin(_ctrl_c_ignored(), name="tnapf-sim-ctrl-c")
     try:
         futures = {}
         for job in pending:

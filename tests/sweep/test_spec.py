@@ -1,0 +1,120 @@
+"""Study specs: strict reading with key paths, the grid expansion, and content-derived job keys."""
+
+from __future__ import annotations
+
+import textwrap
+
+import pytest
+
+from tnapf_sim.errors import InputFileError
+from tnapf_sim.sweep.spec import load_spec
+
+
+def write(tmp_path, text: str):
+    path = tmp_path / "spec.yaml"
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+NAVIGATION = """\
+    experiment: navigation
+    worlds: [corridor, office]
+    planners: [astar, tnapf]
+    seeds: {start: 5, count: 3}
+    planner_options:
+      tnapf: {heuristic: [manhattan, octile], switch_margin: 1}
+    config: {navigation: {planning_repeats: 1}}
+    faults: {}
+"""
+
+
+def test_lists_expand_as_a_grid_in_a_fixed_order(tmp_path):
+    spec = load_spec(write(tmp_path, NAVIGATION))
+    assert spec.experiment == "navigation"
+    assert len(spec.jobs) == 2 * 2 * 3  # worlds x heuristics x seeds
+    coords = [
+        (j.params["world"], j.params["planner_options"]["tnapf"]["heuristic"], j.params["seed"])
+        for j in spec.jobs
+    ]
+    assert coords[:4] == [
+        ("corridor", "manhattan", 5), ("corridor", "manhattan", 6), ("corridor", "manhattan", 7),
+        ("corridor", "octile", 5),
+    ]  # fmt: skip
+    assert all(j.params["planner_options"]["tnapf"]["switch_margin"] == 1 for j in spec.jobs)
+    assert all(j.params["config"] == {"navigation": {"planning_repeats": 1}} for j in spec.jobs)
+    assert len({j.key for j in spec.jobs}) == len(spec.jobs)
+
+
+def test_keys_follow_from_content_alone(tmp_path):
+    a = load_spec(write(tmp_path, NAVIGATION))
+    # the same jobs written in another order of keys and another layout have the same keys
+    b = load_spec(
+        write(
+            tmp_path,
+            """\
+            planners: [astar, tnapf]
+            experiment: navigation
+            seeds: {count: 3, start: 5}
+            worlds: [corridor, office]
+            config:
+              navigation:
+                planning_repeats: 1
+            planner_options: {tnapf: {switch_margin: 1, heuristic: [manhattan, octile]}}
+            """,
+        )
+    )
+    assert [j.key for j in a.jobs] == [j.key for j in b.jobs]
+    c = load_spec(write(tmp_path, NAVIGATION.replace("start: 5", "start: 6")))
+    assert set(j.key for j in a.jobs) & set(j.key for j in c.jobs)  # seeds 6 and 7 are shared
+    assert set(j.key for j in a.jobs) != set(j.key for j in c.jobs)
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (("worlds:", "world:"), "spec.yaml: world: unknown key 'world'; did you mean 'worlds'?"),
+        (("planner_options:", "planner_option:"), "did you mean 'planner_options'?"),
+        (
+            ("tnapf: {heuristic", "tnapfx: {heuristic"),
+            "planner_options.tnapfx: unknown key 'tnapfx'; did you mean 'tnapf'?",
+        ),
+        (("manhattan, octile", "manhattan, euclid"), "heuristic"),
+        (("count: 3", "count: 0"), "seeds.count: expected an integer >= 1, got 0"),
+        (
+            ("faults: {}", "faults: {lidar_dropout: [0.0, 0.1]}"),
+            "faults: fault settings are not supported yet",
+        ),
+        (("config: {navigation", "config: {seed: 3, navigation"), "'seed' is set by the spec's own keys"),
+        (("planning_repeats: 1", "planning_repeat: 1"), "config.navigation.planning_repeat: unknown key"),
+        (("office", "nowhere"), "nowhere"),
+        (("experiment: navigation", "experiment: navigate"), "did you mean 'navigation'?"),
+    ],
+)
+def test_a_bad_spec_is_one_line_naming_the_file_and_key(tmp_path, change, message):
+    path = write(tmp_path, NAVIGATION.replace(*change))
+    with pytest.raises(InputFileError) as err:
+        load_spec(path)
+    text = str(err.value)
+    assert "\n" not in text and str(path) in text
+    assert message.replace("spec.yaml: ", "") in text
+
+
+def test_table1_splits_each_ratio_into_chunks(tmp_path):
+    spec = load_spec(
+        write(
+            tmp_path,
+            """\
+            experiment: table1
+            maps: 120
+            chunk: 50
+            ratios: [0.15, 0.35]
+            repeats: 1
+            tnapf_options: {heuristic: [manhattan, octile]}
+            """,
+        )
+    )
+    assert len(spec.jobs) == 2 * 2 * 3  # variants x ratios x chunks of 50, 50, 20
+    spans = [tuple(j.params["maps"]) for j in spec.jobs[:3]]
+    assert spans == [(0, 50), (50, 100), (100, 120)]
+    assert {j.params["table1"]["tnapf_options"]["heuristic"] for j in spec.jobs} == {"manhattan", "octile"}
+    assert all("workers" not in j.params["table1"] for j in spec.jobs)  # it changes no figure
