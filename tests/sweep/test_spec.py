@@ -118,3 +118,10 @@ def test_table1_splits_each_ratio_into_chunks(tmp_path):
     assert spans == [(0, 50), (50, 100), (100, 120)]
     assert {j.params["table1"]["tnapf_options"]["heuristic"] for j in spec.jobs} == {"manhattan", "octile"}
     assert all("workers" not in j.params["table1"] for j in spec.jobs)  # it changes no figure
+
+
+@pytest.mark.parametrize("name, jobs", [("corridor_heuristics.yaml", 80), ("table1_ablation.yaml", 600)])
+def test_the_example_studies_in_the_docs_are_valid(name, jobs):
+    from tests.conftest import ROOT
+
+    assert len(load_spec(ROOT / "docs" / "studies" / name).jobs) == jobs
