@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from tnapf_sim.atomic import write_files
 from tnapf_sim.cli.common import Progress, add_out, check_out, guarded, parser
@@ -33,7 +34,7 @@ OUT/quality.json (map and trajectory quality against the world's ground truth), 
 
 Exit status: 0 on success, 2 for bad input, 130 when interrupted."""
 
-PRODUCES = ("map.yaml", "map.pgm", "quality.json")
+PRODUCES = ("map.yaml", "map.pgm", "quality.json", "trajectories")
 
 
 def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.ArgumentParser:
@@ -57,6 +58,13 @@ def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.Argument
     )
     ap.add_argument("--odometry-noise", type=float, default=1.0, help="scale the simulated odometry errors")
     ap.add_argument("--gui", action="store_true", help="show the PyBullet window")
+    ap.add_argument(
+        "--log",
+        type=Path,
+        default=None,
+        help="also write the drive as an MCAP file of ROS 2 messages (scans, odometry, tf, map; "
+        "see docs/logs.md)",
+    )
     return ap
 
 
@@ -67,8 +75,11 @@ def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.mapping
 
 def _main(args) -> int:
     progress = None
+    log = None
     try:
         check_out(args.out, PRODUCES, args.overwrite)
+        if args.log is not None:
+            check_out(args.log.parent, (args.log.name,), args.overwrite)
         from tnapf_sim.nav.mapping_run import run_mapping
         from tnapf_sim.sim import OdometryConfig, SimConfig
         from tnapf_sim.slam import GmappingConfig
@@ -84,28 +95,42 @@ def _main(args) -> int:
         )
         slam_config = GmappingConfig().with_overrides(dict(args.param))
         sim_config = SimConfig(odometry=odometry, gui=args.gui)
+        if args.log is not None:
+            from tnapf_sim.logs.mcap_log import McapRunLog
+
+            log = McapRunLog(args.log, sim_config.lidar.rate_hz)
         progress = Progress("mapping")
         progress.stage(f"mapping {world.name} (seed {args.seed})")
+
+        def on_step(step):
+            progress.tick(step.time)
+            if log is not None:
+                log.on_mapping_step(step)
+
         result = run_mapping(
-            world,
-            seed=args.seed,
-            sim_config=sim_config,
-            slam_config=slam_config,
-            on_step=lambda step: progress.tick(step.time),
+            world, seed=args.seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step
         )
         from tnapf_sim.grid.rosmap import map_files
+        from tnapf_sim.logs.tum import trajectory_files
 
         q = result.quality
         report = mapping_report(world, args.seed, result, slam_config, args.odometry_noise)
         files = map_files(result.grid, args.out / "map.yaml")
         files[args.out / "quality.json"] = (json.dumps(report, indent=2) + "\n").encode()
+        files.update(trajectory_files(args.out / "trajectories", mapping=result))
         write_files(files)
+        if log is not None:
+            log.end_mapping(result)
+            log.close()
+            log = None
     except (TnapfError, ValueError) as exc:
         print(f"mapping: error: {exc}", file=sys.stderr)
         return 2
     finally:
         if progress is not None:
             progress.close()
+        if log is not None:  # a run that failed leaves no log
+            log.abort()
 
     def num(value, spec: str, scale: float = 1.0) -> str:
         # a route that moves too little for any filter update leaves some figures undefined
@@ -119,7 +144,8 @@ def _main(args) -> int:
         f"error {num(q['mean_obstacle_error_m'], '.1f', 100)} cm\n"
         f"trajectory ATE {num(q['ate_m'], '.1f', 100)} cm "
         f"(raw odometry {num(q['odometry_ate_m'], '.1f', 100)} cm)\n"
-        f"wrote {args.out}/map.yaml, map.pgm, quality.json"
+        f"wrote {args.out}/map.yaml, map.pgm, quality.json, trajectories/"
+        + (f", {args.log}" if args.log is not None else "")
     )
     if not result.finished:
         print("warning: the operator did not reach the end of the mapping route", file=sys.stderr)

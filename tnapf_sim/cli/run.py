@@ -42,13 +42,14 @@ The paper's Table 3 in simulation: map a world with gmapping-lite (or load a ROS
 plan with each planner on the 0.1 m cost grid, drive each path with pure pursuit while localising
 on the map, and print a table laid out like the paper's Table 3 with the paper's figures beside
 ours. Writes OUT/metrics.json, OUT/paths.png (the map with every path, like the paper's
-Figure 16) and OUT/mapping.png, all or nothing.
+Figure 16), OUT/mapping.png, the built map (OUT/map.yaml, map.pgm) and the trajectories as TUM
+files (OUT/trajectories/), all or nothing.
 
 Exit status: 0 when every drive reached its goal, 1 when one did not, 2 for bad input, 130 when
 interrupted."""
 
 #: What a run writes into --out (checked before any work, see --overwrite).
-PRODUCES = ("metrics.json", "paths.png", "mapping.png")
+PRODUCES = ("metrics.json", "paths.png", "mapping.png", "map.yaml", "map.pgm", "trajectories")
 
 
 def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentParser:
@@ -120,6 +121,13 @@ def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentPars
         default=None,
         help="record the drives (of the first seed) to a .mp4 or .gif, headless",
     )
+    ap.add_argument(
+        "--log",
+        type=Path,
+        default=None,
+        help="also write the (first seed's) run as an MCAP file of ROS 2 messages: scans, odometry, tf, "
+        "ground truth, map, costmap, plans, commands (see docs/logs.md)",
+    )
     ap.add_argument("--fps", type=int, default=10, help="video frames per simulated second")
     ap.add_argument("--frame-size", default="640x320", help="video frame WIDTHxHEIGHT, multiples of 16")
     return ap
@@ -188,7 +196,7 @@ def run_config(args):
     return replace(cfg, **changes, navigation=nav, sim=sim, planner_options=options)
 
 
-def _run_seeds(cfg, workers: int, recorder, progress) -> list[dict]:
+def _run_seeds(cfg, workers: int, recorder, progress, log=None) -> list[dict]:
     """Every seed's run as a job of the sweep runner: in this process with one worker (the first
     seed then feeds the video), on an embedded Dask cluster with more. Each result holds the
     run's metrics; the first also the arrays of its figures."""
@@ -208,7 +216,7 @@ def _run_seeds(cfg, workers: int, recorder, progress) -> list[dict]:
     ]
     inline = workers == 1
     hooks = {job.key: {"progress": progress} if inline else {} for job in jobs}
-    hooks[jobs[0].key] = {**hooks[jobs[0].key], "figure": True, "recorder": recorder}
+    hooks[jobs[0].key] = {**hooks[jobs[0].key], "figure": True, "recorder": recorder, "log": log}
 
     def arrived(record, _outcome):
         if cfg.seeds == 1 or record["status"] != "done":
@@ -234,19 +242,23 @@ def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.run") -
 
 def _main(args) -> int:
     recorder = None
+    log = None
     progress = None
     try:
         _check_numbers(args)
         check_out(args.out, PRODUCES, args.overwrite)
         if args.record is not None:
             check_out(args.record.parent, (args.record.name,), args.overwrite)
+        if args.log is not None:
+            check_out(args.log.parent, (args.log.name,), args.overwrite)
         from tnapf_sim.config_tree import to_data
         from tnapf_sim.experiments.table3 import format_run, format_summary, summarize_runs
         from tnapf_sim.world import load_world, resolve_world
 
         cfg = run_config(args)
-        if args.workers > 1 and args.record is not None:
-            raise ValueError("--record watches the drives live in this process; use it with --workers 1")
+        for flag, value in (("--record", args.record), ("--log", args.log)):
+            if args.workers > 1 and value is not None:
+                raise ValueError(f"{flag} watches the run live in this process; use it with --workers 1")
         if args.workers > 1 and cfg.sim.gui:
             raise ValueError("--gui shows the drives of this process; use it with --workers 1")
         world = load_world(resolve_world(cfg.world))  # a bad world or map ends here, before any job
@@ -258,8 +270,12 @@ def _main(args) -> int:
             from tnapf_sim.viz.recorder import RunRecorder
 
             recorder = RunRecorder(args.record, args.fps, _frame_size(args.frame_size), cfg.sim.control_hz)
+        if args.log is not None:
+            from tnapf_sim.logs.mcap_log import McapRunLog
+
+            log = McapRunLog(args.log, cfg.sim.lidar.rate_hz)
         progress = Progress("run")
-        results = _run_seeds(cfg, args.workers, recorder, progress)
+        results = _run_seeds(cfg, args.workers, recorder, progress, log)
         runs = [r["metrics"] for r in results]
         figure = results[0]["figure"]
         metrics = dict(runs[0])
@@ -275,7 +291,7 @@ def _main(args) -> int:
             figure["grid"],
             figure["costmap"],
             figure["paths"],
-            figure["tracks"],
+            {name: d.trajectory for name, d in figure["drives"].items()},
             (world.start.x, world.start.y),
             (world.goal.x, world.goal.y),
             title=f"{world.name}, seed {cfg.seed}: planned (solid) and driven (dotted)",
@@ -284,14 +300,25 @@ def _main(args) -> int:
             args.out / "metrics.json": json.dumps(_clean(metrics), indent=2) + "\n",
             args.out / "paths.png": png,
         }
-        if figure["mapping"] is not None:
+        from tnapf_sim.logs.tum import trajectory_files
+
+        mp = figure["mapping"]
+        files.update(trajectory_files(args.out / "trajectories", mapping=mp, drives=figure["drives"]))
+        if mp is not None:
+            from tnapf_sim.grid.rosmap import map_files
             from tnapf_sim.viz.figures import mapping_result
 
-            files[args.out / "mapping.png"] = mapping_result(*figure["mapping"])
+            files[args.out / "mapping.png"] = mapping_result(
+                mp.grid, mp.truth, mp.estimate, mp.odometry, mp.truth_poses
+            )
+            files.update(map_files(mp.grid, args.out / "map.yaml"))  # the built map: --map replays on it
         write_files(files)
         if recorder is not None:
             recorder.close()
             recorder = None
+        if log is not None:
+            log.close()
+            log = None
     except (TnapfError, ValueError) as exc:
         if progress is not None:
             progress.close()
@@ -300,8 +327,12 @@ def _main(args) -> int:
     finally:
         if recorder is not None:  # a run that failed leaves no half-written video
             recorder.abort()
+        if log is not None:
+            log.abort()
     print(text)
-    written = ", ".join(str(p) for p in files) + (f", {args.record}" if args.record else "")
+    shown = [p for p in files if p.parent == args.out] + [args.out / "trajectories"]
+    written = ", ".join(str(p) for p in shown)
+    written += "".join(f", {extra}" for extra in (args.record, args.log) if extra is not None)
     print(f"wrote {written}")
     failed = [
         n for r in runs for n, p in r["planners"].items() if not (p.get("drive") or {}).get("reached_goal")

@@ -86,11 +86,11 @@ def navigation_config(params: dict[str, Any]):
 
 
 def navigation_job(
-    params: dict[str, Any], *, figure: bool = False, recorder=None, progress=None
+    params: dict[str, Any], *, figure: bool = False, recorder=None, progress=None, log=None
 ) -> dict[str, Any]:
     """One navigation run. Returns ``{"metrics": ..., "config": ...}`` (metrics.json's run and the
-    whole configuration it ran with) and, with ``figure``, the arrays the run's figures are drawn
-    from (``"figure"``: grid, costmap, paths, tracks, mapping)."""
+    whole configuration it ran with) and, with ``figure``, what the run's figures and trajectory
+    files are made from (``"figure"``: world, grid, costmap, paths, drives, mapping)."""
     from tnapf_sim.config_tree import to_data
     from tnapf_sim.nav.pipeline import run_navigation
     from tnapf_sim.world import load_world, resolve_world
@@ -105,18 +105,17 @@ def navigation_job(
     run = run_navigation(
         world, cfg.planners, seed=cfg.seed, grid=grid, map_source=str(cfg.map or ""),
         config=cfg.navigation, sim_config=cfg.sim, slam_config=cfg.slam, recorder=recorder,
-        planner_options=cfg.planner_options, progress=progress,
+        planner_options=cfg.planner_options, progress=progress, log=log,
     )  # fmt: skip
     result: dict[str, Any] = {"metrics": run.metrics.to_json(), "config": to_data(cfg)}
     if figure:
-        mp = run.mapping
         result["figure"] = {
             "world": world,
             "grid": run.grid,
             "costmap": run.costmap,
             "paths": run.paths,
-            "tracks": {name: d.trajectory for name, d in run.drives.items()},
-            "mapping": None if mp is None else (mp.grid, mp.truth, mp.estimate, mp.odometry, mp.truth_poses),
+            "drives": run.drives,
+            "mapping": run.mapping,
         }
     return result
 

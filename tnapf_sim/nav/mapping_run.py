@@ -34,6 +34,7 @@ class MappingResult:
         quality: map and trajectory figures (see :func:`tnapf_sim.slam.quality.map_quality`).
         estimate / odometry / truth_poses: ``(n, 3)`` poses at each scan the map was built from:
             the best particle's trajectory, raw wheel odometry and ground truth.
+        times: the simulated time (s) of each of those scans.
         update_seconds: wall time of each gated filter update.
         sim_seconds / wall_seconds: simulated and wall time of the whole run.
         finished: whether the operator reached the end of the route.
@@ -45,6 +46,7 @@ class MappingResult:
     estimate: np.ndarray
     odometry: np.ndarray
     truth_poses: np.ndarray
+    times: np.ndarray
     update_seconds: tuple[float, ...] = field(repr=False)
     sim_seconds: float = 0.0
     wall_seconds: float = 0.0
@@ -73,7 +75,7 @@ def run_mapping(
     with Simulation(world, sim_config, seed=seed) as sim:
         first = sim.last_scan
         slam = GmappingLite(slam_config, extent, first.odom_pose, seed=slam_rng_seed)
-        odometry, truth_poses, update_seconds = [], [], []
+        odometry, truth_poses, times, update_seconds = [], [], [], []
 
         def feed(record) -> None:
             t0 = time.perf_counter()
@@ -83,6 +85,7 @@ def run_mapping(
                     update_seconds.append(time.perf_counter() - t0)
                 odometry.append(record.odom_pose.as_array())
                 truth_poses.append(record.true_pose.as_array())
+                times.append(record.scan.time)
 
         feed(first)
 
@@ -118,6 +121,7 @@ def run_mapping(
         estimate=estimate,
         odometry=odo,
         truth_poses=true_arr,
+        times=np.array(times),
         update_seconds=tuple(update_seconds),
         sim_seconds=sim_seconds,
         wall_seconds=time.perf_counter() - wall0,

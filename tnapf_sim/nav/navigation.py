@@ -121,6 +121,9 @@ class DriveOutcome:
     """A drive's figures, judged on ground truth, and its true and estimated tracks.
 
     ``reason`` is ``status`` as text, empty when the goal was reached (as metrics.json has it).
+    ``times``, ``true_poses`` and ``estimate_poses`` are each control step's simulated time and
+    ``(x, y, yaw)`` poses; ``trajectory`` is the true track in x, y, with the robot coming to
+    rest after the last step.
     """
 
     reached_goal: bool
@@ -139,6 +142,9 @@ class DriveOutcome:
     scan_rejections: int
     trajectory: np.ndarray = field(repr=False)
     estimates: np.ndarray = field(repr=False)
+    times: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+    true_poses: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 3)))
+    estimate_poses: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 3)))
 
     @property
     def status(self) -> DriveStatus:
@@ -208,7 +214,7 @@ def drive(
                 localizer.correct(rec.scan, rec.odom_pose)
                 last_scan = rec.scan
             estimate = localizer.predict(step.odom_pose)
-            track.add(step.true_pose, estimate)
+            track.add(step.time, step.true_pose, estimate)
             if observer is not None:
                 observer(sim, step.true_pose, estimate, last_scan, step.command)
         track.true_xy.extend(_come_to_rest(sim, sim_config.control_hz))
@@ -295,12 +301,18 @@ class _Track:
     true_xy: list = field(default_factory=list)
     est_xy: list = field(default_factory=list)
     errors: list = field(default_factory=list)
+    times: list = field(default_factory=list)
+    true_poses: list = field(default_factory=list)
+    estimate_poses: list = field(default_factory=list)
     time_to_goal: float | None = None
 
-    def add(self, truth, estimate) -> None:
+    def add(self, t, truth, estimate) -> None:
         self.true_xy.append((truth.x, truth.y))
         self.est_xy.append((estimate.x, estimate.y))
         self.errors.append(truth.distance_to(estimate))
+        self.times.append(t)
+        self.true_poses.append((truth.x, truth.y, truth.yaw))
+        self.estimate_poses.append((estimate.x, estimate.y, estimate.yaw))
 
     def outcome(self, driver, localizer, final, goal, collisions, min_clearance) -> DriveOutcome:
         traj = np.array(self.true_xy) if self.true_xy else np.zeros((0, 2))
@@ -326,6 +338,9 @@ class _Track:
             scan_rejections=localizer.rejections,
             trajectory=traj,
             estimates=np.array(self.est_xy) if self.est_xy else np.zeros((0, 2)),
+            times=np.array(self.times),
+            true_poses=np.array(self.true_poses).reshape(-1, 3),
+            estimate_poses=np.array(self.estimate_poses).reshape(-1, 3),
         )
 
 

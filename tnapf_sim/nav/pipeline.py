@@ -32,7 +32,7 @@ from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.mapping_run import MappingResult, run_mapping
 from tnapf_sim.nav.metrics import CostmapMetrics, MapMetrics, PlannerMetrics, RunMetrics
 from tnapf_sim.nav.navigation import DriveOutcome, NavConfig, drive
-from tnapf_sim.nav.observers import RunProgress, RunRecorder
+from tnapf_sim.nav.observers import RunLog, RunProgress, RunRecorder
 from tnapf_sim.planning import plan, resolve_options
 from tnapf_sim.planning.base import status_of_error
 from tnapf_sim.planning.smoothing import smooth
@@ -99,8 +99,12 @@ def run_navigation(
     recorder: RunRecorder | None = None,
     planner_options: Mapping[str, Mapping[str, Any]] | None = None,
     progress: RunProgress | None = None,
+    log: RunLog | None = None,
 ) -> NavigationRun:
     """Map (unless ``grid`` is given), then plan and drive with each planner.
+
+    ``log``, if given, follows the whole run (the mapping drive, the maps planned on, each drive),
+    as ``logs.McapRunLog`` does; like ``recorder`` and ``progress`` it only looks.
 
     ``progress``, if given, is told each stage (``progress.stage(text)``) and the simulated time
     within it (``progress.tick(seconds)``); it only looks, like ``recorder``.
@@ -120,7 +124,7 @@ def run_navigation(
     overrides = _checked_overrides(planners, planner_options or {})
     mapping = None
     if grid is None:
-        mapping = _build_map(world, seed, sim_config, slam_config, progress)
+        mapping = _build_map(world, seed, sim_config, slam_config, progress, log)
         grid = mapping.grid
         map_metrics = _built_map_metrics(mapping)
     else:
@@ -133,6 +137,8 @@ def run_navigation(
         cost_scaling_factor=config.cost_scaling_factor,
         unknown_is_blocked=config.unknown_is_blocked,
     )
+    if log is not None:
+        log.begin_planning(grid, cost_grid)
     metrics = RunMetrics(
         world=world.name,
         seed=seed,
@@ -158,7 +164,8 @@ def run_navigation(
         result = _plan_row(entry, cost_grid, world, config.planning_repeats)
         if result is None or not result.success:
             continue
-        _drive_row(run, entry, result, world, config, sim_config, seed, recorder, progress)
+        watchers = [w for w in (recorder, log) if w is not None]
+        _drive_row(run, entry, result, world, config, sim_config, seed, watchers, progress)
     if BASELINE in metrics.planners and "tnapf" in metrics.planners:
         metrics.optimization_pct = optimization_pct(
             metrics.planners[BASELINE].to_json(), metrics.planners["tnapf"].to_json()
@@ -187,12 +194,24 @@ def _checked_overrides(
     return overrides
 
 
-def _build_map(world, seed, sim_config, slam_config, progress) -> MappingResult:
-    on_step = None
+def _build_map(world, seed, sim_config, slam_config, progress, log) -> MappingResult:
+    looks = []
     if progress is not None:
         progress.stage(f"mapping {world.name} (seed {seed})")
-        on_step = lambda step: progress.tick(step.time)  # noqa: E731
-    return run_mapping(world, seed=seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step)
+        looks.append(lambda step: progress.tick(step.time))
+    if log is not None:
+        looks.append(log.on_mapping_step)
+
+    def on_step(step, _looks=tuple(looks)):
+        for look in _looks:
+            look(step)
+
+    mapping = run_mapping(
+        world, seed=seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step if looks else None
+    )
+    if log is not None:
+        log.end_mapping(mapping)
+    return mapping
 
 
 def _built_map_metrics(mapping: MappingResult) -> MapMetrics:
@@ -247,7 +266,7 @@ def _plan_row(entry: PlannerMetrics, cost_grid: CostGrid, world: WorldSpec, repe
     return result
 
 
-def _drive_row(run, entry, result, world, config, sim_config, seed, recorder, progress) -> None:
+def _drive_row(run, entry, result, world, config, sim_config, seed, watchers, progress) -> None:
     """Smooth the row's path into waypoints and drive it; the drive goes into ``entry`` and ``run``."""
     costmap = run.costmap
     cells = smooth(result.points(), costmap.blocked(config.unknown_is_blocked), config.smoothing)
@@ -257,9 +276,9 @@ def _drive_row(run, entry, result, world, config, sim_config, seed, recorder, pr
         np.sum(np.hypot(*np.diff(costmap.cells_to_world(cells), axis=0).T))
     )
     observers = []
-    if recorder is not None:
-        recorder.begin_drive(entry.planner, run.grid, costmap, waypoints, dict(result.details))
-        observers.append(recorder.on_step)
+    for watcher in watchers:  # the video recorder, the run log
+        watcher.begin_drive(entry.planner, run.grid, costmap, waypoints, dict(result.details))
+        observers.append(watcher.on_step)
     if progress is not None:
         progress.stage(f"driving {entry.planner}'s path", total=config.max_drive_time)
         observers.append(lambda sim, *_: progress.tick(sim.time))
