@@ -28,7 +28,10 @@ CONFINED = {
     "gymnasium": {"envs"},
     "matplotlib": {"viz"},
     "dask": {"sweep"},
+    "distributed": {"sweep"},
+    "pyarrow": {"sweep"},
     "mcap": {"logs"},
+    "mcap_ros2": {"logs"},
 }
 SOURCES = sorted(p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts)
 

@@ -98,7 +98,7 @@ def _main(args) -> int:
         if args.log is not None:
             from tnapf_sim.logs.mcap_log import McapRunLog
 
-            log = McapRunLog(args.log, sim_config.lidar.rate_hz)
+            log = McapRunLog(args.log, sim_config.scan_steps / sim_config.physics_hz)
         progress = Progress("mapping")
         progress.stage(f"mapping {world.name} (seed {args.seed})")
 

@@ -273,7 +273,7 @@ def _main(args) -> int:
         if args.log is not None:
             from tnapf_sim.logs.mcap_log import McapRunLog
 
-            log = McapRunLog(args.log, cfg.sim.lidar.rate_hz)
+            log = McapRunLog(args.log, cfg.sim.scan_steps / cfg.sim.physics_hz)
         progress = Progress("run")
         results = _run_seeds(cfg, args.workers, recorder, progress, log)
         runs = [r["metrics"] for r in results]

@@ -48,14 +48,15 @@ class McapRunLog:
 
     Args:
         path: the ``.mcap`` file to write.
-        lidar_rate_hz: the lidar's revolutions per second (the LaserScan ``scan_time``).
+        scan_period: seconds per lidar revolution as simulated (``SimConfig.scan_steps /
+            physics_hz``), the LaserScan ``scan_time``.
     """
 
-    def __init__(self, path: str | Path, lidar_rate_hz: float) -> None:
+    def __init__(self, path: str | Path, scan_period: float) -> None:
         from mcap_ros2.writer import Writer
 
         self.path = Path(path)
-        self.rate_hz = lidar_rate_hz
+        self.scan_period = scan_period
         self.path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent)
         self._tmp = Path(tmp)
@@ -87,7 +88,7 @@ class McapRunLog:
 
     def _scan(self, scan: Scan) -> None:
         t = self._offset + scan.time
-        self._write("/scan", TOPICS["/scan"], msg.laser_scan(scan, t, self.rate_hz), t)
+        self._write("/scan", TOPICS["/scan"], msg.laser_scan(scan, t, self.scan_period), t)
 
     # -- the mapping drive ---------------------------------------------------------------------
 

@@ -110,12 +110,11 @@ def pose(p: Pose2D) -> dict[str, Any]:
     return {"position": {"x": p.x, "y": p.y, "z": 0.0}, "orientation": quaternion(p.yaw)}
 
 
-def laser_scan(scan: Scan, t: float, rate_hz: float, frame: str = "base_link") -> dict[str, Any]:
+def laser_scan(scan: Scan, t: float, period: float, frame: str = "base_link") -> dict[str, Any]:
     """sensor_msgs/LaserScan: the scan's REP-117 ranges as they are (+inf nothing within range,
-    -inf closer than range_min, NaN a dropped beam); one revolution per ``1 / rate_hz``."""
+    -inf closer than range_min, NaN a dropped beam); one revolution per ``period`` seconds."""
     n = len(scan.ranges)
     increment = (scan.angles[-1] - scan.angles[0]) / (n - 1) if n > 1 else 0.0
-    period = 1.0 / rate_hz
     return {
         "header": header(t, frame),
         "angle_min": float(scan.angles[0]),
