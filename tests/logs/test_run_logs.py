@@ -190,3 +190,16 @@ def test_a_log_that_is_aborted_leaves_nothing(tmp_path):
     log = McapRunLog(tmp_path / "x.mcap", 5.5)
     log.abort()
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_shipped_foxglove_layout_shows_only_topics_a_run_log_has():
+    from tests.conftest import ROOT
+
+    layout = json.loads((ROOT / "docs" / "foxglove" / "tnapf_sim_layout.json").read_text())
+    panels = layout["configById"]
+    assert {layout["layout"]["first"], layout["layout"]["second"]} == set(panels)
+    (three_d,) = [cfg for name, cfg in panels.items() if name.startswith("3D!")]
+    topics = set(TOPICS) | {f"/plan/{p}" for p in ("global_planner", "tnapf", "astar")}
+    assert set(three_d["topics"]) <= topics and {"/map", "/scan", "/plan/tnapf"} <= set(three_d["topics"])
+    (plot,) = [cfg for name, cfg in panels.items() if name.startswith("Plot!")]
+    assert all(p["value"].split(".")[0] in topics for p in plot["paths"])
