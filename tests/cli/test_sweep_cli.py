@@ -156,7 +156,10 @@ def test_a_study_on_a_real_scheduler_and_worker_gives_the_embedded_clusters_resu
 
 def test_ctrl_c_keeps_the_finished_jobs_and_a_rerun_completes_the_study(tmp_path):
     spec = tmp_path / "spec.yaml"
-    spec.write_text(yaml.safe_dump({**NAVIGATION, "seeds": {"count": 3}}))
+    # Table 1 chunks of 150 x 150 maps: about 0.6 s a job
+    spec.write_text(
+        yaml.safe_dump({**TABLE1, "maps": 50, "chunk": 10, "size": 150, "ratios": [0.25], "repeats": 3})
+    )
     out = tmp_path / "out"
     proc = subprocess.Popen(
         [sys.executable, "-m", "tnapf_sim.cli", "sweep", spec, "--out", out, "--workers", "1"],
@@ -165,15 +168,15 @@ def test_ctrl_c_keeps_the_finished_jobs_and_a_rerun_completes_the_study(tmp_path
     )  # fmt: skip
     deadline = time.monotonic() + 120
     line = ""
-    while time.monotonic() < deadline and "1/3 jobs" not in line:
+    while time.monotonic() < deadline and "1/5 jobs" not in line:
         line = proc.stderr.readline()
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     assert "interrupted; the" in err and "finished job(s) are kept" in err
     kept = json.loads((out / "summary.json").read_text())["jobs"]["done"]
-    assert 1 <= kept < 3
-    assert len(pq.read_table(out / "results.parquet").to_pylist()) == kept
+    assert 1 <= kept < 5
+    assert len(pq.read_table(out / "results.parquet").to_pylist()) == kept * 10 * 4  # maps x planners
     finish = sweep(spec, "--out", out, "--workers", "1")
     assert finish.returncode == 0, finish.stderr
-    assert f"3 jobs: {3 - kept} done, 0 failed, {kept} skipped" in finish.stdout
+    assert f"5 jobs: {5 - kept} done, 0 failed, {kept} skipped" in finish.stdout

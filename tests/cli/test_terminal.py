@@ -120,13 +120,11 @@ def test_report_in_a_terminal(tmp_path):
 
 def test_sweep_in_a_terminal_shows_jobs_rate_and_time_left_and_ctrl_c_is_clean(tmp_path):
     spec = tmp_path / "spec.yaml"
-    spec.write_text(
-        "experiment: navigation\nplanners: [tnapf]\nseeds: {count: 4}\n"
-        "config: {navigation: {planning_repeats: 1}}\n"
-    )
+    # Table 1 chunks of 150 x 150 maps: about 0.6 s a job, 8 jobs
+    spec.write_text("experiment: table1\nmaps: 80\nchunk: 10\nsize: 150\nratios: [0.25]\nrepeats: 3\n")
     out = tmp_path / "out"
     args = ["tnapf_sim.cli", "sweep", str(spec), "--out", str(out), "--workers", "2"]
-    status, text = run_in_pty(args, ctrl_c_after=b"1/4")
+    status, text = run_in_pty(args, ctrl_c_after=b"1/8")
     assert status == 130, text
     assert "s/job" in text and "<" in text  # tqdm's rate and time left
     # the workers got the Ctrl-C too, and none of them printed a traceback

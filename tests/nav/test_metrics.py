@@ -22,7 +22,8 @@ def test_the_golden_file_has_exactly_the_records_fields_apart_from_wall_clock():
     assert set(golden) == _names(RunMetrics)
     assert set(golden["map"]) == _names(MapMetrics) - wall
     assert set(golden["costmap"]) == _names(CostmapMetrics)
-    drive_json = _names(DriveOutcome) - {"trajectory", "estimates"} | {"status"}
+    arrays = {"trajectory", "estimates", "times", "true_poses", "estimate_poses"}  # not in metrics.json
+    drive_json = _names(DriveOutcome) - arrays | {"status"}
     for entry in golden["planners"].values():
         assert set(entry) == _names(PlannerMetrics) - wall
         assert set(entry["drive"]) == drive_json
