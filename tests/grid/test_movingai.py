@@ -21,6 +21,19 @@ def test_optimal_astar_reproduces_every_sampled_optimum(movingai_dir, name, heig
         tn = plan(grid, s.start, s.goal, planner="tnapf")
         assert tn.success and path_problem(grid.blocked(), tn.path, s.start, s.goal) is None
         assert tn.length_cells >= s.optimal_length - 1e-6
+        jp = plan(grid, s.start, s.goal, planner="jps")
+        assert jp.length_cells == pytest.approx(s.optimal_length, abs=1e-6), s
+        assert path_problem(grid.blocked(), jp.path, s.start, s.goal) is None
+
+
+@pytest.mark.parametrize("name", [name for name, _, _ in FILES])
+def test_jump_point_search_reproduces_every_optimum_of_the_file(movingai_dir, name):
+    from tnapf_sim.experiments.movingai import run
+
+    r = run(movingai_dir / f"{name}.map", movingai_dir / f"{name}.map.scen", stride=4)
+    assert r["scenarios"] >= 33  # every fourth scenario (arena has 130)
+    assert r["jps_mismatches"] == 0 and r["optimal_mismatches"] == 0
+    assert 0.9 < r["theta_star_mean_ratio"] < 1.0  # any-angle paths are shorter than grid optima
 
 
 def test_both_scen_header_forms(movingai_dir):

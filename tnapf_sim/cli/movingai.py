@@ -46,9 +46,13 @@ def _main(args) -> int:
         f"{r['astar_octile_time_s']:.3f} s searching\n"
         f"  TNAPF: {r['scenarios'] - r['tnapf_invalid']}/{r['scenarios']} valid paths, suboptimality "
         f"mean {r['tnapf_mean_suboptimality_pct']:.2f}% / max {r['tnapf_max_suboptimality_pct']:.2f}%, "
-        f"{r['tnapf_time_s']:.3f} s searching"
+        f"{r['tnapf_time_s']:.3f} s searching\n"
+        f"  jump point search: {r['scenarios'] - r['jps_mismatches']}/{r['scenarios']} optima reproduced, "
+        f"{r['jps_time_s']:.3f} s searching\n"
+        f"  Theta* (any-angle): length / grid optimum mean {r['theta_star_mean_ratio']:.4f}, max "
+        f"{r['theta_star_max_ratio']:.4f}, {r['theta_star_time_s']:.3f} s searching"
     )
-    return 1 if r["optimal_mismatches"] or r["tnapf_invalid"] else 0
+    return 1 if r["optimal_mismatches"] or r["tnapf_invalid"] or r["jps_mismatches"] else 0
 
 
 if __name__ == "__main__":

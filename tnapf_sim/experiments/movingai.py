@@ -1,5 +1,6 @@
-"""A Moving AI scenario file against its optima: optimal A* must reproduce each, TNAPF must find a
-valid path for each (its suboptimality is measured)."""
+"""A Moving AI scenario file against its optima: optimal A* and jump point search must reproduce
+each, TNAPF must find a valid path for each (its suboptimality is measured), and Theta*'s any-angle
+paths are measured against the grid optimum."""
 
 from __future__ import annotations
 
@@ -24,9 +25,11 @@ def run(map_path: Path, scen_path: Path, limit: int | None = None, stride: int =
     mismatches = 0
     invalid = 0
     ratios = []
-    t_opt = t_tn = 0.0
+    jps_mismatches = 0
+    theta_ratios = []
+    t_opt = t_tn = t_jps = t_theta = 0.0
     # The first call of each kernel loads (or compiles) it; keep that out of the search times.
-    for name in ("astar", "tnapf"):
+    for name in ("astar", "tnapf", "jps", "theta_star"):
         plan(np.zeros((2, 2), bool), (0, 0), (1, 1), planner=name)
     for s in scenarios:
         if (s.height, s.width) != grid.shape:
@@ -42,8 +45,15 @@ def run(map_path: Path, scen_path: Path, limit: int | None = None, stride: int =
                 )
         opt = plan(grid, s.start, s.goal, planner="astar", heuristic="octile")
         tn = plan(grid, s.start, s.goal, planner="tnapf")
+        jp = plan(grid, s.start, s.goal, planner="jps")
+        th = plan(grid, s.start, s.goal, planner="theta_star")
         t_opt += opt.search_time_s
         t_tn += tn.search_time_s
+        t_jps += jp.search_time_s
+        t_theta += th.search_time_s
+        jps_mismatches += abs(jp.length_cells - s.optimal_length) > TOLERANCE
+        if s.optimal_length > 0 and th.success:
+            theta_ratios.append(th.length_cells / s.optimal_length)
         err = abs(opt.length_cells - s.optimal_length)
         worst = max(worst, err)
         mismatches += err > TOLERANCE
@@ -61,4 +71,9 @@ def run(map_path: Path, scen_path: Path, limit: int | None = None, stride: int =
         "tnapf_max_suboptimality_pct": 100.0 * (float(np.max(ratios)) - 1.0) if ratios else 0.0,
         "astar_octile_time_s": t_opt,
         "tnapf_time_s": t_tn,
+        "jps_mismatches": int(jps_mismatches),
+        "jps_time_s": t_jps,
+        "theta_star_mean_ratio": float(np.mean(theta_ratios)) if theta_ratios else 1.0,
+        "theta_star_max_ratio": float(np.max(theta_ratios)) if theta_ratios else 1.0,
+        "theta_star_time_s": t_theta,
     }
