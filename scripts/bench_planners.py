@@ -41,7 +41,7 @@ def median_time(fn, repeats: int) -> float:
 def ours(blocked, s, g, planner, **opts):
     def run():
         r = plan(blocked, s, g, planner=planner, **opts)
-        assert r.success
+        assert r.success or planner == "apf"  # the classic field stalls by design
         return r
 
     return run
@@ -80,6 +80,10 @@ def bench_problem(name, blocked, queries, repeats, pf_queries):
         "ours tnapf": lambda s, g: ours(blocked, s, g, "tnapf"),
         "ours tnapf, earlier options": lambda s, g: ours(blocked, s, g, "tnapf", **TNAPF_LEGACY_OPTIONS),
         "ours global_planner": lambda s, g: ours(blocked, s, g, "global_planner"),
+        "ours jps": lambda s, g: ours(blocked, s, g, "jps"),
+        "ours theta_star": lambda s, g: ours(blocked, s, g, "theta_star"),
+        "ours lazy_theta_star": lambda s, g: ours(blocked, s, g, "lazy_theta_star"),
+        "ours apf (fails in minima)": lambda s, g: ours(blocked, s, g, "apf"),
         "ours astar, pyastar2d's problem": lambda s, g: ours(
             blocked, s, g, "astar", heuristic="chebyshev", diagonal_cost=1.0, corner_cutting="allow"
         ),
@@ -152,7 +156,7 @@ def main() -> int:
     ap.add_argument("--data", type=Path, default=DATA)
     ap.add_argument("--table1-maps", type=int, default=300, help="Table 1 maps per ratio (0: skip)")
     args = ap.parse_args()
-    for name in ("tnapf", "astar", "global_planner"):  # load the compiled kernels
+    for name in ("tnapf", "astar", "global_planner", "jps", "theta_star", "lazy_theta_star", "apf"):
         plan(np.zeros((4, 4), bool), (0, 0), (3, 3), planner=name)
     plan(np.zeros((4, 4), bool), (0, 0), (3, 3), planner="tnapf", **TNAPF_LEGACY_OPTIONS)
     table1 = bench_table1(args.table1_maps, args.repeats) if args.table1_maps else {}

@@ -87,9 +87,8 @@ def main() -> None:
         f"themselves {statistics.mean(in_worker):.2f} s in the worker against {mean_job:.2f} s in the loop"
     )
     print(f"   worker warm-up (kernels from the disk cache, once per worker) {one_warm:.1f} s, not counted")
-    print(
-        f"Dask, 2 workers     {two_wall:8.1f} s   speed-up over 1 worker {one_wall / two_wall:.2f}x (floor 1.6x)"
-    )
+    speed_up = one_wall / two_wall
+    print(f"Dask, 2 workers     {two_wall:8.1f} s   speed-up over 1 worker {speed_up:.2f}x (floor 1.6x)")
     print(f"worker peak memory  {max(one_peaks + two_peaks):8.0f} MiB (floor < 1024 MiB)")
 
 

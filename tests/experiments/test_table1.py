@@ -143,3 +143,17 @@ def test_paper_claim_tnapf_shorter_than_the_papers_astar(table1_200):
 def test_paper_claim_nodes_reduced_by_more_than_85_pct_in_the_papers_count(table1_200):
     for entry in table1_200["ratios"]:
         assert entry["optimization_pct"]["nodes_paper_pct"]["mean"] > 85.0, entry["ratio"]
+
+
+def test_more_planners_run_beside_the_four_and_optimal_ones_match_the_optimum(tmp_path):
+    cfg = Table1Config(maps=20, seed=4, repeats=1, workers=1, planners=("jps", "theta_star", "apf"))
+    records = run_table1(cfg)
+    for rec in records:
+        assert rec["jps"]["length_cm"] == pytest.approx(rec["astar_octile"]["length_cm"], abs=1e-6)
+        assert rec["theta_star"]["length_cm"] <= rec["astar_octile"]["length_cm"] + 1e-6
+    summary = summarize(cfg, records)
+    for entry in summary["ratios"]:
+        assert entry["planners"]["jps"]["gap_to_optimal_pct"]["mean"] == pytest.approx(0.0, abs=1e-9)
+        assert entry["planners"]["apf"]["success_rate"] < 1.0  # the classic field stalls on clutter
+    with pytest.raises(ValueError, match="not a registered planner"):
+        Table1Config(planners=("jsp",))

@@ -20,6 +20,15 @@ def _ratios(text: str | tuple) -> tuple[float, ...]:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
 
 
+def _names(text: str) -> tuple[str, ...]:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names or len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(
+            f"expected a comma-separated list of distinct planner names, got {text!r}"
+        )
+    return names
+
+
 def _tnapf_option(text: str) -> tuple[str, object]:
     from tnapf_sim.planning import parse_option
 
@@ -61,6 +70,13 @@ def build_parser(prog: str = "python -m tnapf_sim.table1") -> argparse.ArgumentP
         "--repeats", type=int, default=5, help="timed calls per planner and map (the median is kept)"
     )
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1), help="worker processes")
+    ap.add_argument(
+        "--planners",
+        type=_names,
+        default=(),
+        help="more registered planners to run beside the four of every Table 1, with their defaults, "
+        "e.g. jps,theta_star,lazy_theta_star,apf",
+    )
     ap.add_argument(
         "--planner-option",
         type=_tnapf_planner_option,
@@ -122,6 +138,7 @@ def _main(args) -> int:
             repeats=args.repeats,
             workers=args.workers,
             tnapf_options=tnapf_options,
+            planners=args.planners,
         )
     except (TnapfError, ValueError) as exc:
         print(f"table1: error: {exc}", file=sys.stderr)

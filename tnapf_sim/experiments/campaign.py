@@ -177,12 +177,14 @@ def table1_job(params: dict[str, Any]) -> dict[str, Any]:
 
 
 def _table1_rows(params: dict[str, Any], result: dict[str, Any]) -> list[dict[str, Any]]:
-    from tnapf_sim.experiments.table1 import RUNS
+    from tnapf_sim.config_tree import build
+    from tnapf_sim.experiments.table1 import Table1Config, runs
 
     variant = params["table1"].get("tnapf_options", {})
+    planners = runs(build(Table1Config, params["table1"], "table1"))
     rows = []
     for record in result["records"]:
-        for label, (name, options) in RUNS.items():
+        for label, (name, options) in planners.items():
             rec = record[label]
             rows.append({
                 "ratio": record["ratio"],

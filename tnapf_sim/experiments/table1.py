@@ -60,7 +60,8 @@ OPTIMAL = "astar_octile"
 class Table1Config:
     """A Table 1 run: maps per obstacle ratio, the seed of the map draws, the map edge (cells),
     the ratios, the generator and its blob size, the cell size (m), timed calls per planner and
-    map, worker processes, and options over TNAPF's defaults (ablations)."""
+    map, worker processes, options over TNAPF's defaults (ablations), and more registered
+    planners to run beside :data:`RUNS` with their defaults (``planners``, labelled by name)."""
 
     maps: int = 100
     seed: int = 0
@@ -72,8 +73,16 @@ class Table1Config:
     repeats: int = 5
     workers: int = 2
     tnapf_options: dict = field(default_factory=dict)
+    planners: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
+        from tnapf_sim.planning import available_planners
+
+        for name in self.planners:
+            if name not in available_planners():
+                raise ValueError(f"--planners: {name!r} is not a registered planner")
+            if name in RUNS:
+                raise ValueError(f"--planners: {name!r} already runs in every Table 1")
         if self.maps < 1:
             raise ValueError(f"--maps must be >= 1, got {self.maps}")
         if self.size < 2:
@@ -84,6 +93,11 @@ class Table1Config:
             raise ValueError(f"--ratios must be numbers in [0, 1), got {self.ratios}")
         if self.repeats < 1 or self.workers < 1:
             raise ValueError("--repeats and --workers must be >= 1")
+
+
+def runs(cfg: Table1Config) -> dict[str, tuple[str, dict]]:
+    """The planner runs of a Table 1: :data:`RUNS` and the config's extra planners."""
+    return {**RUNS, **{name: (name, {}) for name in cfg.planners}}
 
 
 def _timed_plan(grid, start, goal, name, options, repeats):
@@ -120,7 +134,7 @@ def run_map(cfg: Table1Config, ratio_index: int, map_index: int) -> dict:
     grid, start, goal, draws = make_map(cfg, ratio_index, map_index)
     blocked = grid.occupied
     record = {"ratio": ratio, "map": map_index, "draws": draws, "obstacles": int(blocked.sum())}
-    for label, (name, options) in RUNS.items():
+    for label, (name, options) in runs(cfg).items():
         opts = {**options, **cfg.tnapf_options} if name == "tnapf" else options
         res, t = _timed_plan(grid, start, goal, name, opts, cfg.repeats)
         rec = {
@@ -184,7 +198,7 @@ def summarize(cfg: Table1Config, records: Sequence[dict]) -> dict:
     for ratio in cfg.ratios:
         recs = [r for r in records if r["ratio"] == ratio]
         entry: dict = {"ratio": ratio, "maps": len(recs), "planners": {}}
-        for label in RUNS:
+        for label in runs(cfg):
             ok = [r[label] for r in recs if r[label]["success"]]
             entry["planners"][label] = {
                 "success_rate": len(ok) / len(recs),
@@ -308,7 +322,8 @@ def format_table(summary: dict) -> str:
     }
     for entry in summary["ratios"]:
         lines.append(f"ratio {entry['ratio']:.2f}  ({entry['maps']} maps)")
-        for label, name in names.items():
+        extra = {label: label for label in entry["planners"] if label not in names}
+        for label, name in {**names, **extra}.items():
             p = entry["planners"].get(label)
             if p is None:
                 continue
@@ -357,7 +372,7 @@ def records_csv(records: Sequence[dict]) -> str:
     header = ["ratio", "map", "draws", "obstacles", "planner", *cols]
     rows = [",".join(header)]
     for r in records:
-        for label in RUNS:
+        for label in (k for k, v in r.items() if isinstance(v, dict) and "success" in v):
             rows.append(
                 ",".join(
                     str(x)

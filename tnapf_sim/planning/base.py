@@ -32,6 +32,10 @@ class PlanStatus(enum.StrEnum):
     OK = "ok"
     NO_PATH = "no_path"
     ITERATION_BOUND = "iteration_bound"
+    # the classic potential field's three failures (the paper's Figure 6), see planning/apf.py
+    LOCAL_MINIMUM = "local_minimum"
+    TRAPPED = "trapped"
+    GOAL_UNREACHABLE_NEAR_OBSTACLE = "goal_unreachable_near_obstacle"
     START_OCCUPIED = "start_occupied"
     GOAL_OCCUPIED = "goal_occupied"
     START_OUT_OF_BOUNDS = "start_out_of_bounds"

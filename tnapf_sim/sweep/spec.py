@@ -31,7 +31,7 @@ from tnapf_sim.yaml_reader import Node, load_yaml
 NAVIGATION_KEYS = ("experiment", "worlds", "planners", "seeds", "planner_options", "config", "faults")
 TABLE1_KEYS = (
     "experiment", "ratios", "maps", "size", "generator", "blob_size", "resolution", "seed", "repeats",
-    "tnapf_options", "chunk",
+    "tnapf_options", "planners", "chunk",
 )  # fmt: skip
 #: Run-configuration keys a navigation spec sets with its own keys, not under ``config``.
 _OWN_KEYS = {"world", "seed", "seeds", "planners", "planner_options"}
@@ -145,6 +145,8 @@ def _table1(root: dict[str, Node], source: str) -> list[Job]:
             data[key] = root[key].as_float(positive=True)
     if "generator" in root:
         data["generator"] = root["generator"].as_str()
+    if "planners" in root:
+        data["planners"] = _names(root["planners"])
     if "ratios" in root:
         data["ratios"] = [n.as_float(minimum=0.0, maximum=0.99) for n in root["ratios"].as_list(min_length=1)]
     chunk = root["chunk"].as_int(minimum=1) if "chunk" in root else 50
