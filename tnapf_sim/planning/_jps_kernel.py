@@ -24,7 +24,7 @@ def _free(blocked, r, c):
     return 0 <= r < blocked.shape[0] and 0 <= c < blocked.shape[1] and blocked[r, c] == 0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _can_move(blocked, r, c, dr, dc, policy):
     """Whether the single move from (r, c) by (dr, dc) is legal."""
     if not _free(blocked, r + dr, c + dc):
@@ -36,7 +36,7 @@ def _can_move(blocked, r, c, dr, dc, policy):
     return (a and b) if policy == 0 else (a or b)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _forced(blocked, r, c, dr, dc, policy):
     """Whether (r, c), reached moving by (dr, dc), has a forced neighbour under the rule."""
     if policy == 0:
