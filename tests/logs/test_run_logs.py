@@ -89,7 +89,8 @@ def test_the_mapping_log_has_every_topic_in_its_type_and_count(mapped):
     revolution = sim.scan_steps / sim.physics_hz  # 5.5 Hz on whole physics steps: 44 at 240 Hz
     assert abs(counts["/scan"] - quality["sim_time_s"] / revolution) <= 2
     updates = len((mapped / "trajectories" / "mapping_slam.tum").read_text().splitlines()) - 1
-    assert counts["/tf"] == counts["/odom"] + updates  # odom -> base_link each step, map -> odom each update
+    # odom -> base_link each step and at each scan, map -> odom each update
+    assert counts["/tf"] == counts["/odom"] + counts["/scan"] + updates
     assert counts["/map"] == 1
     # stamps are the simulation clock and the log is in time order
     stamps = [t for m in messages.values() for t, _ in m]

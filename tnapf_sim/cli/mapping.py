@@ -59,6 +59,39 @@ def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.Argument
     ap.add_argument("--odometry-noise", type=float, default=1.0, help="scale the simulated odometry errors")
     ap.add_argument("--gui", action="store_true", help="show the PyBullet window")
     ap.add_argument(
+        "--input",
+        type=Path,
+        default=None,
+        help="map a recording instead of driving the simulator: a CARMEN log (.log, .clf, plain or "
+        "gzipped) or a ROS 2 recording (.mcap, or a rosbag2 folder with mcap or sqlite3 storage)",
+    )
+    ap.add_argument("--scan-topic", default="/scan", help="the LaserScan topic of a ROS 2 recording")
+    ap.add_argument(
+        "--odom-topic", default=None, help="an Odometry topic to take odometry from (default: /tf)"
+    )
+    ap.add_argument(
+        "--odom-frame", default="odom", help="the odometry frame of /tf transforms to the robot's base"
+    )
+    ap.add_argument(
+        "--max-range",
+        type=float,
+        default=None,
+        help="readings at or beyond this (m) are no return (default: the sensor's; 80 m for CARMEN FLASER)",
+    )
+    ap.add_argument(
+        "--extent",
+        type=_extent,
+        default=None,
+        metavar="XMIN,YMIN,XMAX,YMAX",
+        help="the map's area (m; default: the driven area grown by the integrated range)",
+    )
+    ap.add_argument(
+        "--carmen-log",
+        type=Path,
+        default=None,
+        help="also write the simulated drive as a CARMEN log (ROBOTLASER1 with odometry, TRUEPOS)",
+    )
+    ap.add_argument(
         "--log",
         type=Path,
         default=None,
@@ -73,13 +106,109 @@ def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.mapping
     return guarded("mapping", lambda: _main(args))
 
 
+def _extent(text: str):
+    try:
+        values = [float(v) for v in text.split(",")]
+        if len(values) != 4:
+            raise ValueError
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected XMIN,YMIN,XMAX,YMAX in metres, got {text!r}") from None
+    return tuple(values)
+
+
+#: Skipped message kinds not worth a warning (still counted in quality.json).
+QUIET_SKIPS = {"ODOM", "PARAM", "SYNC"}
+
+
+def _read_recording(args):
+    from tnapf_sim.logs.bag import read_bag
+    from tnapf_sim.logs.carmen import read_carmen
+
+    path = args.input
+    if path.is_dir() or path.suffix in (".mcap", ".db3"):
+        return read_bag(path, args.scan_topic, args.odom_topic, args.odom_frame, args.max_range)
+    return read_carmen(path, args.max_range)
+
+
+def _map_input(args) -> int:
+    """``--input``: gmapping-lite on a recording; the same outputs as a simulated run, less what
+    needs ground truth (unless the recording has a reference trajectory)."""
+    import numpy as np
+
+    from tnapf_sim.config_tree import to_data
+    from tnapf_sim.grid.rosmap import map_files
+    from tnapf_sim.logs.tum import tum_text
+    from tnapf_sim.slam import GmappingConfig, MapExtent
+    from tnapf_sim.slam.recorded import map_recording
+    from tnapf_sim.viz.figures import recorded_mapping
+
+    progress = None
+    try:
+        check_out(args.out, PRODUCES + ("mapping.png",), args.overwrite)
+        if args.max_range is not None and not args.max_range > 0:
+            raise ValueError(f"--max-range must be a positive number of metres, got {args.max_range:g}")
+        slam_config = GmappingConfig().with_overrides(dict(args.param))
+        recording = _read_recording(args)
+        for what, count in recording.skipped.items():
+            if what not in QUIET_SKIPS:  # the messages a log always has and mapping never needs
+                print(f"mapping: warning: {args.input}: skipped {count} {what}", file=sys.stderr)
+        extent = MapExtent(*args.extent) if args.extent is not None else None
+        progress = Progress("mapping", unit="scan")
+        progress.stage(f"mapping {args.input} ({len(recording.scans)} scans)")
+        # the filter's draws come from the seed as in a simulated run, so a recorded simulated run
+        # mapped with its seed repeats the run's map
+        seed = np.random.SeedSequence(args.seed).spawn(3)[2]
+        result = map_recording(recording, slam_config, extent, seed)
+        report = {
+            "input": str(args.input),
+            "seed": args.seed,
+            "gmapping": to_data(slam_config),
+            **result.report,
+        }
+        files = map_files(result.grid, args.out / "map.yaml")
+        files[args.out / "quality.json"] = json.dumps(report, indent=2) + "\n"
+        folder = args.out / "trajectories"
+        files[folder / "mapping_slam.tum"] = tum_text(result.times, result.estimate)
+        files[folder / "mapping_odometry.tum"] = tum_text(result.times, result.odometry)
+        reference = None
+        if recording.reference is not None:
+            reference = recording.reference
+            files[folder / "mapping_reference.tum"] = tum_text(recording.reference_times, reference)
+        files[args.out / "mapping.png"] = recorded_mapping(
+            result.grid, result.estimate, result.odometry, reference, title=str(args.input.name)
+        )
+        write_files(files)
+    except (TnapfError, ValueError) as exc:
+        print(f"mapping: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if progress is not None:
+            progress.close()
+    r = result.report
+    ate = (
+        f", ATE {100 * r['ate_m']:.1f} cm (odometry {100 * r['odometry_ate_m']:.1f} cm)"
+        if "ate_m" in r
+        else ""
+    )
+    print(
+        f"{args.input}: {r['scans']} scans, {r['updates']} updates, {r['resamples']} resamples, "
+        f"median update {r['update_ms_median']:.0f} ms{ate}\n"
+        f"wrote {args.out}/map.yaml, map.pgm, quality.json, mapping.png, trajectories/"
+    )
+    return 0
+
+
 def _main(args) -> int:
+    if args.input is not None:
+        return _map_input(args)
     progress = None
     log = None
+    carmen = [] if args.carmen_log is not None else None
     try:
         check_out(args.out, PRODUCES, args.overwrite)
-        if args.log is not None:
-            check_out(args.log.parent, (args.log.name,), args.overwrite)
+        for extra in (args.log, args.carmen_log):
+            if extra is not None:
+                check_out(extra.parent, (extra.name,), args.overwrite)
         from tnapf_sim.nav.mapping_run import run_mapping
         from tnapf_sim.sim import OdometryConfig, SimConfig
         from tnapf_sim.slam import GmappingConfig
@@ -107,9 +236,16 @@ def _main(args) -> int:
             if log is not None:
                 log.on_mapping_step(step)
 
+        def on_scan(record):
+            if log is not None:
+                log.on_mapping_scan(record)
+            if carmen is not None:
+                carmen.append(record)
+
         result = run_mapping(
-            world, seed=args.seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step
-        )
+            world, seed=args.seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step,
+            on_scan=on_scan,
+        )  # fmt: skip
         from tnapf_sim.grid.rosmap import map_files
         from tnapf_sim.logs.tum import trajectory_files
 
@@ -118,6 +254,13 @@ def _main(args) -> int:
         files = map_files(result.grid, args.out / "map.yaml")
         files[args.out / "quality.json"] = (json.dumps(report, indent=2) + "\n").encode()
         files.update(trajectory_files(args.out / "trajectories", mapping=result))
+        if carmen is not None:
+            from tnapf_sim.logs.carmen import carmen_text
+
+            files[args.carmen_log] = carmen_text(
+                [r.scan.time for r in carmen], [r.scan for r in carmen], [r.odom_pose for r in carmen],
+                [r.true_pose for r in carmen],
+            )  # fmt: skip
         write_files(files)
         if log is not None:
             log.end_mapping(result)

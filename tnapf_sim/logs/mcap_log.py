@@ -6,8 +6,9 @@ Topics (message types in ``tnapf_sim.logs.messages.DEFINITIONS``):
 - ``/scan`` (sensor_msgs/msg/LaserScan): every lidar revolution.
 - ``/odom`` (nav_msgs/msg/Odometry), ``/ground_truth`` (geometry_msgs/msg/PoseStamped) and
   ``/cmd_vel`` (geometry_msgs/msg/Twist, the twist the base executed): every control step.
-- ``/tf`` (tf2_msgs/msg/TFMessage): ``odom -> base_link`` every control step; ``map -> odom``
-  at every gmapping update of the mapping drive and every control step of a navigation drive.
+- ``/tf`` (tf2_msgs/msg/TFMessage): ``odom -> base_link`` every control step (and, in the mapping
+  drive, at each scan's stamp); ``map -> odom`` at every gmapping update of the mapping drive and
+  every control step of a navigation drive.
 - ``/map`` (nav_msgs/msg/OccupancyGrid, ROS values), ``/costmap`` (the cost grid, 0-100 as a
   costmap publishes it) when planning starts; ``/plan/<planner>`` (nav_msgs/msg/Path) before its drive.
 
@@ -95,11 +96,18 @@ class McapRunLog:
     def on_mapping_step(self, step) -> None:
         """One control step of the mapping drive (a ``sim.SimStep``)."""
         t = self._offset + step.time
-        for record in step.scans:
-            self._scan(record.scan)
         self._control_step(t, step.odom_pose, step.true_pose, step.command)
         tf = {"transforms": [msg.transform("odom", "base_link", step.odom_pose, t)]}
         self._write("/tf", TOPICS["/tf"], tf, t)
+
+    def on_mapping_scan(self, record) -> None:
+        """A scan the filter is given (a ``sim.ScanRecord``), with the odometry at its own instant
+        on ``/tf``, as a robot's tf buffer would give it: the log can be mapped again
+        (``tnapf-sim mapping --input``) from exactly what the filter saw."""
+        self._scan(record.scan)
+        ts = self._offset + record.scan.time
+        tf = {"transforms": [msg.transform("odom", "base_link", record.odom_pose, ts)]}
+        self._write("/tf", TOPICS["/tf"], tf, ts)
 
     def end_mapping(self, mapping) -> None:
         """The filter's corrections (``map -> odom`` at each update) and the built map."""

@@ -15,7 +15,7 @@ import numpy as np
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.scripted import drive_route
-from tnapf_sim.sim import SimConfig, SimStep, Simulation
+from tnapf_sim.sim import ScanRecord, SimConfig, SimStep, Simulation
 from tnapf_sim.slam import GmappingConfig, GmappingLite, MapExtent
 from tnapf_sim.slam.quality import ate_rmse, map_quality
 from tnapf_sim.world import WorldSpec, rasterize_like
@@ -61,8 +61,13 @@ def run_mapping(
     slam_config: GmappingConfig | None = None,
     max_time: float = 900.0,
     on_step: Callable[[SimStep], None] | None = None,
+    on_scan: Callable[[ScanRecord], None] | None = None,
 ) -> MappingResult:
-    """Drive ``world.mapping_route`` and build its map; bounded by ``max_time`` simulated seconds."""
+    """Drive ``world.mapping_route`` and build its map; bounded by ``max_time`` simulated seconds.
+
+    ``on_step`` sees every control step, ``on_scan`` every scan the filter is given (the first,
+    taken before the robot moves, included), with the odometry it was taken at.
+    """
     if not world.mapping_route:
         raise TnapfError(f"{world.source or world.name}: the world has no mapping_route to drive")
     sim_config = sim_config or SimConfig()
@@ -78,6 +83,8 @@ def run_mapping(
         odometry, truth_poses, times, update_seconds = [], [], [], []
 
         def feed(record) -> None:
+            if on_scan is not None:
+                on_scan(record)
             t0 = time.perf_counter()
             info = slam.process(record.scan, record.odom_pose)
             if info.updated:

@@ -207,8 +207,9 @@ def _build_map(world, seed, sim_config, slam_config, progress, log) -> MappingRe
             look(step)
 
     mapping = run_mapping(
-        world, seed=seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step if looks else None
-    )
+        world, seed=seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step if looks else None,
+        on_scan=log.on_mapping_scan if log is not None else None,
+    )  # fmt: skip
     if log is not None:
         log.end_mapping(mapping)
     return mapping

@@ -186,3 +186,26 @@ def mapping_result(grid: OccupancyGrid, truth: OccupancyGrid, estimate, odometry
     axes[0].legend(handles=handles + shades, fontsize=7, loc="upper left")
     fig.tight_layout()
     return _png(fig)
+
+
+def recorded_mapping(grid: OccupancyGrid, estimate, odometry, reference=None, title: str = "") -> bytes:
+    """A map built from recorded data with the SLAM trajectory, raw odometry and, if the recording
+    has one, its reference trajectory."""
+    fig, ax = plt.subplots(figsize=(7, 6), dpi=110)
+    x0, y0 = grid.origin[0], grid.origin[1]
+    extent = (x0, x0 + grid.width * grid.resolution, y0, y0 + grid.height * grid.resolution)
+    img = np.full(grid.shape + (3,), 0.55)
+    img[grid.free] = (0.9, 0.9, 0.9)
+    img[grid.occupied] = (0.05, 0.05, 0.05)
+    ax.imshow(img, origin="lower", extent=extent, interpolation="nearest")
+    if reference is not None:
+        ax.plot(reference[:, 0], reference[:, 1], "-", color="#2ca02c", lw=1.2, label="reference")
+    ax.plot(estimate[:, 0], estimate[:, 1], "--", color="#1f5fbf", lw=1.2, label="SLAM (best particle)")
+    ax.plot(odometry[:, 0], odometry[:, 1], ":", color="#d62728", lw=1.2, label="odometry")
+    ax.set_title(title, fontsize=10)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal")
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    return _png(fig)

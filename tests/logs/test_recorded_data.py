@@ -1,0 +1,118 @@
+"""gmapping-lite on recorded data: a simulated mapping drive written as a CARMEN log and as an MCAP
+file maps to exactly the live run's map and trajectory; CARMEN's own message forms; bad input."""
+
+from __future__ import annotations
+
+import gzip
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from tnapf_sim.errors import InputFileError
+from tnapf_sim.logs.carmen import FLASER_MAX_RANGE, flaser_angles, read_carmen
+
+# the corridor's map area in a simulated run: the world's bounds grown by 1 m
+CORRIDOR_EXTENT = "--extent=-1,-1,6.5,7"
+
+
+def tnapf_sim(*args, expect=0):
+    done = subprocess.run(
+        [sys.executable, "-m", "tnapf_sim.cli", *map(str, args)], capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == expect, done.stderr
+    return done
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    root = tmp_path_factory.mktemp("recorded")
+    tnapf_sim("mapping", "--world", "corridor", "--out", root / "live", "--log", root / "run.mcap",
+              "--carmen-log", root / "run.log")  # fmt: skip
+    return root
+
+
+def _map(folder):
+    from tnapf_sim.grid.rosmap import load_map
+
+    return load_map(folder / "map.yaml")
+
+
+@pytest.mark.parametrize("recording", ["run.log", "run.mcap"])
+def test_a_recorded_simulated_run_maps_to_the_live_runs_map_and_trajectory(recorded, recording):
+    out = recorded / f"from_{recording}"
+    done = tnapf_sim("mapping", "--input", recorded / recording, CORRIDOR_EXTENT, "--out", out)
+    live, again = _map(recorded / "live"), _map(out)
+    assert again.origin == live.origin and again.resolution == live.resolution
+    assert (again.cells == live.cells).all()
+    slam_live = np.loadtxt(recorded / "live" / "trajectories" / "mapping_slam.tum")
+    slam_again = np.loadtxt(out / "trajectories" / "mapping_slam.tum")
+    assert (slam_again == slam_live).all()
+    # the recording's ground truth gives the live run's ATE: exactly from CARMEN's TRUEPOS at each
+    # scan, to a micrometre from /ground_truth (control steps, interpolated to the scan stamps)
+    quality = json.loads((out / "quality.json").read_text())
+    live_quality = json.loads((recorded / "live" / "quality.json").read_text())["quality"]
+    assert quality["ate_m"] == pytest.approx(
+        live_quality["ate_m"], abs=1e-12 if recording == "run.log" else 1e-6
+    )
+    assert quality["updates"] == live_quality["updates"] and quality["resamples"] == live_quality["resamples"]
+    assert "ATE" in done.stdout and (out / "mapping.png").exists()
+
+
+def test_the_found_extent_covers_the_drive(recorded):
+    out = recorded / "found"
+    tnapf_sim("mapping", "--input", recorded / "run.log", "--out", out)
+    quality = json.loads((out / "quality.json").read_text())
+    xmin, ymin, xmax, ymax = quality["extent"]
+    traj = np.loadtxt(out / "trajectories" / "mapping_odometry.tum")
+    assert xmin < traj[:, 1].min() and traj[:, 1].max() < xmax and ymin < traj[:, 2].min()
+
+
+def test_flaser_geometry_and_no_return_readings(tmp_path):
+    readings = np.full(180, 5.0)
+    readings[10] = FLASER_MAX_RANGE  # at the maximum: no return
+    readings[11] = 81.9  # beyond it
+    line = "FLASER 180 " + " ".join(f"{r:g}" for r in readings) + " 1.0 2.0 0.5 1.0 2.0 0.5 12.5 host 12.6"
+    log = tmp_path / "a.log.gz"
+    with gzip.open(log, "wt") as fh:
+        fh.write("# a comment\nPARAM robot_frontlaser_offset 0.0\nODOM 1 2 0.5 0 0 0 12.4 host 12.4\n")
+        fh.write(line + "\nTRUEPOS 1.01 2.0 0.5 1 2 0.5 12.5 host 12.6\nFOO 1 2 3\n")
+    rec = read_carmen(log)
+    (scan,) = rec.scans
+    assert scan.time == 12.5 and rec.odometry[0].yaw == 0.5
+    assert np.allclose(scan.angles, flaser_angles(180)) and scan.angles[0] == -math.pi / 2
+    assert scan.angles[1] - scan.angles[0] == pytest.approx(math.pi / 180)
+    assert np.isinf(scan.ranges[10]) and np.isinf(scan.ranges[11]) and not scan.valid[10]
+    assert scan.valid.sum() == 178
+    assert rec.skipped == {"PARAM": 1, "ODOM": 1, "unknown FOO": 1}
+    assert rec.reference.tolist() == [[1.01, 2.0, 0.5]]
+    assert flaser_angles(181)[-1] == pytest.approx(math.pi / 2)  # odd counts span both ends
+
+
+def test_a_truncated_laser_line_is_one_line_naming_file_and_line(tmp_path):
+    log = tmp_path / "bad.log"
+    log.write_text("ODOM 0 0 0 0 0 0 1 h 1\nFLASER 180 1.0 2.0 3.0\n")
+    with pytest.raises(InputFileError, match=r"bad.log: line 2: malformed FLASER message"):
+        read_carmen(log)
+    done = tnapf_sim("mapping", "--input", log, "--out", tmp_path / "out", expect=2)
+    assert done.stderr.strip().splitlines() == [done.stderr.strip()]
+    assert "line 2" in done.stderr and not (tmp_path / "out").exists()
+
+
+def test_a_bag_without_the_topic_or_odometry_says_which(recorded, tmp_path):
+    done = tnapf_sim("mapping", "--input", recorded / "run.mcap", "--scan-topic", "/base_scan",
+                     "--out", tmp_path / "a", expect=2)  # fmt: skip
+    assert "no sensor_msgs/msg/LaserScan on topic '/base_scan'" in done.stderr
+    done = tnapf_sim("mapping", "--input", recorded / "run.mcap", "--odom-frame", "world",
+                     "--out", tmp_path / "b", expect=2)  # fmt: skip
+    assert "no odometry (/tf transforms from frame 'world')" in done.stderr
+    # odometry from the Odometry topic instead of /tf: taken at control steps and interpolated,
+    # so close to, not the same as, the filter's own
+    out = tmp_path / "odom"
+    tnapf_sim(
+        "mapping", "--input", recorded / "run.mcap", "--odom-topic", "/odom", CORRIDOR_EXTENT, "--out", out
+    )
+    assert json.loads((out / "quality.json").read_text())["ate_m"] < 0.1

@@ -1,0 +1,154 @@
+"""CARMEN logs (plain or gzipped), the format of the Radish / Freiburg laser datasets: read into a
+:class:`~tnapf_sim.slam.recorded.Recording`, and written from a simulated run.
+
+Messages read (one per line, fields separated by spaces, ``#`` comments):
+
+- ``FLASER n r1 .. rn x y theta odom_x odom_y odom_theta ts host logger_ts`` (``RLASER`` likewise):
+  ``x y theta`` is the laser's pose in the odometry frame, which is what the filter is given. The
+  message has no geometry: its ``n`` readings span 180 degrees from -90, ``pi / (n - 1)`` apart
+  for odd ``n`` (181, 361) and ``pi / n`` for even ``n`` (the classic 180 at one degree).
+- ``ROBOTLASER1 type start_angle fov resolution max_range accuracy remission_mode n r1 .. rn
+  n_remissions [..] laser_x laser_y laser_theta robot_x robot_y robot_theta tv rv fsd ssd
+  turn_axis ts host logger_ts``: the geometry is the message's own.
+- ``TRUEPOS true_x true_y true_theta odom_x odom_y odom_theta ts host logger_ts``: ground truth
+  (simulated logs), used as the reference trajectory.
+- ``ODOM`` and ``PARAM`` lines are read past: the laser messages carry their own poses (CARMEN
+  applies the laser offset from PARAM when it writes them).
+
+A reading at or beyond the maximum range (``--max-range``, default 80 m for FLASER, the message's
+own for ROBOTLASER1) is "no return" (REP-117 ``+inf``), not a wall. Other message types are
+counted and skipped; a malformed laser line is an error naming the file and line.
+"""
+
+from __future__ import annotations
+
+import gzip
+import math
+from pathlib import Path
+
+import numpy as np
+
+from tnapf_sim.errors import InputFileError
+from tnapf_sim.slam.recorded import Recording
+from tnapf_sim.types import Pose2D, Scan
+
+#: FLASER's maximum range when none is given (m): the SICK LMS of the classic datasets.
+FLASER_MAX_RANGE = 80.0
+#: A range shorter than this is not a return (m).
+MIN_RANGE = 0.01
+_SKIP = {"ODOM", "PARAM", "SYNC", "NMEAGGA", "NMEARMC", "SONAR", "BUMPER", "SCANMARK", "POSITIONLASER"}
+
+
+def _open(path: Path):
+    try:
+        raw = path.open("rb")
+        magic = raw.read(2)
+        raw.close()
+        if magic == b"\x1f\x8b":
+            return gzip.open(path, "rt", encoding="utf-8", errors="replace")
+        return path.open("r", encoding="utf-8", errors="replace")
+    except FileNotFoundError:
+        raise InputFileError(f"{path}: file not found") from None
+    except OSError as exc:
+        raise InputFileError(f"{path}: cannot read: {exc.strerror or exc}") from None
+
+
+def flaser_angles(n: int) -> np.ndarray:
+    """The beam angles of an ``n``-reading FLASER (see the module docstring)."""
+    step = math.pi / (n - 1) if n % 2 else math.pi / n
+    return -math.pi / 2 + step * np.arange(n)
+
+
+def _scan(t: float, angles: np.ndarray, raw: np.ndarray, max_range: float) -> Scan:
+    ranges = np.where(raw >= max_range, np.inf, raw)
+    ranges = np.where(raw < MIN_RANGE, -np.inf, ranges)
+    return Scan(t, angles, ranges, np.isfinite(ranges), MIN_RANGE, max_range)
+
+
+def read_carmen(path: str | Path, max_range: float | None = None) -> Recording:
+    """A CARMEN log as a recording (see the module docstring).
+
+    Raises:
+        InputFileError: the file cannot be read, or a laser line is malformed (file and line named).
+    """
+    path = Path(path)
+    scans, odometry, truth, truth_t = [], [], [], []
+    skipped: dict[str, int] = {}
+    with _open(path) as fh:
+        for number, line in enumerate(fh, 1):
+            fields = line.split()
+            if not fields or fields[0].startswith("#"):
+                continue
+            kind = fields[0]
+            try:
+                if kind in ("FLASER", "RLASER"):
+                    n = int(fields[1])
+                    values = [float(v) for v in fields[2 : 2 + n + 6]]
+                    if n < 2 or len(values) != n + 6 or len(fields) < 2 + n + 7:
+                        raise ValueError("too few fields")
+                    raw = np.array(values[:n])
+                    x, y, th = values[n : n + 3]
+                    t = float(fields[2 + n + 6])
+                    scans.append(_scan(t, flaser_angles(n), raw, max_range or FLASER_MAX_RANGE))
+                    odometry.append(Pose2D(x, y, th))
+                elif kind == "ROBOTLASER1":
+                    start, fov, res, mr = (float(v) for v in fields[2:6])
+                    n = int(fields[8])
+                    raw = np.array([float(v) for v in fields[9 : 9 + n]])
+                    k = 9 + n
+                    n_rem = int(fields[k])
+                    k += 1 + n_rem
+                    x, y, th = (float(v) for v in fields[k : k + 3])
+                    t = float(fields[k + 11])
+                    if n < 2 or len(raw) != n:
+                        raise ValueError("too few readings")
+                    angles = start + res * np.arange(n)
+                    if not abs(res * (n - 1) - fov) <= abs(res) + 1e-6:
+                        raise ValueError(
+                            f"{n} readings {res:g} rad apart do not span the field of view {fov:g}"
+                        )
+                    scans.append(_scan(t, angles, raw, max_range or mr))
+                    odometry.append(Pose2D(x, y, th))
+                elif kind == "TRUEPOS":
+                    tx, ty, tth = (float(v) for v in fields[1:4])
+                    truth.append((tx, ty, tth))
+                    truth_t.append(float(fields[7]))
+                else:
+                    key = kind if kind in _SKIP else f"unknown {kind}"
+                    skipped[key] = skipped.get(key, 0) + 1
+            except (ValueError, IndexError) as exc:
+                raise InputFileError(f"{path}: line {number}: malformed {kind} message ({exc})") from None
+    reference = np.array(truth) if truth else None
+    return Recording(
+        str(path),
+        scans,
+        odometry,
+        reference=reference,
+        reference_times=np.array(truth_t) if truth else None,
+        skipped=skipped,
+    )
+
+
+def carmen_text(times, scans, odometry, truth=None) -> str:
+    """A CARMEN log of scans (ROBOTLASER1, their own geometry) with the sensor's odometry pose at
+    each, and TRUEPOS lines of ground truth if given. Numbers are written with ``repr`` precision,
+    so reading the log back gives the same floats; REP-117 ranges are written as the maximum range
+    (``+inf``), 0 (``-inf``) and ``nan`` (a dropped beam, which CARMEN has no word for)."""
+    lines = ["# CARMEN log written by tnapf_sim: ROBOTLASER1 with the odometry pose, TRUEPOS ground truth"]
+    for k, (t, scan, odom) in enumerate(zip(times, scans, odometry, strict=True)):
+        n = len(scan.ranges)
+        res = (scan.angles[-1] - scan.angles[0]) / (n - 1)
+        fov = res * (n - 1)
+        ranges = np.where(scan.ranges == np.inf, scan.range_max, scan.ranges)
+        ranges = np.where(ranges == -np.inf, 0.0, ranges)
+        text = " ".join(repr(float(r)) for r in ranges)
+        pose = f"{odom.x!r} {odom.y!r} {odom.yaw!r}"
+        geometry = f"{float(scan.angles[0])!r} {float(fov)!r} {float(res)!r} {float(scan.range_max)!r}"
+        lines.append(
+            f"ROBOTLASER1 0 {geometry} 0.01 0 {n} {text} 0 {pose} {pose} 0 0 0 0 0 "
+            f"{float(t)!r} tnapf_sim {float(t)!r}"
+        )
+        if truth is not None:
+            p = truth[k]
+            lines.append(f"TRUEPOS {p.x!r} {p.y!r} {p.yaw!r} {pose} {float(t)!r} tnapf_sim {float(t)!r}")
+    return "\n".join(lines) + "\n"
