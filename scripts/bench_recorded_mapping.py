@@ -87,9 +87,8 @@ def one(side: float, particles: int) -> None:
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     r = result.report
     times = f"median {r['update_ms_median']:6.1f} ms  p90 {r['update_ms_p90']:6.1f} ms"
-    print(
-        f"{side:>6.0f} m {particles:>4d} particles {r['updates']:>5d} updates   {times}   peak {peak:7.0f} MiB"
-    )
+    counts = f"{side:>6.0f} m {particles:>4d} particles {r['updates']:>5d} updates"
+    print(f"{counts}   {times}   peak {peak:7.0f} MiB")
 
 
 def main() -> None:
