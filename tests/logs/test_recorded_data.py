@@ -116,3 +116,31 @@ def test_a_bag_without_the_topic_or_odometry_says_which(recorded, tmp_path):
         "mapping", "--input", recorded / "run.mcap", "--odom-topic", "/odom", CORRIDOR_EXTENT, "--out", out
     )
     assert json.loads((out / "quality.json").read_text())["ate_m"] < 0.1
+
+
+@pytest.mark.parametrize("storage", ["SQLITE3", "MCAP"])
+def test_a_rosbag2_folder_maps_like_the_mcap_file_it_was_made_from(recorded, tmp_path, storage):
+    """The MCAP log copied message by message (the CDR bytes as they are) into a rosbag2 folder by
+    the rosbags writer, in sqlite3 and in MCAP storage, read back through rosbags."""
+    from mcap.reader import make_reader
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    typestore = get_typestore(Stores.ROS2_HUMBLE)
+    folder = tmp_path / "bag"
+    with (
+        Writer(folder, version=8, storage_plugin=getattr(StoragePlugin, storage)) as writer,
+        open(recorded / "run.mcap", "rb") as fh,
+    ):
+        connections = {}
+        for schema, channel, message in make_reader(fh).iter_messages(
+            topics=["/scan", "/tf", "/ground_truth"]
+        ):
+            if channel.topic not in connections:
+                connections[channel.topic] = writer.add_connection(
+                    channel.topic, schema.name, typestore=typestore
+                )
+            writer.write(connections[channel.topic], message.log_time, message.data)
+    out = tmp_path / "out"
+    tnapf_sim("mapping", "--input", folder, CORRIDOR_EXTENT, "--out", out)
+    assert (_map(out).cells == _map(recorded / "live").cells).all()
