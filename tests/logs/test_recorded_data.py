@@ -62,13 +62,24 @@ def test_a_recorded_simulated_run_maps_to_the_live_runs_map_and_trajectory(recor
     assert "ATE" in done.stdout and (out / "mapping.png").exists()
 
 
+def map_in_process(recording, extent=(-1.0, -1.0, 6.5, 7.0)):
+    from tnapf_sim.slam import MapExtent
+    from tnapf_sim.slam.recorded import map_recording
+
+    seed = np.random.SeedSequence(0).spawn(3)[2]  # as the command derives it from --seed 0
+    return map_recording(recording, None, MapExtent(*extent) if extent else None, seed)
+
+
 def test_the_found_extent_covers_the_drive(recorded):
-    out = recorded / "found"
-    tnapf_sim("mapping", "--input", recorded / "run.log", "--out", out)
-    quality = json.loads((out / "quality.json").read_text())
-    xmin, ymin, xmax, ymax = quality["extent"]
-    traj = np.loadtxt(out / "trajectories" / "mapping_odometry.tum")
-    assert xmin < traj[:, 1].min() and traj[:, 1].max() < xmax and ymin < traj[:, 2].min()
+    result = map_in_process(read_carmen(recorded / "run.log"), extent=None)
+    xmin, ymin, xmax, ymax = result.report["extent"]
+    odo = result.odometry
+    assert (
+        xmin < odo[:, 0].min()
+        and odo[:, 0].max() < xmax
+        and ymin < odo[:, 1].min()
+        and odo[:, 1].max() < ymax
+    )
 
 
 def test_flaser_geometry_and_no_return_readings(tmp_path):
@@ -141,6 +152,6 @@ def test_a_rosbag2_folder_maps_like_the_mcap_file_it_was_made_from(recorded, tmp
                     channel.topic, schema.name, typestore=typestore
                 )
             writer.write(connections[channel.topic], message.log_time, message.data)
-    out = tmp_path / "out"
-    tnapf_sim("mapping", "--input", folder, CORRIDOR_EXTENT, "--out", out)
-    assert (_map(out).cells == _map(recorded / "live").cells).all()
+    from tnapf_sim.logs.bag import read_bag
+
+    assert (map_in_process(read_bag(folder)).grid.cells == _map(recorded / "live").cells).all()
