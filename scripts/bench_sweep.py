@@ -2,8 +2,9 @@
 Dask cluster with 1 and with 2 workers.
 
 Prints the speed-up of 2 workers over 1 (floor: 1.6x on a 2-core machine), the engine's overhead
-per job against the plain loop (floor: under 5 % for jobs of 5 s or more), and each worker's peak
-memory (floor: under 1 GiB).
+per job against the plain loop, measured job by job side by side so that the shared machine's slow
+spells fall on both alike (floor: under 5 % for jobs of 5 s or more), and each worker's peak memory
+(floor: under 1 GiB).
 
     python scripts/bench_sweep.py            # 40 jobs: about 7 minutes on 2 cores
     python scripts/bench_sweep.py --jobs 8   # a quick look
@@ -32,25 +33,54 @@ def corridor_jobs(count: int) -> list[Job]:
     ]
 
 
-def on_cluster(jobs: list[Job], workers: int) -> tuple[float, float, list[float], object]:
+def _cluster(workers: int):
     from dask.distributed import Client
 
     cluster = local_cluster(workers)
+    client = Client(cluster)
+    client.wait_for_workers(workers)
+    # every worker loads the compiled kernels once (from the disk cache), as this process did
+    # before its clock started; a long study pays this once per worker
+    t0 = time.perf_counter()
+    client.run(execute, corridor_jobs(1)[0])
+    return cluster, client, time.perf_counter() - t0
+
+
+def side_by_side(jobs: list[Job]) -> tuple[list[float], list[float], float, list[float]]:
+    """Each job run in this process and then on a 1-worker cluster, one after the other, so a slow
+    spell of the machine falls on both alike. Returns the plain and the Dask wall time of each
+    job (submission to result), the worker's warm-up and its peak memory."""
+    from tnapf_sim.sweep.runner import execute_on_worker
+
+    cluster, client, warm = _cluster(1)
+    plain, dask = [], []
     try:
-        with Client(cluster) as client:
-            client.wait_for_workers(workers)
-            # every worker loads the compiled kernels once (from the disk cache), as the plain loop
-            # did before its clock started; a long study pays this once per worker
+        for job in jobs:
             t0 = time.perf_counter()
-            client.run(execute, jobs[0])
-            warm = time.perf_counter() - t0
+            assert execute(job)["status"] == "done"
+            plain.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
-            outcome = run_jobs(jobs, client=client)
-            wall = time.perf_counter() - t0
-            peaks = list(client.run(_peak_rss_mib).values())
+            assert client.submit(execute_on_worker, job, pure=False).result()["status"] == "done"
+            dask.append(time.perf_counter() - t0)
+        peaks = list(client.run(_peak_rss_mib).values())
     finally:
+        client.close()
         cluster.close()
-    return wall, warm, peaks, outcome
+    return plain, dask, warm, peaks
+
+
+def two_workers(jobs: list[Job]) -> tuple[float, list[float]]:
+    cluster, client, _ = _cluster(2)
+    try:
+        t0 = time.perf_counter()
+        outcome = run_jobs(jobs, client=client)
+        wall = time.perf_counter() - t0
+        assert outcome.done == len(jobs), outcome.counts()
+        peaks = list(client.run(_peak_rss_mib).values())
+    finally:
+        client.close()
+        cluster.close()
+    return wall, peaks
 
 
 def main() -> None:
@@ -63,33 +93,20 @@ def main() -> None:
 
     numba.set_num_threads(1)
     run_jobs(jobs[:1])  # compile (or load) the kernels once, so no contender pays for it
-
-    t0 = time.perf_counter()
-    plain = run_jobs(jobs)  # inline: a plain loop in this process
-    plain_wall = time.perf_counter() - t0
-    job_times = [r["job_seconds"] for r in plain.records.values()]
-    one_wall, one_warm, one_peaks, one = on_cluster(jobs, 1)
-    two_wall, two_warm, two_peaks, two = on_cluster(jobs, 2)
-    for outcome in (plain, one, two):
-        assert outcome.done == len(jobs), outcome.counts()
-
+    plain, dask, warm, one_peaks = side_by_side(jobs)
+    two_wall, two_peaks = two_workers(jobs)
     n = len(jobs)
-    mean_job = statistics.mean(job_times)
-    overhead = (one_wall - plain_wall) / n
-    in_worker = [r["job_seconds"] for r in one.records.values()]
-    engine = (one_wall - sum(in_worker)) / n  # scheduling, transfer and the record's write
-    print(f"{n} corridor jobs, median job {statistics.median(job_times):.2f} s in the plain loop")
-    print(f"plain loop          {plain_wall:8.1f} s")
-    print(f"Dask, 1 worker      {one_wall:8.1f} s   overhead {overhead:+.3f} s/job "
-          f"({100 * overhead / mean_job:+.1f} % of a job; floor < 5 %)")  # fmt: skip
-    print(
-        f"   of which outside the jobs {engine:+.3f} s/job ({100 * engine / mean_job:+.1f} %); the jobs "
-        f"themselves {statistics.mean(in_worker):.2f} s in the worker against {mean_job:.2f} s in the loop"
-    )
-    print(f"   worker warm-up (kernels from the disk cache, once per worker) {one_warm:.1f} s, not counted")
-    speed_up = one_wall / two_wall
-    print(f"Dask, 2 workers     {two_wall:8.1f} s   speed-up over 1 worker {speed_up:.2f}x (floor 1.6x)")
-    print(f"worker peak memory  {max(one_peaks + two_peaks):8.0f} MiB (floor < 1024 MiB)")
+    mean_job = statistics.mean(plain)
+    overhead = statistics.mean(d - p for d, p in zip(dask, plain, strict=True))
+    print(f"{n} corridor jobs, median {statistics.median(plain):.2f} s each in a plain loop")
+    print(f"plain loop, 1 process           {sum(plain):8.1f} s")
+    print(f"Dask, 1 worker (job by job)     {sum(dask):8.1f} s   overhead {overhead:+.3f} s/job "
+          f"({100 * overhead / mean_job:+.1f} % of a job; floor < 5 % for jobs of 5 s or more)")  # fmt: skip
+    print(f"   worker warm-up (kernels from the disk cache, once per worker) {warm:.1f} s, not counted")
+    speed_up = sum(dask) / two_wall
+    print(f"Dask, 2 workers (one sweep)     {two_wall:8.1f} s   speed-up over 1 worker {speed_up:.2f}x")
+    print("   (floor 1.6x)")
+    print(f"worker peak memory              {max(one_peaks + two_peaks):8.0f} MiB (floor < 1024 MiB)")
 
 
 if __name__ == "__main__":
