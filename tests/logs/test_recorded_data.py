@@ -155,3 +155,46 @@ def test_a_rosbag2_folder_maps_like_the_mcap_file_it_was_made_from(recorded, tmp
     from tnapf_sim.logs.bag import read_bag
 
     assert (map_in_process(read_bag(folder)).grid.cells == _map(recorded / "live").cells).all()
+
+
+def test_a_bags_laser_mounting_and_odometry_interpolation(tmp_path):
+    """A laser 0.2 m ahead of the base, turned 90 degrees (from /tf_static), and scans stamped
+    between two odometry samples: each scan's pose is the interpolated odometry composed with the
+    mounting."""
+    from mcap_ros2.writer import Writer
+
+    from tnapf_sim.logs import messages as msg
+    from tnapf_sim.logs.bag import read_bag
+    from tnapf_sim.types import Pose2D, Scan
+
+    path = tmp_path / "mount.mcap"
+    with open(path, "wb") as fh:
+        writer = Writer(fh)
+        schemas = {t: writer.register_msgdef(t, msg.DEFINITIONS[t]) for t in msg.DEFINITIONS}
+        tf, scan_type = "tf2_msgs/msg/TFMessage", "sensor_msgs/msg/LaserScan"
+        mount = {"transforms": [msg.transform("base_link", "laser", Pose2D(0.2, 0.0, math.pi / 2), 0.0)]}
+        writer.write_message("/tf_static", schemas[tf], mount, log_time=0)
+        for k, (t, pose) in enumerate([(1.0, Pose2D(0, 0, 0)), (2.0, Pose2D(1.0, 0, 0.5))]):
+            odom = {"transforms": [msg.transform("odom", "base_link", pose, t)]}
+            writer.write_message("/tf", schemas[tf], odom, log_time=int(t * 1e9), sequence=k)
+        angles = np.linspace(-1.0, 1.0, 5)
+        for t in (1.5, 2.5):  # the second lies past the odometry: skipped
+            scan = Scan(t, angles, np.array([1.0, np.inf, np.nan, -np.inf, 2.0]),
+                        np.array([1, 0, 0, 0, 1], bool), 0.1, 5.0)  # fmt: skip
+            body = msg.laser_scan(scan, t, 0.2, frame="laser")
+            writer.write_message("/scan", schemas[scan_type], body, log_time=int(t * 1e9))
+        writer.finish()
+    rec = read_bag(path)
+    assert rec.skipped == {"scans outside the odometry's time span": 1}
+    (scan,) = rec.scans
+    expected = Pose2D(0.5, 0.0, 0.25).compose(Pose2D(0.2, 0.0, math.pi / 2))
+    got = rec.odometry[0]
+    assert (got.x, got.y, got.yaw) == pytest.approx((expected.x, expected.y, expected.yaw))
+    assert np.allclose(scan.angles, angles, atol=1e-6) and scan.valid.tolist() == [
+        True,
+        False,
+        False,
+        False,
+        True,
+    ]
+    assert np.isposinf(scan.ranges[1]) and np.isnan(scan.ranges[2]) and np.isneginf(scan.ranges[3])
