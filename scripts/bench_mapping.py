@@ -1,6 +1,7 @@
 """Cost of gmapping-lite on a world's mapping run.
 
     python scripts/bench_mapping.py [--world corridor] [--seed 0] [--particles 30]
+    python scripts/bench_mapping.py --against-area      # map side x particles, recorded-style data
 
 Prints the wall time of one gated filter update (median and 90th percentile over the run: scan
 matching, weighting, map updates and resampling of every particle), the whole mapping run's wall
@@ -30,7 +31,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--world", default="corridor")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--particles", type=int, default=30)
+    ap.add_argument(
+        "--against-area",
+        action="store_true",
+        help="instead: time per update and memory against map side and particle count, on recorded-style "
+        "data (scripts/bench_recorded_mapping.py)",
+    )
     args = ap.parse_args(argv)
+    if args.against_area:
+        import subprocess
+        from pathlib import Path
+
+        script = Path(__file__).with_name("bench_recorded_mapping.py")
+        return subprocess.run([sys.executable, str(script)], check=False).returncode
     world = load_world(resolve_world(args.world))
     config = GmappingConfig(particles=args.particles)
     run_mapping(world, seed=args.seed, slam_config=config, max_time=5.0)  # warm-up: compile kernels
