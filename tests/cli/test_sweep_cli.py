@@ -180,3 +180,16 @@ def test_ctrl_c_keeps_the_finished_jobs_and_a_rerun_completes_the_study(tmp_path
     finish = sweep(spec, "--out", out, "--workers", "1")
     assert finish.returncode == 0, finish.stderr
     assert f"5 jobs: {5 - kept} done, 0 failed, {kept} skipped" in finish.stdout
+
+
+def test_a_scheduler_that_cannot_be_reached_is_one_line(tmp_path):
+    spec = tmp_path / "t1.yaml"
+    spec.write_text(yaml.safe_dump(TABLE1))
+    done = sweep(spec, "--out", tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9")
+    assert done.returncode == 2, done.stderr
+    assert (
+        done.stderr.strip()
+        .splitlines()[-1]
+        .startswith("sweep: error: --scheduler tcp://127.0.0.1:9: cannot connect")
+    )
+    assert "Traceback" not in done.stderr

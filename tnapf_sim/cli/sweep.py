@@ -133,6 +133,10 @@ def _main(args) -> int:
             store=store,
             on_record=progress,
         )
+    except TnapfError as exc:  # the cluster cannot be reached
+        progress.close()
+        print(f"sweep: error: {exc}", file=sys.stderr)
+        return 2
     except BaseException as exc:
         if not caused_by_ctrl_c(exc):
             raise

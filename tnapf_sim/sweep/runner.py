@@ -24,7 +24,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from tnapf_sim.errors import caused_by_ctrl_c
+from tnapf_sim.errors import TnapfError, caused_by_ctrl_c
 from tnapf_sim.experiments.campaign import Job, run_job
 from tnapf_sim.sweep.store import ResultStore
 
@@ -205,7 +205,10 @@ def _run_on_dask(pending, workers, scheduler, client, retries, hooks, arrive, ou
     own_client = client is None
     if own_client:
         if scheduler is not None:
-            client = Client(scheduler, timeout="30s")
+            try:
+                client = Client(scheduler, timeout="10s")
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise TnapfError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
         else:
             cluster = local_cluster(workers)
             client = Client(cluster)
