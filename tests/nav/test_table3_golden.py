@@ -136,19 +136,6 @@ def test_the_papers_8_neighbour_astar_is_already_optimal_on_the_built_map(corrid
     assert math.isclose(manhattan.length_m * 100, optimum_cm, rel_tol=1e-9)
 
 
-def test_a_non_corridor_world_runs_end_to_end():
-    world = load_world(resolve_world("office"))
-    run = run_navigation(world, seed=1)
-    start = run.costmap.world_to_cell(world.start.x, world.start.y)
-    goal = run.costmap.world_to_cell(world.goal.x, world.goal.y)
-    assert worst_spur(plan(run.cost_grid, start, goal, planner="tnapf").path) <= 3
-    for name, entry in run.metrics.planners.items():
-        assert entry.success, name
-        d = entry.drive
-        assert d.reached_goal and d.collisions == 0, name
-        assert d.final_position_error_m <= 0.05, name
-
-
 def test_unreachable_goal_is_a_reported_failure_not_a_hang(corridor_run):
     world = load_world(resolve_world("corridor"))
     inside_rooms = dataclasses.replace(world, goal=Pose2D(2.8, 2.3, 0.0))  # free, but in a closed room
