@@ -11,7 +11,7 @@ from tnapf_sim.errors import (
     UnknownPlannerError,
 )
 from tnapf_sim.grid import UNKNOWN
-from tnapf_sim.planning import planner_options
+from tnapf_sim.planning import PlanStatus, planner_options
 
 
 def test_registry_lists_the_planners():
@@ -146,3 +146,18 @@ def test_command_line_options_parse_to_typed_values():
     for bad in ("heuristic", "=3", "line="):
         with pytest.raises(ValueError, match="NAME=VALUE"):
             parse_option(bad)
+
+
+@pytest.mark.parametrize("name", sorted(available_planners()))
+def test_every_planner_refuses_bad_endpoints_and_handles_start_equal_to_goal(name):
+    grid = np.zeros((6, 7), bool)
+    grid[2, 3] = True
+    with pytest.raises(OutOfBoundsError):
+        plan(grid, (0, 0), (6, 0), planner=name)
+    with pytest.raises(OccupiedCellError):
+        plan(grid, (2, 3), (0, 0), planner=name)
+    with pytest.raises(OccupiedCellError):
+        plan(grid, (0, 0), (2, 3), planner=name)
+    same = plan(grid, (4, 5), (4, 5), planner=name)
+    assert same.success and same.length_cells == 0 and same.status == PlanStatus.OK
+    assert same.points().tolist()[0] == [4.0, 5.0]

@@ -40,6 +40,7 @@ def test_paths_are_legal_and_planners_agree_on_existence(problem):
         "octile": plan(blocked, start, goal, planner="astar", heuristic="octile", corner_cutting=policy),
         "dijkstra": plan(blocked, start, goal, planner="dijkstra", corner_cutting=policy),
         "tnapf": plan(blocked, start, goal, planner="tnapf", corner_cutting=policy),
+        "jps": plan(blocked, start, goal, planner="jps", corner_cutting=policy),
     }
     for name, r in results.items():
         assert r.success == exists, name
@@ -54,9 +55,22 @@ def test_paths_are_legal_and_planners_agree_on_existence(problem):
         best = optimum(blocked, start, goal, policy)
         assert abs(results["octile"].length_cells - best) < 1e-9
         assert abs(results["dijkstra"].length_cells - best) < 1e-9
+        assert abs(results["jps"].length_cells - best) < 1e-9
         optimum_len = best
         assert results["manhattan"].length_cells >= optimum_len - 1e-9
         assert results["tnapf"].length_cells >= optimum_len - 1e-9
+    # the any-angle planners find a path exactly when one exists, never longer than Theta*'s
+    # measured bound and never shorter than the straight line; the classic field never claims a
+    # path that is not there
+    for name in ("theta_star", "lazy_theta_star", "apf"):
+        r = plan(blocked, start, goal, planner=name, corner_cutting=policy)
+        if name == "apf":
+            assert not r.success or (exists and path_problem(blocked, r.path, start, goal, policy) is None)
+            continue
+        assert r.success == exists, name
+        if exists:
+            straight = float(np.hypot(*np.subtract(goal, start)))
+            assert straight - 1e-9 <= r.length_cells <= 1.172 * optimum(blocked, start, goal, policy) + 1e-9
     tn = results["tnapf"].details
     assert tn["iterations"] <= tn["iteration_bound"]
     assert not (tn["virtual_obstacles"] & blocked).any()
