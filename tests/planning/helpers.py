@@ -46,3 +46,25 @@ def optimum(blocked, start, goal, policy):
         (np.concatenate(cost), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w,) * 2
     )
     return dijkstra(graph.tocsr(), indices=start[0] * w + start[1])[goal[0] * w + goal[1]]
+
+
+POLICIES = ("forbid", "allow_one", "allow")
+
+
+def uniform_problems(tag, maps, max_side, max_density, crowded="clear"):
+    """``maps`` uniform random maps, each from its own seed ``[tag, i]``: sides 2 to ``max_side - 1``,
+    a density drawn up to ``max_density``, two distinct free cells and a corner rule (cycling).
+    A map with fewer than two free cells is cleared (``crowded="clear"``) or left out ("skip").
+    Yields ``(i, blocked, start, goal, policy)``."""
+    for i in range(maps):
+        rng = np.random.default_rng([tag, i])
+        h, w = (int(v) for v in rng.integers(2, max_side, 2))
+        blocked = rng.random((h, w)) < float(rng.uniform(0.0, max_density))
+        free = np.argwhere(~blocked)
+        if len(free) < 2:
+            if crowded == "skip":
+                continue
+            blocked[:] = False
+            free = np.argwhere(~blocked)
+        a, b = rng.choice(len(free), 2, replace=False)
+        yield i, blocked, tuple(map(int, free[a])), tuple(map(int, free[b])), POLICIES[i % 3]

@@ -10,12 +10,11 @@ import math
 import numpy as np
 import pytest
 
-from tests.planning.helpers import optimum, reachable
+from tests.planning.helpers import optimum, reachable, uniform_problems
 from tnapf_sim.planning import PlanStatus, plan
 from tnapf_sim.planning.anyangle import OVER_OPTIMUM
 
 MAPS = 10_000
-POLICIES = ("forbid", "allow_one", "allow")
 PLANNERS = ("theta_star", "lazy_theta_star")
 
 
@@ -74,16 +73,7 @@ def segment_problem(blocked, a, b, policy):
 
 
 def problems():
-    for i in range(MAPS):
-        rng = np.random.default_rng([17, i])
-        h, w = (int(v) for v in rng.integers(2, 31, 2))
-        blocked = rng.random((h, w)) < float(rng.uniform(0.0, 0.45))
-        free = np.argwhere(~blocked)
-        if len(free) < 2:
-            blocked[:] = False
-            free = np.argwhere(~blocked)
-        a, b = rng.choice(len(free), 2, replace=False)
-        yield i, blocked, tuple(map(int, free[a])), tuple(map(int, free[b])), POLICIES[i % 3]
+    return uniform_problems(17, MAPS, 31, 0.45)
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.planning.helpers import reachable
+from tests.planning.helpers import reachable, uniform_problems
 from tnapf_sim.planning import PlanStatus, plan
 from tnapf_sim.planning.validate import path_problem
 
@@ -53,15 +53,7 @@ def test_in_free_space_it_walks_straight_to_the_goal():
 
 def test_on_generated_maps_it_always_stops_with_a_legal_walk_or_a_typed_failure():
     outcomes = {s: 0 for s in (PlanStatus.OK, *FAILURES)}
-    for i in range(10_000):
-        rng = np.random.default_rng([31, i])
-        h, w = (int(v) for v in rng.integers(2, 31, 2))
-        blocked = rng.random((h, w)) < float(rng.uniform(0.0, 0.4))
-        free = np.argwhere(~blocked)
-        if len(free) < 2:
-            continue
-        a, b = rng.choice(len(free), 2, replace=False)
-        start, goal = tuple(map(int, free[a])), tuple(map(int, free[b]))
+    for i, blocked, start, goal, _ in uniform_problems(31, 10_000, 31, 0.4, crowded="skip"):
         r = plan(blocked, start, goal, planner="apf")
         outcomes[r.status] += 1
         walked = r.details["walked"]

@@ -7,25 +7,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.planning.helpers import optimum, reachable
+from tests.planning.helpers import optimum, reachable, uniform_problems
 from tnapf_sim.planning import PlanStatus, plan
 from tnapf_sim.planning.validate import path_problem
 
 MAPS = 10_000
-POLICIES = ("forbid", "allow_one", "allow")
 
 
 def problems():
-    for i in range(MAPS):
-        rng = np.random.default_rng([29, i])
-        h, w = (int(v) for v in rng.integers(2, 33, 2))
-        blocked = rng.random((h, w)) < float(rng.uniform(0.0, 0.45))
-        free = np.argwhere(~blocked)
-        if len(free) < 2:
-            blocked[:] = False
-            free = np.argwhere(~blocked)
-        a, b = rng.choice(len(free), 2, replace=False)
-        yield i, blocked, tuple(map(int, free[a])), tuple(map(int, free[b])), POLICIES[i % 3]
+    return uniform_problems(29, MAPS, 33, 0.45)
 
 
 def test_jps_is_optimal_and_legal_under_every_corner_rule():

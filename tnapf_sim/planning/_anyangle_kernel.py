@@ -114,6 +114,25 @@ def _pop(heap_f, heap_n, size):
 
 
 @njit(cache=True)
+def parent_chain(parent, start, goal, w):
+    """The cells ``(N, 2)`` from ``start`` to ``goal`` following ``parent`` links back from the goal
+    (flat indices on a grid ``w`` wide)."""
+    count = 1
+    v = goal
+    while v != start:
+        v = parent[v]
+        count += 1
+    path = np.empty((count, 2), np.int64)
+    v = goal
+    for i in range(count - 1, -1, -1):
+        path[i, 0] = v // w
+        path[i, 1] = v % w
+        if i > 0:
+            v = parent[v]
+    return path
+
+
+@njit(cache=True)
 def theta_star_kernel(blocked, sr, sc, gr, gc, policy, lazy, max_expansions):
     """Theta* (``lazy`` False) or Lazy Theta* (True) from (sr, sc) to (gr, gc), Euclidean H.
 
@@ -198,16 +217,5 @@ def theta_star_kernel(blocked, sr, sc, gr, gc, policy, lazy, max_expansions):
                 heap_f, heap_n, size = _push(heap_f, heap_n, size, cand + _dist(w, v, goal), v)
     if status != FOUND:
         return status, np.empty((0, 2), np.int64), np.inf, evals, expanded, sight
-    count = 1
-    v = goal
-    while v != start:
-        v = parent[v]
-        count += 1
-    path = np.empty((count, 2), np.int64)
-    v = goal
-    for i in range(count - 1, -1, -1):
-        path[i, 0] = v // w
-        path[i, 1] = v % w
-        if i > 0:
-            v = parent[v]
+    path = parent_chain(parent, start, goal, w)
     return status, path, g[goal], evals, expanded, sight

@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
-from tnapf_sim.planning._anyangle_kernel import _pop, _push
+from tnapf_sim.planning._anyangle_kernel import _pop, _push, parent_chain
 from tnapf_sim.planning._kernels_common import BOUND_HIT, DC, DR, FOUND, NO_PATH
 
 
@@ -211,25 +211,25 @@ def jps_kernel(blocked, sr, sc, gr, gc, policy, max_expansions):
                 heap_f, heap_n, size = _push(heap_f, heap_n, size, cand + _octile(jr, jc, gr, gc), v)
     if status != FOUND:
         return status, np.empty((0, 2), np.int64), np.inf, scanned, expanded, generated
-    # the jump points back to the start, then every cell between them
+    return status, _fill_runs(parent_chain(parent, start, goal, w)), g[goal], scanned, expanded, generated
+
+
+@njit(cache=True)
+def _fill_runs(points):
+    """Every cell of a path given by its jump points (consecutive points lie on one straight or
+    diagonal run)."""
     cells = 1
-    v = goal
-    while v != start:
-        p = parent[v]
-        cells += max(abs(v // w - p // w), abs(v % w - p % w))
-        v = p
+    for i in range(1, len(points)):
+        cells += max(abs(points[i, 0] - points[i - 1, 0]), abs(points[i, 1] - points[i - 1, 1]))
     path = np.empty((cells, 2), np.int64)
-    i = cells - 1
-    v = goal
-    path[i, 0], path[i, 1] = gr, gc
-    while v != start:
-        p = parent[v]
-        r, c = v // w, v % w
-        sr_, sc_ = _sign(p // w - r), _sign(p % w - c)
-        while r != p // w or c != p % w:
-            r += sr_
-            c += sc_
-            i -= 1
-            path[i, 0], path[i, 1] = r, c
-        v = p
-    return status, path, g[goal], scanned, expanded, generated
+    path[0] = points[0]
+    k = 0
+    for i in range(1, len(points)):
+        r, c = points[i - 1, 0], points[i - 1, 1]
+        sr, sc = _sign(points[i, 0] - r), _sign(points[i, 1] - c)
+        while r != points[i, 0] or c != points[i, 1]:
+            r += sr
+            c += sc
+            k += 1
+            path[k, 0], path[k, 1] = r, c
+    return path

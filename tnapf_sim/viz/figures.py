@@ -17,6 +17,16 @@ COLOURS = {"global_planner": "#1f5fbf", "tnapf": "#2e9e44", "astar": "#8c564b"}
 LABELS = {"global_planner": "A* (global_planner)", "tnapf": "TNAPF (proposed)", "astar": "A* (8-neighbour)"}
 
 
+def _draw_map(ax, grid: OccupancyGrid, free_shade: float = 0.9) -> None:
+    """The grid in world coordinates: unknown mid grey, free light grey, occupied black."""
+    x0, y0 = grid.origin[0], grid.origin[1]
+    extent = (x0, x0 + grid.width * grid.resolution, y0, y0 + grid.height * grid.resolution)
+    img = np.full(grid.shape + (3,), 0.55)
+    img[grid.free] = (free_shade, free_shade, free_shade)
+    img[grid.occupied] = (0.05, 0.05, 0.05)
+    ax.imshow(img, origin="lower", extent=extent, interpolation="nearest")
+
+
 def map_with_paths(
     grid: OccupancyGrid,
     costmap: OccupancyGrid,
@@ -29,12 +39,7 @@ def map_with_paths(
     """PNG bytes of the built map with the inflated obstacles, planned paths and driven tracks,
     laid out like the paper's Figure 16 (grey free space, black obstacles, tinted inflation)."""
     fig, ax = plt.subplots(figsize=(6.4, 6.4), dpi=120)
-    x0, y0 = grid.origin[0], grid.origin[1]
-    extent = (x0, x0 + grid.width * grid.resolution, y0, y0 + grid.height * grid.resolution)
-    img = np.full(grid.shape + (3,), 0.55)
-    img[grid.free] = (0.86, 0.86, 0.86)
-    img[grid.occupied] = (0.05, 0.05, 0.05)
-    ax.imshow(img, origin="lower", extent=extent, interpolation="nearest")
+    _draw_map(ax, grid, free_shade=0.86)
     cx0, cy0 = costmap.origin[0], costmap.origin[1]
     c_extent = (cx0, cx0 + costmap.width * costmap.resolution, cy0, cy0 + costmap.height * costmap.resolution)
     inflated = np.zeros(costmap.shape + (4,))
@@ -164,12 +169,7 @@ def mapping_result(grid: OccupancyGrid, truth: OccupancyGrid, estimate, odometry
     """The built map beside the ground-truth raster, with the SLAM, odometry and true trajectories."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 5), dpi=110)
     for ax, g, title in ((axes[0], grid, "built map (gmapping-lite)"), (axes[1], truth, "ground truth")):
-        x0, y0 = g.origin[0], g.origin[1]
-        extent = (x0, x0 + g.width * g.resolution, y0, y0 + g.height * g.resolution)
-        img = np.full(g.shape + (3,), 0.55)
-        img[g.free] = (0.9, 0.9, 0.9)
-        img[g.occupied] = (0.05, 0.05, 0.05)
-        ax.imshow(img, origin="lower", extent=extent, interpolation="nearest")
+        _draw_map(ax, g)
         ax.plot(truth_poses[:, 0], truth_poses[:, 1], "-", color="#2ca02c", lw=1.5, label="true")
         ax.plot(estimate[:, 0], estimate[:, 1], "--", color="#1f5fbf", lw=1.5, label="SLAM (best particle)")
         ax.plot(odometry[:, 0], odometry[:, 1], ":", color="#d62728", lw=1.5, label="wheel odometry")
@@ -192,12 +192,7 @@ def recorded_mapping(grid: OccupancyGrid, estimate, odometry, reference=None, ti
     """A map built from recorded data with the SLAM trajectory, raw odometry and, if the recording
     has one, its reference trajectory."""
     fig, ax = plt.subplots(figsize=(7, 6), dpi=110)
-    x0, y0 = grid.origin[0], grid.origin[1]
-    extent = (x0, x0 + grid.width * grid.resolution, y0, y0 + grid.height * grid.resolution)
-    img = np.full(grid.shape + (3,), 0.55)
-    img[grid.free] = (0.9, 0.9, 0.9)
-    img[grid.occupied] = (0.05, 0.05, 0.05)
-    ax.imshow(img, origin="lower", extent=extent, interpolation="nearest")
+    _draw_map(ax, grid)
     if reference is not None:
         ax.plot(reference[:, 0], reference[:, 1], "-", color="#2ca02c", lw=1.2, label="reference")
     ax.plot(estimate[:, 0], estimate[:, 1], "--", color="#1f5fbf", lw=1.2, label="SLAM (best particle)")
