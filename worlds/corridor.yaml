@@ -43,3 +43,10 @@ mapping_route:
   - [4.35, 4.85]
   - [4.35, 1.05]
   - [1.1, 1.05]
+
+# Two doorways, open unless a fault event closes them (`close: door_west`): one across the left
+# corridor and one across the bottom corridor, both within 1.5 m of the start. Closing one leaves
+# the way round the other side; closing both leaves no route to the goal.
+doors:
+  - {name: door_west, points: [[0.1, 2.0], [1.65, 2.0]], thickness: 0.05, height: 0.8}
+  - {name: door_south, points: [[2.0, 0.1], [2.0, 1.65]], thickness: 0.05, height: 0.8}

@@ -26,6 +26,7 @@ def test_the_tree_goes_to_data_and_back_unchanged():
         "navigation",
         "sim",
         "slam",
+        "faults",
     }
     assert data["navigation"]["inflation_radius"] == 0.25 and data["sim"]["robot"]["base_radius"] == 0.176
 
@@ -73,3 +74,21 @@ def test_a_run_repeated_from_its_own_metrics_gives_the_same_metrics(tmp_path):
     assert done.returncode == 0, done.stderr
     repeat = json.loads((again / "metrics.json").read_text())
     assert without_wall_clock(repeat) == without_wall_clock(metrics)
+
+
+def test_a_tree_with_every_kind_of_fault_goes_to_data_and_back_unchanged():
+    faults = {
+        "lidar": {"dropout": 0.2, "noise_scale": 2.0, "spurious_rate": 0.01, "latency_s": 0.1},
+        "wheels": {"slip_patches": [{"center": [2.0, 0.8], "radius": 0.4, "traction": 0.5}]},
+        "odometry": {"scale_error": 0.01, "yaw_drift_deg_per_m": 1.0},
+        "events": [
+            {"at_s": 4.0, "add_box": {"on_path": 0.5, "size": [0.4, 0.4], "name": "b"}},
+            {"at_s": 5.0, "remove": "b"},
+            {"at_s": 6.0, "close": "door_west"},
+            {"at_s": 8.0, "kidnap": {"x": 4.3, "y": 1.0}},
+        ],
+    }
+    cfg = build(RunConfig, {"faults": faults})
+    assert [e.action for e in cfg.faults.events] == ["add_box", "remove", "close", "kidnap"]
+    data = json.loads(json.dumps(to_data(cfg)))
+    assert build(RunConfig, data) == cfg

@@ -81,8 +81,8 @@ def test_keys_follow_from_content_alone(tmp_path):
         (("manhattan, octile", "manhattan, euclid"), "heuristic"),
         (("count: 3", "count: 0"), "seeds.count: expected an integer >= 1, got 0"),
         (
-            ("faults: {}", "faults: {lidar_dropout: [0.0, 0.1]}"),
-            "faults: fault settings are not supported yet",
+            ("faults: {}", "faults: {lidar.dropot: [0.0, 0.1]}"),
+            "faults.lidar.dropot: unknown key (valid: dropout,",
         ),
         (("config: {navigation", "config: {seed: 3, navigation"), "'seed' is set by the spec's own keys"),
         (("planning_repeats: 1", "planning_repeat: 1"), "config.navigation.planning_repeat: unknown key"),
@@ -125,3 +125,25 @@ def test_the_example_studies_in_the_docs_are_valid(name, jobs):
     from tests.conftest import ROOT
 
     assert len(load_spec(ROOT / "docs" / "studies" / name).jobs) == jobs
+
+
+def test_fault_settings_expand_as_a_grid_with_dotted_keys(tmp_path):
+    spec = load_spec(
+        write(
+            tmp_path,
+            NAVIGATION.replace("faults: {}", "faults: {lidar.dropout: [0.0, 0.2], lidar.noise_scale: 2.0}"),
+        )
+    )
+    assert len(spec.jobs) == 2 * 2 * 2 * 3  # worlds x heuristics x dropouts x seeds
+    faults = [j.params["faults"] for j in spec.jobs[:6]]
+    assert faults[0] == {"lidar": {"dropout": 0.0, "noise_scale": 2.0}}
+    assert faults[3] == {"lidar": {"dropout": 0.2, "noise_scale": 2.0}}
+
+
+def test_a_fault_event_the_world_cannot_hold_is_refused_before_any_job(tmp_path):
+    text = NAVIGATION.replace("faults: {}", "faults: {events: [[{at_s: 1.0, close: door_north}]]}")
+    with pytest.raises(InputFileError) as err:
+        load_spec(write(tmp_path, text))
+    assert "faults.events[0].close: corridor has no door 'door_north' (doors: door_west, door_south)" in str(
+        err.value
+    )

@@ -72,8 +72,6 @@ def navigation_config(params: dict[str, Any]):
     from tnapf_sim.config_tree import build
     from tnapf_sim.nav.run_config import RunConfig
 
-    if params.get("faults"):
-        raise ValueError("faults: fault settings are not supported yet (no fault model is built in)")
     data = {
         **params["config"],
         "world": params["world"],
@@ -82,6 +80,10 @@ def navigation_config(params: dict[str, Any]):
         "planners": params["planners"],
         "planner_options": params["planner_options"],
     }
+    if params.get("faults"):
+        if "faults" in params["config"]:
+            raise ValueError("faults are set both in the job's config and its own faults key")
+        data["faults"] = params["faults"]
     return build(RunConfig, data, "config")
 
 
@@ -105,7 +107,7 @@ def navigation_job(
     run = run_navigation(
         world, cfg.planners, seed=cfg.seed, grid=grid, map_source=str(cfg.map or ""),
         config=cfg.navigation, sim_config=cfg.sim, slam_config=cfg.slam, recorder=recorder,
-        planner_options=cfg.planner_options, progress=progress, log=log,
+        planner_options=cfg.planner_options, progress=progress, log=log, faults=cfg.faults,
     )  # fmt: skip
     result: dict[str, Any] = {"metrics": run.metrics.to_json(), "config": to_data(cfg)}
     if figure:

@@ -31,6 +31,13 @@ class MatcherConfig:
     min_inlier_fraction: share of used beams that must end within 2 sigma of an obstacle at the
         matched pose for the match to be accepted.
     max_correction: largest jump (m) from the odometry prediction a match may make.
+    lost_after: this many rejected scans in a row and the localiser calls itself lost (the robot
+        was carried away, or the map no longer explains what it sees).
+    relocalize_step / relocalize_yaws: the global search's grid: positions this far apart (m) on
+        the map's free space where the robot fits, and this many headings at each.
+    relocalize_min_inliers: share of beams a global match must explain to be accepted.
+    relocalize_margin: a global match is refused as ambiguous when another pose more than 0.5 m
+        or 30 degrees away reaches this share of its beam likelihood (a symmetric place).
     """
 
     sigma: float = 0.05
@@ -40,11 +47,21 @@ class MatcherConfig:
     iterations: int = 6
     min_inlier_fraction: float = 0.5
     max_correction: float = 0.3
+    lost_after: int = 3
+    relocalize_step: float = 0.2
+    relocalize_yaws: int = 36
+    relocalize_min_inliers: float = 0.8
+    relocalize_margin: float = 0.95
 
     def __post_init__(self) -> None:
-        require_positive("matcher", self, "sigma", "max_range", "lstep", "astep", "max_correction")
-        require_count("matcher", self, "iterations")
-        require_fraction("matcher", self, "min_inlier_fraction")
+        require_positive(
+            "matcher", self, "sigma", "max_range", "lstep", "astep", "max_correction", "relocalize_step"
+        )
+        require_count("matcher", self, "iterations", "lost_after")
+        require_count("matcher", self, "relocalize_yaws", minimum=4)
+        require_fraction(
+            "matcher", self, "min_inlier_fraction", "relocalize_min_inliers", "relocalize_margin"
+        )
 
 
 @njit(cache=True)
@@ -87,6 +104,50 @@ def _match(field, x0, y0, res, px, py, pa, ranges, angles, inv2s2, inlier_d, lst
     return x, y, a, _score(x, y, a, *args)[1]
 
 
+@njit(cache=True)
+def _distances(field, x0, y0, res, xs, ys):
+    out = np.empty(xs.shape[0])
+    for i in range(xs.shape[0]):
+        out[i] = _field_distance(field, x0, y0, res, xs[i], ys[i])
+    return out
+
+
+@njit(cache=True)
+def _strict_score(px, py, pa, field, x0, y0, res, ranges, angles, inv2s2):
+    """The beam likelihood with beams that end off the map counting nothing: far from the pose
+    being refined the clamped field would reward a scan for pointing out of the map."""
+    h, w = field.shape
+    s = 0.0
+    for i in range(ranges.shape[0]):
+        a = pa + angles[i]
+        x = px + ranges[i] * math.cos(a)
+        y = py + ranges[i] * math.sin(a)
+        if x < x0 or y < y0 or x >= x0 + w * res or y >= y0 + h * res:
+            continue
+        d = _field_distance(field, x0, y0, res, x, y)
+        s += math.exp(-d * d * inv2s2)
+    return s
+
+
+@njit(cache=True)
+def _global_search(field, x0, y0, res, xs, ys, yaws, ranges, angles, inv2s2, keep):
+    """The ``keep`` best (x, y, yaw) of every candidate position and heading, by beam likelihood."""
+    n = xs.shape[0] * yaws.shape[0]
+    scores = np.empty(n)
+    for i in range(xs.shape[0]):
+        for k in range(yaws.shape[0]):
+            scores[i * yaws.shape[0] + k] = _strict_score(
+                xs[i], ys[i], yaws[k], field, x0, y0, res, ranges, angles, inv2s2
+            )
+    order = np.argsort(-scores)[:keep]
+    out = np.empty((order.shape[0], 3))
+    for j in range(order.shape[0]):
+        out[j, 0] = xs[order[j] // yaws.shape[0]]
+        out[j, 1] = ys[order[j] // yaws.shape[0]]
+        out[j, 2] = yaws[order[j] % yaws.shape[0]]
+    return out
+
+
 class MapLocalizer:
     """Keeps a pose estimate in the map frame from odometry and scans.
 
@@ -107,10 +168,94 @@ class MapLocalizer:
         self._odom = Pose2D(0.0, 0.0, 0.0)
         self.corrections = 0
         self.rejections = 0
+        self.rejected_in_a_row = 0
+        self.relocalizations = 0
+        self._candidates: tuple[np.ndarray, np.ndarray] | None = None
+
+    def distance_to_map(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """Distance (m) from each point to the nearest obstacle of the map."""
+        g = self.grid
+        return _distances(
+            self.field, g.origin[0], g.origin[1], g.resolution,
+            np.ascontiguousarray(xs, dtype=np.float64), np.ascontiguousarray(ys, dtype=np.float64),
+        )  # fmt: skip
+
+    @property
+    def lost(self) -> bool:
+        """Whether the last ``lost_after`` scans were all rejected: the estimate cannot be trusted."""
+        return self.rejected_in_a_row >= self.config.lost_after
 
     def reset(self, pose: Pose2D, odom: Pose2D) -> None:
         self.estimate = pose
         self._odom = odom
+        self.rejected_in_a_row = 0
+
+    def relocalize(self, scan: Scan, odom: Pose2D, robot_radius: float) -> Pose2D | None:
+        """Find the robot on the whole map from one scan, as AMCL's global localisation does.
+
+        Every free position of a ``relocalize_step`` grid where the robot fits, at
+        ``relocalize_yaws`` headings, is scored with a wide beam likelihood; the best few are
+        refined by the hill climb, wide then narrow. The best is taken when it explains
+        ``relocalize_min_inliers`` of the beams and no distinct pose comes close
+        (``relocalize_margin``). Returns the new estimate (and resets to it), or None.
+        """
+        cfg = self.config
+        use = scan.valid & (scan.ranges <= cfg.max_range)
+        if use.sum() < 20:
+            return None
+        ranges = np.ascontiguousarray(scan.ranges[use], dtype=np.float64)
+        angles = np.ascontiguousarray(scan.angles[use], dtype=np.float64)
+        xs, ys = self._relocalize_candidates(robot_radius)
+        if xs.size == 0:
+            return None
+        g = self.grid
+        yaws = -math.pi + 2 * math.pi * np.arange(cfg.relocalize_yaws) / cfg.relocalize_yaws
+        coarse = 2.0 * cfg.relocalize_step
+        sub = slice(None, None, max(1, len(ranges) // 90))  # a quarter of the beams is enough to rank
+        best = _global_search(
+            self.field, g.origin[0], g.origin[1], g.resolution, xs, ys, yaws, ranges[sub], angles[sub],
+            1.0 / (2 * coarse**2), 24,
+        )  # fmt: skip
+        refined = []
+        narrow = 1.0 / (2 * cfg.sigma**2)
+        for x, y, a in best:
+            for inv2s2, lstep, astep in (
+                (1.0 / (2 * (coarse / 2) ** 2), cfg.relocalize_step / 2, math.pi / cfg.relocalize_yaws),
+                (narrow, cfg.lstep, cfg.astep),
+            ):
+                x, y, a, inliers = _match(
+                    self.field, g.origin[0], g.origin[1], g.resolution, x, y, a, ranges, angles,
+                    inv2s2, 2 * cfg.sigma, lstep, astep, cfg.iterations,
+                )  # fmt: skip
+            r, c = g.world_to_cell(x, y)
+            if not (g.contains(r, c) and g.free[r, c] and self.field[r, c] >= 0.5 * robot_radius):
+                continue  # climbed off the map's free space, where nothing is known
+            likelihood = _strict_score(x, y, a, self.field, g.origin[0], g.origin[1], g.resolution, ranges,
+                                       angles, narrow)  # fmt: skip
+            refined.append((likelihood, inliers / len(ranges), x, y, wrap_angle(a)))
+        if not refined:
+            return None
+        refined.sort(reverse=True)
+        likelihood, share, x, y, a = refined[0]
+        if share < cfg.relocalize_min_inliers:
+            return None
+        for other, _, ox, oy, oa in refined[1:]:
+            far = math.hypot(ox - x, oy - y) > 0.5 or abs(wrap_angle(oa - a)) > math.radians(30)
+            if far and other >= cfg.relocalize_margin * likelihood:
+                return None  # two places explain the scan alike: do not guess
+        self.reset(Pose2D(x, y, a), odom)
+        self.relocalizations += 1
+        return self.estimate
+
+    def _relocalize_candidates(self, robot_radius: float) -> tuple[np.ndarray, np.ndarray]:
+        if self._candidates is None:
+            g = self.grid
+            step = max(1, round(self.config.relocalize_step / g.resolution))
+            fits = g.free & (self.field >= robot_radius)
+            rows, cols = np.nonzero(fits[::step, ::step])
+            xy = g.cells_to_world(np.column_stack((rows * step, cols * step)))
+            self._candidates = (np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1]))
+        return self._candidates
 
     def predict(self, odom: Pose2D) -> Pose2D:
         """The estimate moved by the odometry increment since the last call."""
@@ -125,6 +270,7 @@ class MapLocalizer:
         use = scan.valid & (scan.ranges <= cfg.max_range)
         if use.sum() < 20:
             self.rejections += 1
+            self.rejected_in_a_row += 1
             return pred
         ranges = np.ascontiguousarray(scan.ranges[use], dtype=np.float64)
         angles = np.ascontiguousarray(scan.angles[use], dtype=np.float64)
@@ -138,7 +284,9 @@ class MapLocalizer:
             or math.hypot(x - pred.x, y - pred.y) > cfg.max_correction
         ):
             self.rejections += 1
+            self.rejected_in_a_row += 1
             return pred
         self.estimate = Pose2D(x, y, wrap_angle(a))
         self.corrections += 1
+        self.rejected_in_a_row = 0
         return self.estimate

@@ -16,6 +16,7 @@ from tnapf_sim.errors import TnapfError
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.scripted import drive_route
 from tnapf_sim.sim import ScanRecord, SimConfig, SimStep, Simulation
+from tnapf_sim.sim.faults import FaultsConfig
 from tnapf_sim.slam import GmappingConfig, GmappingLite, MapExtent
 from tnapf_sim.slam.quality import ate_rmse, map_quality
 from tnapf_sim.world import WorldSpec, rasterize_like
@@ -62,11 +63,15 @@ def run_mapping(
     max_time: float = 900.0,
     on_step: Callable[[SimStep], None] | None = None,
     on_scan: Callable[[ScanRecord], None] | None = None,
+    faults: FaultsConfig | None = None,
 ) -> MappingResult:
     """Drive ``world.mapping_route`` and build its map; bounded by ``max_time`` simulated seconds.
 
     ``on_step`` sees every control step, ``on_scan`` every scan the filter is given (the first,
     taken before the robot moves, included), with the odometry it was taken at.
+
+    ``faults``' sensor, wheel and odometry faults act during mapping too; their events do not
+    (they belong to the navigation drives), nor do slip patches placed ``on_path``.
     """
     if not world.mapping_route:
         raise TnapfError(f"{world.source or world.name}: the world has no mapping_route to drive")
@@ -77,7 +82,8 @@ def run_mapping(
     extent = MapExtent(b.xmin - MAP_MARGIN, b.ymin - MAP_MARGIN, b.xmax + MAP_MARGIN, b.ymax + MAP_MARGIN)
     # the filter's draws come from a third child of the run's seed; the sensors own the first two
     slam_rng_seed = np.random.SeedSequence(seed).spawn(3)[2]
-    with Simulation(world, sim_config, seed=seed) as sim:
+    faults = faults.without_events() if faults is not None else None
+    with Simulation(world, sim_config, seed=seed, faults=faults) as sim:
         first = sim.last_scan
         slam = GmappingLite(slam_config, extent, first.odom_pose, seed=slam_rng_seed)
         odometry, truth_poses, times, update_seconds = [], [], [], []

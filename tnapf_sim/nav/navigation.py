@@ -19,17 +19,22 @@ from tnapf_sim.grid.costmap import (
     LETHAL_OBSTACLE,
     CostGrid,
     cells_to_waypoints,
-    mark_obstacles,
     nearest_free_cell,
 )
+from tnapf_sim.grid.obstacle_layer import ObstacleLayer
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.localization.map_matcher import MapLocalizer, MatcherConfig
 from tnapf_sim.nav.observers import DriveObserver
 from tnapf_sim.planning import plan
 from tnapf_sim.planning.smoothing import smooth
 from tnapf_sim.sim import SimConfig, Simulation
-from tnapf_sim.types import Twist2D
+from tnapf_sim.sim.faults import FaultsConfig, place_on_path
+from tnapf_sim.types import Pose2D, Twist2D, wrap_angle
 from tnapf_sim.world import WorldSpec
+
+#: The recoveries, tried in this order (round robin) each time no path is left, after Nav2's
+#: navigate_to_pose behaviour tree: clear the costmap, spin, wait, back up.
+RECOVERIES = ("clear_costmap", "spin", "wait", "back_up")
 
 
 @dataclass(frozen=True)
@@ -48,8 +53,20 @@ class NavConfig:
         smoothing: "none" or "shortcut" (line-of-sight pruning), applied to every planner alike.
         planning_repeats: timed calls per planner after one warm-up; the median is reported.
         max_drive_time: simulated seconds a drive may take before it is given up.
-        max_recoveries: how many back-off-and-replan recoveries before giving up.
-        backoff_distance / backoff_speed: the recovery's reverse move.
+        max_recoveries: recoveries a drive may use in all (Nav2's number_of_retries, 6).
+        recoveries: the recoveries tried in turn when no path is left (see :data:`RECOVERIES`).
+        backoff_distance / backoff_speed: the back-up recovery's reverse move (m, m/s); also what
+            the robot does when the collision monitor stops it.
+        spin_angle / spin_speed: the spin recovery (rad, rad/s; Nav2's spin_dist is pi/2).
+        wait_time: the wait recovery (s; Nav2's is 5).
+        track_unmapped: keep an obstacle layer of what the scans show beyond the map, and replan
+            when it blocks the path (off: the map alone, as before faults existed).
+        obstacle_range / raytrace_range: how far scans mark and clear (m; Nav2's 2.5 and 3.0).
+        explained_distance: a return this close (m) to a mapped obstacle is the map's.
+        monitor_mark_reach: when the collision monitor stops the robot, returns this near (m)
+            are marked whether the map explains them or not.
+        relocalize_attempts / relocalize_spin_speed: when the localiser is lost, this many scans
+            are tried against the whole map while the robot turns on the spot this fast.
         controller / goal / matcher: regulated pure pursuit, the goal checker, the localiser.
         monitor: the collision monitor's zones; the robot's radius in it is taken from the
             simulated robot (``SimConfig.robot.base_radius``) when a drive starts.
@@ -63,9 +80,20 @@ class NavConfig:
     smoothing: str = "none"
     planning_repeats: int = 5
     max_drive_time: float = 120.0
-    max_recoveries: int = 3
+    max_recoveries: int = 6
+    recoveries: tuple[str, ...] = RECOVERIES
     backoff_distance: float = 0.15
     backoff_speed: float = 0.1
+    spin_angle: float = math.pi / 2
+    spin_speed: float = 0.6
+    wait_time: float = 5.0
+    track_unmapped: bool = True
+    obstacle_range: float = 2.5
+    raytrace_range: float = 3.0
+    explained_distance: float = 0.15
+    monitor_mark_reach: float = 1.5
+    relocalize_attempts: int = 8
+    relocalize_spin_speed: float = 0.4
     controller: PurePursuitConfig = field(default_factory=PurePursuitConfig)
     goal: GoalChecker = field(default_factory=GoalChecker)
     matcher: MatcherConfig = field(default_factory=MatcherConfig)
@@ -89,8 +117,18 @@ class NavConfig:
             "backoff_distance",
             "backoff_speed",
         )
-        require_count("navigation", self, "planning_repeats")
+        require_count("navigation", self, "planning_repeats", "relocalize_attempts")
         require_count("navigation", self, "max_recoveries", minimum=0)
+        require_positive(
+            "navigation", self, "spin_angle", "spin_speed", "wait_time", "obstacle_range", "raytrace_range",
+            "explained_distance", "monitor_mark_reach", "relocalize_spin_speed",
+        )  # fmt: skip
+        unknown = [r for r in self.recoveries if r not in RECOVERIES]
+        if not self.recoveries or unknown:
+            raise ValueError(
+                f"navigation.recoveries must list some of {', '.join(RECOVERIES)}, "
+                f"got {list(self.recoveries)}"
+            )
 
 
 def polyline_distance(points: np.ndarray, path: np.ndarray) -> np.ndarray:
@@ -113,7 +151,8 @@ class DriveStatus(enum.StrEnum):
     REACHED = "reached"
     TIMEOUT = "timeout"  # max_drive_time ran out
     BLOCKED = "blocked"  # the collision monitor stopped it more often than max_recoveries allow
-    REPLANNING_FAILED = "replanning_failed"  # after a recovery no path was left (goal unreachable)
+    GOAL_UNREACHABLE = "goal_unreachable"  # no path was left, and the recoveries did not find one
+    LOST = "lost"  # the localiser lost the robot and could not find it on the map again
 
 
 @dataclass
@@ -123,7 +162,9 @@ class DriveOutcome:
     ``reason`` is ``status`` as text, empty when the goal was reached (as metrics.json has it).
     ``times``, ``true_poses`` and ``estimate_poses`` are each control step's simulated time and
     ``(x, y, yaw)`` poses; ``trajectory`` is the true track in x, y, with the robot coming to
-    rest after the last step.
+    rest after the last step. ``recovery_counts`` counts each recovery by kind (their sum is
+    ``recoveries``); ``end_time_s`` is the simulated time the drive ended at, however it ended;
+    ``fault_events`` what the faults did and when.
     """
 
     reached_goal: bool
@@ -145,6 +186,10 @@ class DriveOutcome:
     times: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
     true_poses: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 3)))
     estimate_poses: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 3)))
+    recovery_counts: dict = field(default_factory=lambda: dict.fromkeys(RECOVERIES, 0))
+    relocalizations: int = 0
+    end_time_s: float = 0.0
+    fault_events: list = field(default_factory=list)
 
     @property
     def status(self) -> DriveStatus:
@@ -162,11 +207,15 @@ class DriveOutcome:
             "cross_track_rmse_m": self.cross_track_rmse_m,
             "driven_length_cm": self.driven_length_cm,
             "time_to_goal_s": self.time_to_goal_s,
+            "end_time_s": self.end_time_s,
             "min_clearance_m": self.min_clearance_m,
             "recoveries": self.recoveries,
+            "recovery_counts": dict(self.recovery_counts),
             "replans": self.replans,
+            "relocalizations": self.relocalizations,
             "scan_corrections": self.scan_corrections,
             "scan_rejections": self.scan_rejections,
+            "fault_events": [{"t_s": t, "event": text} for t, text in self.fault_events],
         }
 
 
@@ -182,28 +231,35 @@ def drive(
     seed: int,
     observer: DriveObserver | None = None,
     costs: np.ndarray | None = None,
+    faults: FaultsConfig | None = None,
 ) -> DriveOutcome:
     """Drive from the world's start along ``waypoints`` to its goal; every loop is bounded.
 
     ``costs`` (the cost grid's values, if the run has one) let a replan of a cost-aware planner
     see the inflation costs too, with what the robot found added as lethal cells.
 
+    ``faults`` are played in the simulator from the drive's start; boxes and slip patches given
+    ``on_path`` are put that far along ``waypoints``.
+
     ``observer``, if given, is called after every control step as
     ``observer(sim, true_pose, estimate, last_scan, command)``; it must only look (a video
     recorder does), so a run's figures are the same with or without one.
     """
+    faults = place_on_path(faults or FaultsConfig(), waypoints)
     localizer = MapLocalizer(grid, config.matcher)
-    driver = _Driver(world, costmap, waypoints, planner, planner_options, config, sim_config, costs)
+    driver = _Driver(
+        world, costmap, waypoints, planner, planner_options, config, sim_config, costs, localizer
+    )
     track = _Track()
-    with Simulation(world, sim_config, seed=seed) as sim:
+    with Simulation(world, sim_config, seed=seed, faults=faults) as sim:
         # the operator gives the initial pose, as one does for AMCL; the first scan refines it
         localizer.reset(world.start, sim.odom_pose())
         record = sim.last_scan
         estimate = localizer.correct(record.scan, record.odom_pose)
-        last_scan = record.scan
+        driver.observe(record, estimate)
         velocity = Twist2D()
         for _ in range(round(config.max_drive_time * sim_config.control_hz)):
-            command = driver.command(estimate, velocity, last_scan)
+            command = driver.command(estimate, velocity, sim.time)
             if command is None:
                 if driver.status is DriveStatus.REACHED:
                     track.time_to_goal = sim.time
@@ -211,87 +267,243 @@ def drive(
             step = sim.step(command)
             velocity = step.command
             for rec in step.scans:
-                localizer.correct(rec.scan, rec.odom_pose)
-                last_scan = rec.scan
+                estimate = localizer.correct(rec.scan, rec.odom_pose)
+                driver.observe(rec, estimate)
             estimate = localizer.predict(step.odom_pose)
             track.add(step.time, step.true_pose, estimate)
             if observer is not None:
-                observer(sim, step.true_pose, estimate, last_scan, step.command)
+                observer(sim, step.true_pose, estimate, driver.last_scan, step.command)
+        track.end_time = sim.time
         track.true_xy.extend(_come_to_rest(sim, sim_config.control_hz))
         final = sim.true_pose()
         collisions = len(sim.collisions)
         min_clearance = sim.min_clearance
+        track.fault_events = list(sim.event_log)
     return track.outcome(driver, localizer, final, world.goal, collisions, min_clearance)
 
 
-class _Driver:
-    """What to command at each control step: back off and replan after a stop, turn to the goal's
-    heading once there, else follow the path under the collision monitor. ``command`` returns
-    None when the drive ends; ``status`` then says how."""
+class _Path:
+    """The path being followed, sampled every half planning cell, and how far along it the robot is."""
 
-    def __init__(self, world, costmap, waypoints, planner, planner_options, config, sim_config, costs):
+    def __init__(self, costmap: OccupancyGrid, waypoints: np.ndarray) -> None:
+        pts = np.asarray(waypoints, dtype=float).reshape(-1, 2)
+        step = costmap.resolution / 2
+        samples = [pts[:1]]
+        for a, b in zip(pts[:-1], pts[1:], strict=True):
+            n = max(1, int(math.ceil(math.hypot(*(b - a)) / step)))
+            t = np.arange(1, n + 1)[:, None] / n
+            samples.append(a + t * (b - a))
+        self.points = np.concatenate(samples)
+        rows, cols = np.array([costmap.world_to_cell(x, y) for x, y in self.points]).T
+        h, w = costmap.shape
+        inside = (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
+        self.rows = np.clip(rows, 0, h - 1)
+        self.cols = np.clip(cols, 0, w - 1)
+        self.inside = inside
+        self.progress = 0
+
+    def blocked_ahead(self, blocked: np.ndarray, pose: Pose2D) -> bool:
+        """Whether a cell of the path ahead of the robot (from its nearest sample on) is blocked."""
+        window = self.points[self.progress : self.progress + 80]
+        if len(window):
+            d = np.hypot(window[:, 0] - pose.x, window[:, 1] - pose.y)
+            self.progress += int(np.argmin(d))
+        k = self.progress
+        return bool(np.any(blocked[self.rows[k:], self.cols[k:]] & self.inside[k:]))
+
+
+class _Driver:
+    """What to command at each control step.
+
+    Following: pure pursuit under the collision monitor; each scan updates the obstacle layer,
+    and when what it adds blocks the path ahead the robot replans from where it is. No path left:
+    the recoveries in turn (:data:`RECOVERIES`), each ending in a replan, until one finds a path
+    or ``max_recoveries`` are spent (goal unreachable). The collision monitor stopping the robot:
+    back up and replan (blocked once they are spent). The localiser lost: stand and turn slowly
+    while trying to find the robot on the whole map (lost after ``relocalize_attempts`` scans).
+    At the goal: turn to its heading. ``command`` returns None when the drive ends; ``status``
+    then says how.
+    """
+
+    def __init__(
+        self, world, costmap, waypoints, planner, planner_options, config, sim_config, costs, localizer
+    ):
         self.goal = world.goal
         self.costmap = costmap
         self.planner = planner
         self.planner_options = planner_options
         self.config = config
         self.costs = costs
+        self.localizer = localizer
         self.control_hz = sim_config.control_hz
+        self.robot_radius = sim_config.robot.base_radius
         # the monitor guards the robot being simulated: its radius is that robot's, not a copy
         self.monitor = replace(config.monitor, robot_radius=sim_config.robot.base_radius)
         self.controller = RegulatedPurePursuit(config.controller, dt=1.0 / sim_config.control_hz)
-        self.controller.set_path(waypoints)
         self.rotate = RotateToGoal()
         self.planned = np.asarray(waypoints, dtype=float)
-        self.blocked = costmap.blocked(config.unknown_is_blocked)
+        static = costmap.blocked(config.unknown_is_blocked)
+        self.layer = ObstacleLayer(
+            costmap, static, config.inflation_radius, localizer.distance_to_map,
+            config.obstacle_range, config.raytrace_range, config.explained_distance,
+        )  # fmt: skip
+        self._set_path(waypoints)
         self.status = DriveStatus.TIMEOUT  # until the drive ends otherwise
         self.recoveries = 0
+        self.recovery_counts = dict.fromkeys(RECOVERIES, 0)
         self.replans = 0
-        self.backoff_steps = 0
+        self.mode = "follow"
+        self.steps_left = 0
+        self.turned = 0.0
+        self.last_yaw = 0.0
+        self.next_recovery = 0
+        self.scans_seen = 0
+        self.scan_mark = 0
+        self.layer_changed = False
+        self.relocalize_left = 0
+        self.last_record = None
+        self.last_scan = None
 
-    def command(self, estimate, velocity, last_scan) -> Twist2D | None:
-        if self.backoff_steps > 0:
-            return self._back_off(estimate)
+    @property
+    def blocked(self) -> np.ndarray:
+        return self.layer.blocked
+
+    def _set_path(self, waypoints) -> None:
+        self.controller.set_path(waypoints)
+        self.path = _Path(self.costmap, waypoints)
+
+    def observe(self, record, estimate) -> None:
+        """A scan arrived and the localiser has taken it: the obstacle layer takes it too, at the
+        estimate (unless the robot is lost, when the estimate would put things in wrong places)."""
+        self.last_record = record
+        self.last_scan = record.scan
+        self.scans_seen += 1
+        if self.config.track_unmapped and not self.localizer.lost:
+            self.layer_changed |= self.layer.update(record.scan, estimate)
+
+    def command(self, estimate, velocity, time) -> Twist2D | None:
+        if self.localizer.lost and self.mode != "relocalize":
+            self.mode = "relocalize"
+            self.relocalize_left = self.config.relocalize_attempts
+            self.scan_mark = self.scans_seen - 1  # try with the scan at hand first
+        if self.mode == "relocalize":
+            return self._relocalize()
+        if self.mode != "follow":
+            return self._recover(estimate)
         if self.config.goal.position_reached(estimate, self.goal):
             if self.config.goal.reached(estimate, self.goal):
                 self.status = DriveStatus.REACHED
                 return None
             return self.rotate.compute_command(estimate, self.goal)
-        return self._follow(estimate, velocity, last_scan)
+        if self.layer_changed:
+            self.layer_changed = False
+            if self.path.blocked_ahead(self.blocked, estimate) and not self._replan(estimate):
+                return self._start_recovery(estimate)
+        return self._follow(estimate, velocity)
 
-    def _back_off(self, estimate) -> Twist2D | None:
-        """Reverse for the back-off distance, then replan from where the robot is."""
-        self.backoff_steps -= 1
-        if self.backoff_steps == 0:
-            new = _replan(
-                self.costmap, estimate, self.goal, self.planner, self.planner_options, self.config,
-                self.blocked, self.costs,
-            )  # fmt: skip
-            self.replans += 1
-            if new is None:
-                self.status = DriveStatus.REPLANNING_FAILED
-                return None
-            self.controller.set_path(new)
-        return Twist2D(-self.config.backoff_speed, 0.0)
+    # -- following ------------------------------------------------------------------------------
 
-    def _follow(self, estimate, velocity, last_scan) -> Twist2D | None:
+    def _follow(self, estimate, velocity) -> Twist2D | None:
         """Pure pursuit, slowed and, when something is in the way, stopped by the monitor."""
         command = self.controller.compute_command(estimate, velocity)
-        command = slow_down(last_scan, command, self.monitor)
-        if not must_stop(last_scan, command, self.monitor):
+        command = slow_down(self.last_scan, command, self.monitor)
+        if not must_stop(self.last_scan, command, self.monitor):
             return command
         if self.recoveries >= self.config.max_recoveries:
             self.status = DriveStatus.BLOCKED
             return None
-        self.recoveries += 1
-        # what stopped the robot goes into the planning grid, as a costmap's obstacle layer
-        # would add it, so the replan does not lead back into it
-        self.blocked = mark_obstacles(
-            self.costmap, self.blocked, last_scan, estimate, self.config.inflation_radius
-        )
+        # what stopped the robot goes into the obstacle layer whether the map explains it or
+        # not (a mapped wall closer than planned), so the replan does not lead back into it
+        self.layer.force_marks(self.last_scan, estimate, self.config.monitor_mark_reach)
+        return self._begin("back_up", estimate)
+
+    def _replan(self, estimate) -> bool:
+        new = _replan(
+            self.costmap, estimate, self.goal, self.planner, self.planner_options, self.config,
+            self.blocked, self.costs,
+        )  # fmt: skip
+        self.replans += 1
+        if new is None:
+            return False
+        self._set_path(new)
+        return True
+
+    # -- recoveries -----------------------------------------------------------------------------
+
+    def _start_recovery(self, estimate) -> Twist2D | None:
+        """No path is left: the next recovery in turn, or the end when they are spent."""
+        if self.recoveries >= self.config.max_recoveries:
+            self.status = DriveStatus.GOAL_UNREACHABLE
+            return None
+        kinds = self.config.recoveries
+        kind = kinds[self.next_recovery % len(kinds)]
+        self.next_recovery += 1
+        return self._begin(kind, estimate)
+
+    def _begin(self, kind: str, estimate) -> Twist2D:
         cfg = self.config
-        self.backoff_steps = max(1, round(cfg.backoff_distance / cfg.backoff_speed * self.control_hz))
+        self.recoveries += 1
+        self.recovery_counts[kind] += 1
+        self.mode = kind
+        hz = self.control_hz
+        if kind == "clear_costmap":
+            self.layer.clear()
+            self.scan_mark = self.scans_seen  # done once a fresh scan has marked what is there
+            self.steps_left = 5 * hz  # a bound; scans come at 5.5 Hz
+        elif kind == "spin":
+            self.turned, self.last_yaw = 0.0, estimate.yaw
+            self.steps_left = int(math.ceil(2.0 * cfg.spin_angle / cfg.spin_speed * hz)) + hz
+        elif kind == "wait":
+            self.steps_left = max(1, round(cfg.wait_time * hz))
+        else:  # back_up
+            self.steps_left = max(1, round(cfg.backoff_distance / cfg.backoff_speed * hz))
         return Twist2D()
+
+    def _recover(self, estimate) -> Twist2D | None:
+        cfg = self.config
+        self.steps_left -= 1
+        kind = self.mode
+        if kind == "clear_costmap":
+            done = self.scans_seen > self.scan_mark
+            command = Twist2D()
+        elif kind == "spin":
+            self.turned += abs(wrap_angle(estimate.yaw - self.last_yaw))
+            self.last_yaw = estimate.yaw
+            done = self.turned >= cfg.spin_angle
+            command = Twist2D(0.0, cfg.spin_speed)
+        elif kind == "wait":
+            done = False
+            command = Twist2D()
+        else:
+            done = False
+            command = Twist2D(-cfg.backoff_speed, 0.0)
+        if not (done or self.steps_left <= 0):
+            return command
+        self.mode = "follow"
+        if self._replan(estimate):
+            self.layer_changed = False
+            return Twist2D()
+        return self._start_recovery(estimate)
+
+    # -- lost -----------------------------------------------------------------------------------
+
+    def _relocalize(self) -> Twist2D | None:
+        """Stand, turning slowly for new views, and try each new scan against the whole map."""
+        if self.scans_seen > self.scan_mark and self.last_record is not None:
+            self.scan_mark = self.scans_seen
+            record = self.last_record
+            found = self.localizer.relocalize(record.scan, record.odom_pose, self.robot_radius)
+            if found is not None:
+                self.mode = "follow"
+                self.layer.clear()  # marks made before the robot knew it was lost are misplaced
+                if self._replan(found):
+                    return Twist2D()
+                return self._start_recovery(found)
+            self.relocalize_left -= 1
+            if self.relocalize_left <= 0:
+                self.status = DriveStatus.LOST
+                return None
+        return Twist2D(0.0, self.config.relocalize_spin_speed)
 
 
 @dataclass
@@ -305,6 +517,8 @@ class _Track:
     true_poses: list = field(default_factory=list)
     estimate_poses: list = field(default_factory=list)
     time_to_goal: float | None = None
+    end_time: float = 0.0
+    fault_events: list = field(default_factory=list)
 
     def add(self, t, truth, estimate) -> None:
         self.true_xy.append((truth.x, truth.y))
@@ -341,6 +555,10 @@ class _Track:
             times=np.array(self.times),
             true_poses=np.array(self.true_poses).reshape(-1, 3),
             estimate_poses=np.array(self.estimate_poses).reshape(-1, 3),
+            recovery_counts=dict(driver.recovery_counts),
+            relocalizations=localizer.relocalizations,
+            end_time_s=self.end_time,
+            fault_events=self.fault_events,
         )
 
 

@@ -37,6 +37,7 @@ from tnapf_sim.planning import plan, resolve_options
 from tnapf_sim.planning.base import status_of_error
 from tnapf_sim.planning.smoothing import smooth
 from tnapf_sim.sim import SimConfig
+from tnapf_sim.sim.faults import FaultsConfig, check_faults_world
 from tnapf_sim.slam import GmappingConfig
 from tnapf_sim.slam.quality import map_quality
 from tnapf_sim.world import WorldSpec, rasterize_like
@@ -100,11 +101,15 @@ def run_navigation(
     planner_options: Mapping[str, Mapping[str, Any]] | None = None,
     progress: RunProgress | None = None,
     log: RunLog | None = None,
+    faults: FaultsConfig | None = None,
 ) -> NavigationRun:
     """Map (unless ``grid`` is given), then plan and drive with each planner.
 
     ``log``, if given, follows the whole run (the mapping drive, the maps planned on, each drive),
     as ``logs.McapRunLog`` does; like ``recorder`` and ``progress`` it only looks.
+
+    ``faults`` (see :mod:`tnapf_sim.sim.faults`): sensor, wheel and odometry faults act from
+    mapping on; events are played in each drive, from its start.
 
     ``progress``, if given, is told each stage (``progress.stage(text)``) and the simulated time
     within it (``progress.tick(seconds)``); it only looks, like ``recorder``.
@@ -118,13 +123,16 @@ def run_navigation(
         UnknownPlannerError: a planner name is not registered.
         UnknownOptionError: an option is not the planner's, or its value is not valid.
         MapMismatchError: a given map does not cover the world's start and goal.
+        ConfigError: a fault event the world cannot hold (an unknown door, a kidnap into a wall).
     """
     config = config or NavConfig()
     sim_config = sim_config or SimConfig()
+    faults = faults or FaultsConfig()
+    check_faults_world(faults, world, sim_config.robot.base_radius)
     overrides = _checked_overrides(planners, planner_options or {})
     mapping = None
     if grid is None:
-        mapping = _build_map(world, seed, sim_config, slam_config, progress, log)
+        mapping = _build_map(world, seed, sim_config, slam_config, progress, log, faults)
         grid = mapping.grid
         map_metrics = _built_map_metrics(mapping)
     else:
@@ -165,7 +173,7 @@ def run_navigation(
         if result is None or not result.success:
             continue
         watchers = [w for w in (recorder, log) if w is not None]
-        _drive_row(run, entry, result, world, config, sim_config, seed, watchers, progress)
+        _drive_row(run, entry, result, world, config, sim_config, seed, watchers, progress, faults)
     if BASELINE in metrics.planners and "tnapf" in metrics.planners:
         metrics.optimization_pct = optimization_pct(
             metrics.planners[BASELINE].to_json(), metrics.planners["tnapf"].to_json()
@@ -194,7 +202,7 @@ def _checked_overrides(
     return overrides
 
 
-def _build_map(world, seed, sim_config, slam_config, progress, log) -> MappingResult:
+def _build_map(world, seed, sim_config, slam_config, progress, log, faults) -> MappingResult:
     looks = []
     if progress is not None:
         progress.stage(f"mapping {world.name} (seed {seed})")
@@ -208,7 +216,7 @@ def _build_map(world, seed, sim_config, slam_config, progress, log) -> MappingRe
 
     mapping = run_mapping(
         world, seed=seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step if looks else None,
-        on_scan=log.on_mapping_scan if log is not None else None,
+        on_scan=log.on_mapping_scan if log is not None else None, faults=faults,
     )  # fmt: skip
     if log is not None:
         log.end_mapping(mapping)
@@ -267,7 +275,7 @@ def _plan_row(entry: PlannerMetrics, cost_grid: CostGrid, world: WorldSpec, repe
     return result
 
 
-def _drive_row(run, entry, result, world, config, sim_config, seed, watchers, progress) -> None:
+def _drive_row(run, entry, result, world, config, sim_config, seed, watchers, progress, faults) -> None:
     """Smooth the row's path into waypoints and drive it; the drive goes into ``entry`` and ``run``."""
     costmap = run.costmap
     cells = smooth(result.points(), costmap.blocked(config.unknown_is_blocked), config.smoothing)
@@ -300,6 +308,7 @@ def _drive_row(run, entry, result, world, config, sim_config, seed, watchers, pr
         seed,
         observer if observers else None,
         run.cost_grid.costs,
+        faults,
     )
     entry.drive = outcome
     run.paths[entry.planner] = waypoints

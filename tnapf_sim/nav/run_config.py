@@ -13,6 +13,7 @@ from tnapf_sim.config_tree import ConfigError, build
 from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
 from tnapf_sim.nav.navigation import NavConfig
 from tnapf_sim.sim import SimConfig
+from tnapf_sim.sim.faults import FaultsConfig
 from tnapf_sim.slam import GmappingConfig
 
 
@@ -29,6 +30,8 @@ class RunConfig:
         map: a ROS map.yaml to plan on instead of mapping, or None.
         navigation / sim / slam: the cost grid, controller and drive; the simulator, robot and
             sensors; gmapping-lite.
+        faults: sensor, wheel and odometry faults and the events of each drive
+            (:mod:`tnapf_sim.sim.faults`); none by default.
     """
 
     world: str = "corridor"
@@ -40,6 +43,7 @@ class RunConfig:
     navigation: NavConfig = field(default_factory=NavConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     slam: GmappingConfig = field(default_factory=GmappingConfig)
+    faults: FaultsConfig = field(default_factory=FaultsConfig)
 
     def __post_init__(self) -> None:
         if self.seeds < 1:

@@ -106,8 +106,12 @@ def build_world(cid: int, world: WorldSpec) -> tuple[int, dict[int, str]]:
     p.changeDynamics(floor, -1, lateralFriction=1.0, physicsClientId=cid)
     labels: dict[int, str] = {}
     for piece in world.pieces:
-        rgba = WALL_RGBA if piece.label.startswith("walls") else OBSTACLE_RGBA
-        col, vis, pos, orn = _piece_shapes(cid, piece, rgba)
-        body = p.createMultiBody(0, col, vis, basePosition=pos, baseOrientation=orn, physicsClientId=cid)
-        labels[body] = piece.label
+        labels[piece_body(cid, piece)] = piece.label
     return floor, labels
+
+
+def piece_body(cid: int, piece: Piece) -> int:
+    """A static body for one solid piece (a wall segment, an obstacle or a part of one)."""
+    rgba = WALL_RGBA if piece.label.startswith("walls") else OBSTACLE_RGBA
+    col, vis, pos, orn = _piece_shapes(cid, piece, rgba)
+    return p.createMultiBody(0, col, vis, basePosition=pos, baseOrientation=orn, physicsClientId=cid)

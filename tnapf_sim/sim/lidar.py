@@ -8,6 +8,7 @@ import numpy as np
 import pybullet as p
 
 from tnapf_sim.sim.config import LidarConfig
+from tnapf_sim.sim.faults import LidarFaults
 from tnapf_sim.types import Scan
 
 
@@ -16,19 +17,38 @@ def beam_angles(beams: int) -> np.ndarray:
     return -math.pi + 2.0 * math.pi * np.arange(beams) / beams
 
 
-def apply_range_model(true_ranges: np.ndarray, config: LidarConfig, rng: np.random.Generator) -> np.ndarray:
+def apply_range_model(
+    true_ranges: np.ndarray,
+    config: LidarConfig,
+    rng: np.random.Generator,
+    faults: LidarFaults | None = None,
+    fault_rng: np.random.Generator | None = None,
+) -> np.ndarray:
     """Turn exact distances (``inf`` for no hit) into reported ranges following REP-117.
 
     Gaussian error with standard deviation ``max(noise_min, noise_fraction * range)``, then beams
     dropped with probability ``dropout`` become NaN, readings past range_max become +inf and
     readings closer than range_min become -inf. Draws are made for every beam whether or not it
     hit, so one seed gives the same noise sequence whatever the scene.
+
+    ``faults`` (drawn from ``fault_rng``, so that the sensor's own draws stay the same with or
+    without them) scale the noise, add a bias, false returns short of the true range and more
+    dropped beams.
     """
     n = true_ranges.shape[0]
     noise = rng.standard_normal(n)
     dropped = rng.random(n) < config.dropout
     hit = np.isfinite(true_ranges)
     sigma = np.maximum(config.noise_min, config.noise_fraction * np.where(hit, true_ranges, 0.0))
+    if faults is not None and faults.active:
+        sigma = sigma * faults.noise_scale
+        u_drop, u_spur, u_where = fault_rng.random((3, n))
+        dropped |= u_drop < faults.dropout
+        reach = np.minimum(np.where(hit, true_ranges, config.range_max), config.range_max)
+        spurious = u_spur < faults.spurious_rate
+        true_ranges = np.where(spurious, config.range_min + u_where * (reach - config.range_min), true_ranges)
+        hit = hit | spurious
+        true_ranges = np.where(hit, true_ranges + faults.bias_m, true_ranges)
     ranges = np.where(hit, true_ranges + sigma * noise, np.inf)
     ranges = np.where(ranges > config.range_max, np.inf, ranges)
     ranges = np.where(ranges < config.range_min, -np.inf, ranges)
@@ -49,7 +69,16 @@ class Lidar:
     costs one call and no per-scan transform in Python (and a tilting base tilts the beams).
     """
 
-    def __init__(self, cid: int, body: int, link: int, config: LidarConfig, rng: np.random.Generator) -> None:
+    def __init__(
+        self,
+        cid: int,
+        body: int,
+        link: int,
+        config: LidarConfig,
+        rng: np.random.Generator,
+        faults: LidarFaults | None = None,
+        fault_rng: np.random.Generator | None = None,
+    ) -> None:
         if config.range_min < RAY_START:
             raise ValueError(
                 f"lidar.range_min must be at least {RAY_START} m (rays start outside the housing)"
@@ -59,7 +88,11 @@ class Lidar:
         self.link = link
         self.config = config
         self.angles = beam_angles(config.beams)
-        dirs = np.column_stack((np.cos(self.angles), np.sin(self.angles), np.zeros(config.beams)))
+        self.faults = faults
+        self._fault_rng = fault_rng
+        # a sensor mounted turned casts its beams turned but reports them at the nominal angles
+        cast = self.angles + (math.radians(faults.yaw_offset_deg) if faults is not None else 0.0)
+        dirs = np.column_stack((np.cos(cast), np.sin(cast), np.zeros(config.beams)))
         self._ray_from = (RAY_START * dirs).tolist()
         self._ray_to = (config.range_max * dirs).tolist()
         self._rng = rng
@@ -79,5 +112,5 @@ class Lidar:
 
     def scan(self, time: float) -> Scan:
         cfg = self.config
-        ranges = apply_range_model(self.true_ranges(), cfg, self._rng)
+        ranges = apply_range_model(self.true_ranges(), cfg, self._rng, self.faults, self._fault_rng)
         return Scan(time, self.angles, ranges, np.isfinite(ranges), cfg.range_min, cfg.range_max)

@@ -81,6 +81,10 @@ class Robot:
         # back to base_link, the frame on the floor between the wheels.
         dyn = p.getDynamicsInfo(self.body, -1, physicsClientId=cid)
         self._com_to_link = p.invertTransform(dyn[3], dyn[4])
+        self.base_friction = [
+            p.getDynamicsInfo(self.body, j, physicsClientId=cid)[1] for j in self.wheel_joints
+        ]
+        self._traction = [1.0, 1.0]
         self.executed = Twist2D()
         self.target = Twist2D()
         self._motors_set = False
@@ -139,6 +143,35 @@ class Robot:
             )
             self._motors_set = True
         return self.executed
+
+    def set_traction(self, left: float, right: float) -> None:
+        """Each tyre's friction as a fraction of its own (a slippery floor under it)."""
+        for k, (j, t) in enumerate(zip(self.wheel_joints, (left, right), strict=True)):
+            if t != self._traction[k]:
+                p.changeDynamics(
+                    self.body, j, lateralFriction=self.base_friction[k] * t, physicsClientId=self.cid
+                )
+                self._traction[k] = t
+
+    def wheel_contacts(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Where the (left, right) tyres touch the floor, in the world (under each wheel's axle)."""
+        pose = self.true_pose()
+        half = self.config.wheel_separation / 2.0
+        dx, dy = -math.sin(pose.yaw) * half, math.cos(pose.yaw) * half
+        return (pose.x + dx, pose.y + dy), (pose.x - dx, pose.y - dy)
+
+    def carry_to(self, pose: Pose2D) -> None:
+        """Put the robot down at ``pose``, at rest, as someone who picks it up does; the wheels do
+        not turn on the way, so the encoders do not see it."""
+        cid = self.cid
+        pos, orn = p.getBasePositionAndOrientation(self.body, physicsClientId=cid)
+        link_z = p.multiplyTransforms(pos, orn, *self._com_to_link)[0][2]
+        link_orn = p.getQuaternionFromEuler([0.0, 0.0, pose.yaw])
+        com_pos, com_orn = p.multiplyTransforms(
+            [pose.x, pose.y, link_z], link_orn, *p.invertTransform(*self._com_to_link)
+        )
+        p.resetBasePositionAndOrientation(self.body, com_pos, com_orn, physicsClientId=cid)
+        p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0], physicsClientId=cid)
 
     # -- ground truth ---------------------------------------------------------------------------
 

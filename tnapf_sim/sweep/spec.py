@@ -8,7 +8,7 @@ seeds: {start: 0, count: 20}
 planner_options:                  # lists expand as a grid
   tnapf: {heuristic: [manhattan, octile]}
 config: {}                        # run-configuration overrides: navigation, sim, slam, map
-faults: {}                        # fault settings; lists expand likewise
+faults: {lidar.dropout: [0.0, 0.2]}   # fault settings (dotted keys allowed); lists expand likewise
 ```
 
 For ``experiment: table1`` the keys are Table 1's options (``ratios``, ``maps``, ``size``,
@@ -66,6 +66,20 @@ def _grid(node: Node | None) -> list[dict[str, Any]]:
     return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*choices)]
 
 
+def _nested(flat: dict[str, Any]) -> dict[str, Any]:
+    """``{"lidar.dropout": 0.2}`` as ``{"lidar": {"dropout": 0.2}}`` (keys without dots stay)."""
+    out: dict[str, Any] = {}
+    for key, value in flat.items():
+        *parents, leaf = str(key).split(".")
+        node = out
+        for part in parents:
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise InputFileError(f"faults.{key}: {part} is set both as a value and as a section")
+        node[leaf] = value
+    return out
+
+
 def _names(node: Node) -> list[str]:
     return [n.as_str() for n in node.as_list(min_length=1)]
 
@@ -94,7 +108,7 @@ def _navigation(root: dict[str, Node], source: str) -> list[Job]:
         if own:
             raise node.error(f"{own[0]!r} is set by the spec's own keys (worlds, seeds, planners, ...)")
         config = dict(node.value)
-    fault_sets = _grid(root.get("faults"))
+    fault_sets = [_nested(combo) for combo in _grid(root.get("faults"))]
     jobs = []
     for world in worlds:
         for options in option_sets:
@@ -111,7 +125,8 @@ def _check_navigation(jobs: list[Job], root: dict[str, Node], source: str) -> No
     """Every distinct configuration is checked here, before a worker starts: the run tree, the
     planner names and options, the worlds."""
     from tnapf_sim.planning import resolve_options
-    from tnapf_sim.world import resolve_world
+    from tnapf_sim.sim.faults import check_faults_world
+    from tnapf_sim.world import load_world, resolve_world
 
     seen = set()
     for job in jobs:
@@ -120,13 +135,12 @@ def _check_navigation(jobs: list[Job], root: dict[str, Node], source: str) -> No
         if marker in seen:
             continue
         seen.add(marker)
-        if p["faults"]:
-            raise root["faults"].error("fault settings are not supported yet (no fault model is built in)")
         try:
             cfg = navigation_config(p)
             for name in cfg.planners:
                 resolve_options(name, p["planner_options"].get(name, {}))
-            resolve_world(p["world"])
+            world = load_world(resolve_world(p["world"]))
+            check_faults_world(cfg.faults, world, cfg.sim.robot.base_radius)
         except (ConfigError, ValueError) as exc:
             raise InputFileError(f"{source}: {exc}") from None
 

@@ -14,12 +14,14 @@ Schema (lengths in metres, angles in radians)::
     start: {x: .., y: .., yaw: ..}
     goal: {x: .., y: .., yaw: ..}
     mapping_route: [[x, y], ...]  # optional; waypoints an operator drives to map the place
+    doors:                        # optional; named doorways, open until a fault event closes them
+      - {name: door_a, points: [[x, y], [x, y]], thickness: 0.05, height: 0.5}
 """
 
 from __future__ import annotations
 
 import difflib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -114,6 +116,23 @@ Obstacle = Box | Cylinder | Polygon
 
 
 @dataclass(frozen=True)
+class Door:
+    """A named doorway across ``points`` (a segment, m). It is open: not built, not mapped, not
+    rasterised, until a fault event closes it, when it becomes a panel ``thickness`` wide."""
+
+    name: str
+    points: tuple[tuple[float, float], tuple[float, float]]
+    thickness: float = 0.05
+    height: float = DEFAULT_HEIGHT
+
+    def panel(self) -> Box:
+        (x0, y0), (x1, y1) = self.points
+        length = float(np.hypot(x1 - x0, y1 - y0))
+        yaw = float(np.arctan2(y1 - y0, x1 - x0))
+        return Box(((x0 + x1) / 2, (y0 + y1) / 2), (length, self.thickness), yaw, self.height, self.name)
+
+
+@dataclass(frozen=True)
 class WorldSpec:
     """A validated world: everything needed to build it in a simulator or rasterise it."""
 
@@ -124,6 +143,7 @@ class WorldSpec:
     walls: tuple[Wall, ...] = ()
     obstacles: tuple[Obstacle, ...] = ()
     mapping_route: tuple[tuple[float, float], ...] = ()
+    doors: tuple[Door, ...] = ()
     description: str = ""
     source: str = ""
     pieces: tuple[Piece, ...] = field(default=(), compare=False, repr=False)
@@ -141,6 +161,16 @@ class WorldSpec:
     def piece_at(self, x: float, y: float) -> Piece | None:
         """The solid containing (x, y), if any."""
         return next((p for p in self.pieces if p.distance(x, y) <= 0.0), None)
+
+    def with_obstacles(self, obstacles: tuple[Obstacle, ...]) -> WorldSpec:
+        """The same world with ``obstacles`` in place of its own (what a fault event changes)."""
+        return replace(self, obstacles=tuple(obstacles), pieces=())
+
+    def door(self, name: str) -> Door:
+        for door in self.doors:
+            if door.name == name:
+                return door
+        raise KeyError(name)
 
 
 def _label(kind: str, index: int, name: str = "") -> str:
@@ -236,6 +266,17 @@ def _obstacle(node: Node) -> Obstacle:
     return Polygon(vertices, _height(keys), _name(keys))
 
 
+def _door(node: Node) -> Door:
+    keys = node.as_mapping(("name", "points", "thickness", "height"), required=("name", "points"))
+    points = tuple(p.as_point() for p in keys["points"].as_list(min_length=2))
+    if len(points) != 2:
+        raise keys["points"].expected("two points [[x, y], [x, y]]")
+    if points[0] == points[1]:
+        raise keys["points"].error("the door's two points are the same")
+    thickness = keys["thickness"].as_float(positive=True) if "thickness" in keys else 0.05
+    return Door(keys["name"].as_str(), points, thickness, _height(keys))  # type: ignore[arg-type]
+
+
 def _check_inside_bounds(node: Node, bounds: Bounds, x0: float, y0: float, x1: float, y1: float) -> None:
     tol = 1e-9
     if x0 < bounds.xmin - tol or y0 < bounds.ymin - tol or x1 > bounds.xmax + tol or y1 > bounds.ymax + tol:
@@ -256,7 +297,7 @@ def _check_free(node: Node, world: WorldSpec, x: float, y: float, what: str) -> 
 def parse_world(root: Node, default_name: str = "world") -> WorldSpec:
     """Validate a parsed world document."""
     keys = root.as_mapping(
-        ("name", "description", "bounds", "walls", "obstacles", "start", "goal", "mapping_route"),
+        ("name", "description", "bounds", "walls", "obstacles", "start", "goal", "mapping_route", "doors"),
         required=("bounds", "start", "goal"),
     )
     name = keys["name"].as_str() if "name" in keys else default_name
@@ -272,6 +313,13 @@ def parse_world(root: Node, default_name: str = "world") -> WorldSpec:
         _check_inside_bounds(n, bounds, min(xs), min(ys), max(xs), max(ys))
     obstacle_nodes = keys["obstacles"].as_list() if "obstacles" in keys else []
     obstacles = tuple(_obstacle(n) for n in obstacle_nodes)
+    door_nodes = keys["doors"].as_list() if "doors" in keys else []
+    doors = tuple(_door(n) for n in door_nodes)
+    taken = {ob.name for ob in obstacles if ob.name}
+    for node, door in zip(door_nodes, doors, strict=True):
+        if door.name in taken:
+            raise node.error(f"the name {door.name!r} is taken by another obstacle or door")
+        taken.add(door.name)
 
     world = WorldSpec(
         name=name,
@@ -283,6 +331,7 @@ def parse_world(root: Node, default_name: str = "world") -> WorldSpec:
         mapping_route=tuple(p.as_point() for p in keys["mapping_route"].as_list())
         if "mapping_route" in keys
         else (),
+        doors=doors,
         description=description,
         source=root.source,
     )
@@ -296,6 +345,12 @@ def parse_world(root: Node, default_name: str = "world") -> WorldSpec:
     if "mapping_route" in keys:
         for node, (x, y) in zip(keys["mapping_route"].as_list(), world.mapping_route, strict=True):
             _check_free(node, world, x, y, "waypoint")
+    for node, door in zip(door_nodes, doors, strict=True):
+        closed = world.with_obstacles((door.panel(),))
+        _check_inside_bounds(node, bounds, *closed.pieces[-1].bounds())
+        for what, pose in (("start", world.start), ("goal", world.goal)):
+            if closed.piece_at(pose.x, pose.y) is not None:
+                raise node.error(f"the closed door would cover the {what}")
     return world
 
 
