@@ -20,6 +20,10 @@ SUBCOMMANDS = {
     ),
     "movingai": ("tnapf_sim.cli.movingai", "run a Moving AI scenario file against its optima"),
     "sweep": ("tnapf_sim.cli.sweep", "a study of many runs from a spec, here or on a Dask cluster"),
+    "campaign": (
+        "tnapf_sim.cli.campaign",
+        "sweep each fault over its severities: success rate, collisions, recoveries",
+    ),
     "report": ("tnapf_sim.cli.report", "a Markdown report from run (and table1) outputs"),
     "planners": ("tnapf_sim.cli.listing", "the registered planners, their options and defaults"),
     "worlds": ("tnapf_sim.cli.listing", "the shipped worlds"),

@@ -37,6 +37,62 @@ def _planner_option(text: str) -> tuple[str, str, object]:
     return planner.strip(), name, value
 
 
+def _fault_setting(text: str) -> tuple[str, object]:
+    import yaml
+
+    key, eq, raw = text.partition("=")
+    if not eq or not key.strip() or any(not part for part in key.strip().split(".")):
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, e.g. lidar.dropout=0.2, got {text!r}")
+    try:
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError:
+        raise argparse.ArgumentTypeError(f"the value of {key.strip()} is not valid YAML: {raw!r}") from None
+    return key.strip(), value
+
+
+def load_faults(path: Path):
+    """A FaultsConfig from a file with a top-level ``faults:`` section (one-line errors naming
+    the file and the key path)."""
+    import yaml
+
+    from tnapf_sim.config_tree import ConfigError, build
+    from tnapf_sim.sim.faults import FaultsConfig
+
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML: {str(exc).splitlines()[0]}") from None
+    if not isinstance(data, dict) or set(data) != {"faults"}:
+        found = ", ".join(map(str, data)) if isinstance(data, dict) else type(data).__name__
+        raise ConfigError(f"{path}: expected one top-level key 'faults:', found {found or 'nothing'}")
+    try:
+        return build(FaultsConfig, data["faults"] or {}, "faults")
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+
+
+def _with_settings(faults, settings):
+    """``faults`` with each ``--fault KEY=VALUE`` set (checked as a whole afterwards)."""
+    from tnapf_sim.config_tree import ConfigError, build, to_data
+    from tnapf_sim.sim.faults import FaultsConfig
+
+    data = to_data(faults)
+    for key, value in settings:
+        node = data
+        *parents, leaf = key.split(".")
+        for part in parents:
+            if not isinstance(node.get(part), dict):
+                raise ConfigError(f"--fault {key}: faults.{part} is not a section of settings")
+            node = node[part]
+        node[leaf] = value
+    try:
+        return build(FaultsConfig, data, "faults")
+    except ConfigError as exc:
+        raise ConfigError(f"--fault: {exc}") from None
+
+
 DESCRIPTION = """\
 The paper's Table 3 in simulation: map a world with gmapping-lite (or load a ROS map with --map),
 plan with each planner on the 0.1 m cost grid, drive each path with pure pursuit while localising
@@ -62,8 +118,8 @@ def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentPars
         type=Path,
         default=None,
         help="a run configuration: a YAML file of its keys (world, seed, seeds, planners, "
-        "planner_options, map, navigation, sim, slam), or a run's own metrics.json to repeat that run; "
-        "the flags below override it",
+        "planner_options, map, navigation, sim, slam, faults), or a run's own metrics.json to repeat "
+        "that run; the flags below override it",
     )
     ap.add_argument(
         "--world",
@@ -87,6 +143,22 @@ def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentPars
         metavar="PLANNER.NAME=VALUE",
         help="override one planner option, e.g. tnapf.heuristic=octile (repeatable; without it, the "
         "paper's settings)",
+    )
+    ap.add_argument(
+        "--faults",
+        type=Path,
+        default=None,
+        help="a YAML file with a top-level 'faults:' section: lidar, wheel and odometry faults and "
+        "events in each drive (see docs/faults.md); replaces --config's faults",
+    )
+    ap.add_argument(
+        "--fault",
+        type=_fault_setting,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="set one fault, e.g. lidar.dropout=0.2 or 'events=[{at_s: 4, close: door_west}]' "
+        "(a YAML value; repeatable; applied over --faults)",
     )
     ap.add_argument("--seed", type=int, default=None, help="seed of the (first) run (default: 0)")
     ap.add_argument(
@@ -193,7 +265,10 @@ def run_config(args):
     for planner, name, value in args.planner_option:
         options.setdefault(planner, {})[name] = value
     sim = replace(cfg.sim, gui=True) if args.gui else cfg.sim
-    return replace(cfg, **changes, navigation=nav, sim=sim, planner_options=options)
+    faults = load_faults(args.faults) if args.faults is not None else cfg.faults
+    if args.fault:
+        faults = _with_settings(faults, args.fault)
+    return replace(cfg, **changes, navigation=nav, sim=sim, planner_options=options, faults=faults)
 
 
 def _run_seeds(cfg, workers: int, recorder, progress, log=None) -> list[dict]:
@@ -205,12 +280,13 @@ def _run_seeds(cfg, workers: int, recorder, progress, log=None) -> list[dict]:
     from tnapf_sim.sweep.runner import run_jobs
 
     data = to_data(cfg)
-    own = {"world", "seed", "seeds", "planners", "planner_options"}
+    own = {"world", "seed", "seeds", "planners", "planner_options", "faults"}
     config = {k: v for k, v in data.items() if k not in own}
+    faults = data["faults"] if cfg.faults.any else None  # as a sweep's job has them
     jobs = [
         Job(
             "navigation",
-            navigation_params(cfg.world, cfg.seed + k, cfg.planners, cfg.planner_options, config),
+            navigation_params(cfg.world, cfg.seed + k, cfg.planners, cfg.planner_options, config, faults),
         )
         for k in range(cfg.seeds)
     ]
@@ -262,6 +338,9 @@ def _main(args) -> int:
         if args.workers > 1 and cfg.sim.gui:
             raise ValueError("--gui shows the drives of this process; use it with --workers 1")
         world = load_world(resolve_world(cfg.world))  # a bad world or map ends here, before any job
+        from tnapf_sim.sim.faults import check_faults_world
+
+        check_faults_world(cfg.faults, world, cfg.sim.robot.base_radius)
         if cfg.map is not None:
             from tnapf_sim.grid.rosmap import load_map
 

@@ -45,13 +45,14 @@ class _JobProgress:
     """Jobs done of the total with rate and time left: a bar in a terminal, else a plain line at
     most every 10 s (and at the end)."""
 
-    def __init__(self, total: int) -> None:
+    def __init__(self, total: int, name: str = "sweep") -> None:
         self.total = total
+        self.name = name
         self.seen = 0
         self.t0 = time.monotonic()
         self.last = self.t0
         self.plain = not interactive()
-        self.bar = Progress("sweep", unit="job", bar=not self.plain)
+        self.bar = Progress(name, unit="job", bar=not self.plain)
         if not self.plain:
             self.bar.stage("jobs", total=total)
 
@@ -70,7 +71,7 @@ class _JobProgress:
             )
             if rate > 0 and self.seen < self.total:
                 text += f", about {left:.0f} s left"
-            say("sweep", text)
+            say(self.name, text)
 
     def close(self) -> None:
         self.bar.close()
@@ -95,33 +96,14 @@ def _report(folder: Path) -> int:
     return 1 if jobs["failed"] else 0
 
 
-def _main(args) -> int:
-    try:
-        if args.report is not None:
-            if args.spec is not None:
-                raise TnapfError("--report DIR prints a finished study; give no spec with it")
-            return _report(args.report)
-        if args.spec is None or args.out is None:
-            raise TnapfError("a spec and --out DIR are required (or --report DIR)")
-        if args.workers < 1:
-            raise TnapfError(f"--workers must be at least 1, got {args.workers}")
-        if args.retries < 0:
-            raise TnapfError(f"--retries must be at least 0, got {args.retries}")
-        if args.out.exists() and not args.out.is_dir():
-            raise TnapfError(f"--out {args.out}: exists and is not a folder")
-        from tnapf_sim.sweep.runner import run_jobs
-        from tnapf_sim.sweep.spec import load_spec
-        from tnapf_sim.sweep.store import ResultStore
+def execute(spec, store, args, name: str):
+    """Run a spec's jobs into an open store (``args``: workers, scheduler, retries, out). Returns
+    the summary and the runner's outcome, or an exit status (interrupted, cluster unreachable)."""
+    from tnapf_sim.sweep.runner import run_jobs
 
-        spec = load_spec(args.spec)
-        store = ResultStore(args.out, spec.experiment, spec.data)
-        store.open()
-    except (TnapfError, ValueError) as exc:
-        print(f"sweep: error: {exc}", file=sys.stderr)
-        return 2
     where = args.scheduler or f"an embedded cluster of {args.workers} worker(s)"
-    say("sweep", f"{len(spec.jobs)} jobs of {args.spec} on {where}; results in {args.out}")
-    progress = _JobProgress(len(spec.jobs))
+    say(name, f"{len(spec.jobs)} jobs of {spec.source} on {where}; results in {args.out}")
+    progress = _JobProgress(len(spec.jobs), name)
     outcome = None
     try:
         outcome = run_jobs(
@@ -135,7 +117,7 @@ def _main(args) -> int:
         )
     except TnapfError as exc:  # the cluster cannot be reached
         progress.close()
-        print(f"sweep: error: {exc}", file=sys.stderr)
+        print(f"{name}: error: {exc}", file=sys.stderr)
         return 2
     except BaseException as exc:
         if not caused_by_ctrl_c(exc):
@@ -154,13 +136,43 @@ def _main(args) -> int:
         summary = store.finish(spec.jobs, records, counts)
     if interrupted:
         print(
-            f"sweep: interrupted; the {summary['jobs']['done']} finished job(s) are kept in {args.out} "
+            f"{name}: interrupted; the {summary['jobs']['done']} finished job(s) are kept in {args.out} "
             "(run the same command again to resume)",
             file=sys.stderr,
         )
         return INTERRUPTED
     if outcome.skipped:
-        say("sweep", f"skipped {outcome.skipped} job(s) finished by an earlier run into {args.out}")
+        say(name, f"skipped {outcome.skipped} job(s) finished by an earlier run into {args.out}")
+    return summary, outcome
+
+
+def _main(args) -> int:
+    try:
+        if args.report is not None:
+            if args.spec is not None:
+                raise TnapfError("--report DIR prints a finished study; give no spec with it")
+            return _report(args.report)
+        if args.spec is None or args.out is None:
+            raise TnapfError("a spec and --out DIR are required (or --report DIR)")
+        if args.workers < 1:
+            raise TnapfError(f"--workers must be at least 1, got {args.workers}")
+        if args.retries < 0:
+            raise TnapfError(f"--retries must be at least 0, got {args.retries}")
+        if args.out.exists() and not args.out.is_dir():
+            raise TnapfError(f"--out {args.out}: exists and is not a folder")
+        from tnapf_sim.sweep.spec import load_spec
+        from tnapf_sim.sweep.store import ResultStore
+
+        spec = load_spec(args.spec)
+        store = ResultStore(args.out, spec.experiment, spec.data)
+        store.open()
+    except (TnapfError, ValueError) as exc:
+        print(f"sweep: error: {exc}", file=sys.stderr)
+        return 2
+    finished = execute(spec, store, args, "sweep")
+    if isinstance(finished, int):
+        return finished
+    summary, outcome = finished
     from tnapf_sim.experiments.campaign import format_summary_table
 
     print(format_summary_table(spec.experiment, summary["groups"]))

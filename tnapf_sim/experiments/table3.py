@@ -79,6 +79,24 @@ def _f(value, fmt: str, missing: str = "-") -> str:
     return format(value, fmt)
 
 
+def _fault_lines(metrics: dict) -> list[str]:
+    """What the faults did in each drive and what the robot did about it (nothing without faults)."""
+    lines = []
+    for name, p in metrics["planners"].items():
+        d = p.get("drive") or {}
+        events = d.get("fault_events") or []
+        used = {k: v for k, v in (d.get("recovery_counts") or {}).items() if v}
+        if not events and not used and not d.get("replans") and not d.get("relocalizations"):
+            continue
+        happened = "; ".join(f"{e['t_s']:.1f} s {e['event']}" for e in events) or "no events"
+        done = ", ".join(f"{k} x{v}" for k, v in used.items()) or "none"
+        lines.append(
+            f"  {row_name(name, p)}: {happened}; replans {d.get('replans', 0)}, recoveries: {done}, "
+            f"relocalisations {d.get('relocalizations', 0)}, ended at {d.get('end_time_s', 0.0):.1f} s"
+        )
+    return lines
+
+
 def format_run(metrics: dict) -> str:
     """One run laid out like the paper's Table 3, our extra columns in a second block."""
     lines = []
@@ -130,6 +148,7 @@ def format_run(metrics: dict) -> str:
             f"{d['cross_track_rmse_m']:>12.3f}{d['driven_length_cm']:>12.1f}"
             f"{_f(d['time_to_goal_s'], '.2f'):>9}{d['min_clearance_m']:>14.3f}"
         )
+    lines.extend(_fault_lines(metrics))
     lines.append("")
     ate = (
         f", ATE {m['ate_m']:.3f} m (raw odometry {m['odometry_ate_m']:.3f} m)"

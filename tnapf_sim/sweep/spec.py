@@ -11,6 +11,18 @@ config: {}                        # run-configuration overrides: navigation, sim
 faults: {lidar.dropout: [0.0, 0.2]}   # fault settings (dotted keys allowed); lists expand likewise
 ```
 
+For ``experiment: campaign`` (a fault campaign, ``tnapf-sim campaign``) the keys are those of a
+navigation study, but ``faults`` names fault axes, each swept on its own over its severities::
+
+    faults:
+      lidar_dropout: {set: lidar.dropout, values: [0.0, 0.2, 0.4]}
+      box_on_path:                       # base: the faults every severity starts from
+        base: {events: [{at_s: 2.0, add_box: {on_path: 0.5, size: [0.2, 0.2]}}]}
+        set: events.0.add_box.size       # a dotted path; numbers index lists
+        values: [[0.2, 0.2], [0.4, 0.4]]
+        severity: [0.2, 0.4]             # what the figure's x axis shows (default: the values)
+        worlds: [corridor]               # only these of the spec's worlds
+
 For ``experiment: table1`` the keys are Table 1's options (``ratios``, ``maps``, ``size``,
 ``generator``, ``blob_size``, ``resolution``, ``seed``, ``repeats``, ``tnapf_options``, whose
 lists expand as a grid) and ``chunk``, the maps per job.
@@ -33,6 +45,7 @@ TABLE1_KEYS = (
     "experiment", "ratios", "maps", "size", "generator", "blob_size", "resolution", "seed", "repeats",
     "tnapf_options", "planners", "chunk",
 )  # fmt: skip
+CAMPAIGN_AXIS_KEYS = ("set", "values", "base", "severity", "worlds")
 #: Run-configuration keys a navigation spec sets with its own keys, not under ``config``.
 _OWN_KEYS = {"world", "seed", "seeds", "planners", "planner_options"}
 
@@ -46,6 +59,8 @@ class SweepSpec:
     data: dict[str, Any]
     jobs: tuple[Job, ...]
     source: str = ""
+    #: for a campaign: each fault axis's name and its severities, in the spec's order
+    axes: dict[str, list[float]] | None = None
 
 
 def _grid(node: Node | None) -> list[dict[str, Any]]:
@@ -84,7 +99,7 @@ def _names(node: Node) -> list[str]:
     return [n.as_str() for n in node.as_list(min_length=1)]
 
 
-def _navigation(root: dict[str, Node], source: str) -> list[Job]:
+def _navigation(root: dict[str, Node], source: str, faults_sets: list | None = None) -> list[Job]:
     from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
 
     worlds = _names(root["worlds"]) if "worlds" in root else ["corridor"]
@@ -108,7 +123,10 @@ def _navigation(root: dict[str, Node], source: str) -> list[Job]:
         if own:
             raise node.error(f"{own[0]!r} is set by the spec's own keys (worlds, seeds, planners, ...)")
         config = dict(node.value)
-    fault_sets = [_nested(combo) for combo in _grid(root.get("faults"))]
+    if faults_sets is not None:
+        fault_sets = faults_sets
+    else:
+        fault_sets = [_nested(combo) for combo in _grid(root.get("faults"))]
     jobs = []
     for world in worlds:
         for options in option_sets:
@@ -180,6 +198,76 @@ def _table1(root: dict[str, Node], source: str) -> list[Job]:
     return jobs
 
 
+def _set_path(data: Any, path: str, value: Any, node: Node) -> Any:
+    """``data`` (nested dicts and lists) with the dotted ``path`` set to ``value``."""
+    import copy
+
+    data = copy.deepcopy(data)
+    parts = path.split(".")
+    here = data
+    for k, part in enumerate(parts):
+        last = k == len(parts) - 1
+        if isinstance(here, list):
+            if not part.isdigit() or int(part) >= len(here):
+                raise node.error(f"{part!r} does not index the list at {'.'.join(parts[:k]) or 'faults'}")
+            key: Any = int(part)
+        elif isinstance(here, dict):
+            key = part
+        else:
+            raise node.error(f"{'.'.join(parts[:k])} is a value, not a section")
+        if last:
+            here[key] = value
+        else:
+            if isinstance(here, dict) and key not in here:
+                here[key] = {}
+            here = here[key]
+    return data
+
+
+def _campaign(root: dict[str, Node], source: str) -> tuple[list[Job], dict[str, list[float]]]:
+    """A navigation job per world, fault axis, severity and seed (every planner in each)."""
+    if "faults" not in root:
+        raise Node(None, source, "faults").error("a campaign needs fault axes under 'faults'")
+    axes_node = root["faults"]
+    if not isinstance(axes_node.value, dict) or not axes_node.value:
+        raise axes_node.expected(
+            "a mapping of fault axes, e.g. {lidar_dropout: {set: lidar.dropout, values: [...]}}"
+        )
+    base = {k: n for k, n in root.items() if k != "faults"}
+    worlds = _names(root["worlds"]) if "worlds" in root else ["corridor"]
+    jobs: list[Job] = []
+    axes: dict[str, list[float]] = {}
+    for name, node in axes_node.as_mapping(axes_node.value.keys()).items():
+        keys = node.as_mapping(CAMPAIGN_AXIS_KEYS, required=("set", "values"))
+        path = keys["set"].as_str()
+        values = [n.value for n in keys["values"].as_list(min_length=1)]
+        start = keys["base"].value if "base" in keys else {}
+        if not isinstance(start, dict):
+            raise keys["base"].expected("a mapping of fault settings")
+        if "severity" in keys:
+            severity = [n.as_float() for n in keys["severity"].as_list(min_length=1)]
+            if len(severity) != len(values):
+                raise keys["severity"].error(f"has {len(severity)} entries for {len(values)} values")
+        elif all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+            severity = [float(v) for v in values]
+        else:
+            raise keys["values"].error("values that are not numbers need a severity list beside them")
+        axis_worlds = _names(keys["worlds"]) if "worlds" in keys else worlds
+        unknown = [w for w in axis_worlds if w not in worlds]
+        if unknown:
+            raise keys["worlds"].error(
+                f"{unknown[0]!r} is not one of the campaign's worlds ({', '.join(worlds)})"
+            )
+        axes[name] = severity
+        for value, level in zip(values, severity, strict=True):
+            faults = _set_path(start, path, value, keys["set"])
+            for world in axis_worlds:
+                sub = dict(base, worlds=Node([world], source, "worlds"))
+                for job in _navigation(sub, source, faults_sets=[faults]):
+                    jobs.append(Job(job.kind, {**job.params, "campaign": {"fault": name, "severity": level}}))
+    return jobs, axes
+
+
 def parse_spec(root: Node) -> SweepSpec:
     """A SweepSpec from a parsed YAML document.
 
@@ -190,9 +278,12 @@ def parse_spec(root: Node) -> SweepSpec:
         raise root.expected("a mapping with an 'experiment' key")
     experiment = Node(root.value.get("experiment"), root.source, "experiment")
     if experiment.value is None:
-        raise root.error("missing required key 'experiment' (navigation or table1)")
-    kind = experiment.as_str(("navigation", "table1"))
-    keys = root.as_mapping(NAVIGATION_KEYS if kind == "navigation" else TABLE1_KEYS)
+        raise root.error("missing required key 'experiment' (navigation, campaign or table1)")
+    kind = experiment.as_str(("navigation", "campaign", "table1"))
+    keys = root.as_mapping(TABLE1_KEYS if kind == "table1" else NAVIGATION_KEYS)
+    if kind == "campaign":
+        jobs, axes = _campaign(keys, root.source)
+        return SweepSpec("navigation", dict(root.value), tuple(jobs), root.source, axes)
     jobs = _navigation(keys, root.source) if kind == "navigation" else _table1(keys, root.source)
     return SweepSpec(kind, dict(root.value), tuple(jobs), root.source)
 

@@ -204,3 +204,40 @@ def recorded_mapping(grid: OccupancyGrid, estimate, odometry, reference=None, ti
     ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     return _png(fig)
+
+
+def fault_campaign(results: dict) -> bytes:
+    """One panel per fault: each planner's success rate against the fault's severity, one line
+    per world (solid) and the 90 % line the breaking severities are read against."""
+    faults = results["faults"]
+    n = max(1, len(faults))
+    cols = min(3, n)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+    styles = ("-", "--", ":", "-.")
+    for ax, (fault, data) in zip(axes.flat, faults.items(), strict=False):
+        for w, (world, planners) in enumerate(data["worlds"].items()):
+            for planner, entry in planners.items():
+                pts = entry["points"]
+                ax.plot(
+                    [p["severity"] for p in pts],
+                    [100 * p["success_rate"] for p in pts],
+                    styles[w % len(styles)],
+                    marker="o",
+                    ms=3,
+                    color=COLOURS.get(planner),
+                    label=f"{LABELS.get(planner, planner)}, {world}",
+                )
+        ax.axhline(100 * results["breaking_success_rate"], color="0.6", lw=0.8)
+        ax.set_title(fault, fontsize=10)
+        ax.set_xlabel("severity")
+        ax.set_ylabel("goals reached (%)")
+        ax.set_ylim(-5, 105)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(faults) :]:
+        ax.axis("off")
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="lower center", ncol=min(4, len(labels)), fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.04 + 0.025 * ((len(labels) + 3) // 4), 1, 1))
+    return _png(fig)

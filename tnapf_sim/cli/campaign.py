@@ -1,0 +1,148 @@
+"""``tnapf-sim campaign``: each fault swept over its severities, per world and planner."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from tnapf_sim.cli.common import guarded, parser, say
+from tnapf_sim.errors import TnapfError
+
+DESCRIPTION = """\
+A fault campaign: every fault axis of the spec (default: the shipped campaigns/robustness.yaml)
+swept over its severities on each of its worlds, every planner driving each run, on an embedded
+Dask cluster (or --scheduler). Writes the study's results as `tnapf-sim sweep` does
+(DIR/results.parquet, summary.json; a rerun resumes) and DIR/campaign.json (success rate,
+collisions, final error and recoveries against severity, and the severity at which each planner's
+success rate falls below 90 %) and DIR/campaign.png (one panel per fault). See docs/faults.md.
+
+Exit status: 0 when every job ran (whatever the robots did), 1 when a job failed, 2 for bad input,
+130 when interrupted."""
+
+
+def build_parser(prog: str = "tnapf-sim campaign") -> argparse.ArgumentParser:
+    ap = parser(prog, DESCRIPTION)
+    ap.add_argument("spec", type=Path, nargs="?", default=None, help="a campaign spec (default: robustness)")
+    ap.add_argument("--out", type=Path, default=Path("out/campaign"), help="the campaign's folder")
+    ap.add_argument("--seeds", type=int, default=None, help="seeds per severity (overrides the spec's count)")
+    ap.add_argument(
+        "--worlds", default=None, help="comma-separated worlds to keep of the spec's (default: all of them)"
+    )
+    ap.add_argument("--only", default=None, help="comma-separated fault axes to keep (default: all)")
+    ap.add_argument(
+        "--workers", type=int, default=os.cpu_count() or 1, help="worker processes of the embedded cluster"
+    )
+    ap.add_argument("--scheduler", help="a Dask scheduler's address, e.g. tcp://10.0.0.5:8786")
+    ap.add_argument("--retries", type=int, default=2, help="resubmissions of a job whose worker died")
+    return ap
+
+
+def main(argv: list[str] | None = None, prog: str = "tnapf-sim campaign") -> int:
+    args = build_parser(prog).parse_args(argv)
+    return guarded("campaign", lambda: _main(args))
+
+
+def _names(text: str | None) -> list[str] | None:
+    return None if text is None else [n.strip() for n in text.split(",") if n.strip()]
+
+
+def load_campaign(path: Path | None, seeds: int | None, worlds: list[str] | None, only: list[str] | None):
+    """The campaign's SweepSpec, with the command line's narrowing applied to its data."""
+    from tnapf_sim.resources import data_dir
+    from tnapf_sim.sweep.spec import parse_spec
+    from tnapf_sim.yaml_reader import Node, load_yaml
+
+    path = Path(path) if path is not None else data_dir("campaigns") / "robustness.yaml"
+    root = load_yaml(path)
+    data = root.value
+    if not isinstance(data, dict) or data.get("experiment") != "campaign":
+        raise TnapfError(f"{path}: not a campaign spec (expected 'experiment: campaign')")
+    data = dict(data)
+    if seeds is not None:
+        if seeds < 1:
+            raise TnapfError(f"--seeds must be at least 1, got {seeds}")
+        data["seeds"] = {**(data.get("seeds") or {}), "count": seeds}
+    if worlds is not None:
+        known = data.get("worlds") or ["corridor"]
+        missing = [w for w in worlds if w not in known]
+        if missing or not worlds:
+            raise TnapfError(
+                f"--worlds: {', '.join(missing) or 'none given'}; the spec's are {', '.join(known)}"
+            )
+        data["worlds"] = worlds
+        axes = {}
+        for name, axis in (data.get("faults") or {}).items():
+            if isinstance(axis, dict) and isinstance(axis.get("worlds"), list):
+                kept = [w for w in axis["worlds"] if w in worlds]
+                if not kept:
+                    continue
+                axis = {**axis, "worlds": kept}
+            axes[name] = axis
+        data["faults"] = axes
+    if only is not None:
+        axes = data.get("faults") or {}
+        missing = [n for n in only if n not in axes]
+        if missing or not only:
+            raise TnapfError(
+                f"--only: {', '.join(missing) or 'none given'}; the spec's axes are {', '.join(axes)}"
+            )
+        data["faults"] = {n: axes[n] for n in only}
+    return parse_spec(Node(data, str(path), ""))
+
+
+def _main(args) -> int:
+    try:
+        if args.workers < 1:
+            raise TnapfError(f"--workers must be at least 1, got {args.workers}")
+        if args.retries < 0:
+            raise TnapfError(f"--retries must be at least 0, got {args.retries}")
+        if args.out.exists() and not args.out.is_dir():
+            raise TnapfError(f"--out {args.out}: exists and is not a folder")
+        from tnapf_sim.sweep.store import ResultStore
+
+        spec = load_campaign(args.spec, args.seeds, _names(args.worlds), _names(args.only))
+        store = ResultStore(args.out, spec.experiment, spec.data)
+        store.open()
+    except (TnapfError, ValueError) as exc:
+        print(f"campaign: error: {exc}", file=sys.stderr)
+        return 2
+    from tnapf_sim.cli.sweep import execute
+
+    finished = execute(spec, store, args, "campaign")
+    if isinstance(finished, int):
+        return finished
+    summary, outcome = finished
+    from tnapf_sim.atomic import write_files
+    from tnapf_sim.experiments.campaign import campaign_results, format_campaign, job_rows
+    from tnapf_sim.viz.figures import fault_campaign
+
+    records = outcome.records
+    rows = [row for job in spec.jobs if job.key in records for row in job_rows(job, records[job.key])]
+    results = campaign_results(spec.axes, rows)
+    results["jobs"] = summary["jobs"]
+    write_files({
+        args.out / "campaign.json": json.dumps(results, indent=2, allow_nan=False, default=_jsonable) + "\n",
+        args.out / "campaign.png": fault_campaign(results),
+    })  # fmt: skip
+    print(format_campaign(results))
+    jobs = summary["jobs"]
+    say(
+        "campaign",
+        f"{jobs['total']} jobs: {jobs['done']} done, {jobs['failed']} failed, {jobs['skipped']} skipped; "
+        f"wrote {args.out}/campaign.json, campaign.png, results.parquet, summary.json",
+    )
+    for record in records.values():
+        if record["status"] != "done":
+            print(f"campaign: job {record['key']} failed: {record['error']}", file=sys.stderr)
+    return 1 if jobs["failed"] else 0
+
+
+def _jsonable(value):
+    raise TypeError(f"not JSON data: {value!r}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
