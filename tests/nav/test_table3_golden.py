@@ -204,7 +204,7 @@ def test_an_obstacle_missing_from_the_map_stops_the_robot_and_it_replans_round(c
 
 def test_a_replan_whose_goal_is_covered_by_what_the_robot_saw_ends_as_none(corridor_run):
     """When the obstacles a recovery adds cover the goal cell, the replan reports no path (the
-    drive then ends as replanning_failed) instead of raising the planner's OccupiedCellError."""
+    drive then ends as goal_unreachable) instead of raising the planner's OccupiedCellError."""
     from tnapf_sim.nav.navigation import _replan
 
     world = load_world(resolve_world("corridor"))

@@ -92,7 +92,7 @@ class NavConfig:
     raytrace_range: float = 3.0
     explained_distance: float = 0.15
     monitor_mark_reach: float = 1.5
-    relocalize_attempts: int = 8
+    relocalize_attempts: int = 20
     relocalize_spin_speed: float = 0.4
     controller: PurePursuitConfig = field(default_factory=PurePursuitConfig)
     goal: GoalChecker = field(default_factory=GoalChecker)
