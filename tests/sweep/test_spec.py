@@ -147,3 +147,56 @@ def test_a_fault_event_the_world_cannot_hold_is_refused_before_any_job(tmp_path)
     assert "faults.events[0].close: corridor has no door 'door_north' (doors: door_west, door_south)" in str(
         err.value
     )
+
+
+CAMPAIGN = """\
+    experiment: campaign
+    worlds: [corridor, maze]
+    planners: [astar]
+    seeds: {count: 2}
+    faults:
+      dropout: {set: lidar.dropout, values: [0.0, 0.5]}
+      box:
+        base: {events: [{at_s: 2.0, add_box: {on_path: 0.5}}]}
+        set: events.0.add_box.size
+        values: [[0.2, 0.2], [0.6, 0.6]]
+        severity: [0.2, 0.6]
+      doors: {worlds: [corridor], set: events, values: [[], [{at_s: 1, close: door_west}]], severity: [0, 1]}
+"""
+
+
+def test_a_campaign_sweeps_each_fault_axis_alone_over_its_worlds_and_seeds(tmp_path):
+    spec = load_spec(write(tmp_path, CAMPAIGN))
+    assert spec.experiment == "navigation" and spec.axes == {
+        "dropout": [0.0, 0.5],
+        "box": [0.2, 0.6],
+        "doors": [0, 1],
+    }
+    tags = [(j.params["campaign"]["fault"], j.params["world"]) for j in spec.jobs]
+    assert tags.count(("dropout", "maze")) == 2 * 2 and tags.count(("doors", "maze")) == 0
+    assert len(spec.jobs) == (2 + 2) * 2 * 2 + 2 * 2
+    big_box = [j for j in spec.jobs if j.params["campaign"] == {"fault": "box", "severity": 0.6}][0]
+    assert big_box.params["faults"] == {
+        "events": [{"at_s": 2.0, "add_box": {"on_path": 0.5, "size": [0.6, 0.6]}}]
+    }
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (("severity: [0.2, 0.6]", "severity: [0.2]"), "severity: has 1 entries for 2 values"),
+        (("        severity: [0.2, 0.6]\n", ""), "values that are not numbers need a severity list"),
+        (("worlds: [corridor], set", "worlds: [office], set"), "'office' is not one of the campaign's worlds (corridor, maze)"),
+        (
+            ("set: events.0.add_box.size", "set: events.3.add_box.size"),
+            "'3' does not index the list at events",
+        ),
+        (("set: lidar.dropout", "set: lidar.dropot"), "faults.lidar.dropot: unknown key"),
+        (("values: [0.0, 0.5]", "valus: [0.0, 0.5]"), "faults.dropout.valus: unknown key 'valus'; did you mean 'values'?"),
+    ],
+)
+def test_a_bad_campaign_is_one_line_naming_the_key(tmp_path, change, message):
+    path = write(tmp_path, CAMPAIGN.replace(*change))
+    with pytest.raises(InputFileError) as err:
+        load_spec(path)
+    assert message in str(err.value) and "\n" not in str(err.value)

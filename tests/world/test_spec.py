@@ -155,3 +155,34 @@ def test_unknown_world_name_suggests_closest():
         resolve_world("coridor")
     with pytest.raises(InputFileError, match="world file not found"):
         resolve_world("nowhere/else.yaml")
+
+
+DOORS = VALID + "doors:\n  - {name: d1, points: [[2.6, 0.1], [2.6, 1.2]]}\n"
+
+
+def test_doors_are_open_until_closed_and_then_a_panel_across_their_points(tmp_path):
+    w = load_world(write(tmp_path, DOORS))
+    (door,) = w.doors
+    assert door.name == "d1" and door.thickness == 0.05
+    assert w.piece_at(2.6, 0.6) is None  # open: not a solid of the world
+    closed = w.with_obstacles(w.obstacles + (door.panel(),))
+    assert closed.piece_at(2.6, 0.6) is not None and closed.piece_at(2.6, 1.25) is None
+    assert closed.clearance(2.7, 0.6) == pytest.approx(0.1 - 0.025)
+
+
+@pytest.mark.parametrize(
+    ("line", "expected"),
+    [
+        ("  - {points: [[2.6, 0.1], [2.6, 1.2]]}", "doors[1]: missing required key 'name'"),
+        ("  - {name: d2, points: [[2.6, 0.1]]}", "doors[1].points: expected a list of at least 2"),
+        ("  - {name: d2, points: [[1, 1], [2, 1], [3, 1]]}", "doors[1].points: expected two points"),
+        ("  - {name: d1, points: [[1, 1], [2, 1]]}", "doors[1]: the name 'd1' is taken"),
+        (
+            "  - {name: d2, points: [[3.3, 0.2], [3.3, 1.0]]}",
+            "doors[1]: the closed door would cover the goal",
+        ),
+        ("  - {name: d2, points: [[3.3, 0.2], [4.3, 0.2]]}", "outside the bounds"),
+    ],
+)
+def test_a_bad_door_names_its_key(tmp_path, line, expected):
+    assert expected in error_of(tmp_path, DOORS + line + "\n")
