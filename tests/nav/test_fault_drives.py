@@ -73,6 +73,8 @@ def test_a_kidnapped_robot_finds_itself_on_the_map_and_goes_on(corridor):
     _, outcome = drives(corridor, {"events": [{"at_s": 6.0, "kidnap": {"x": 4.3, "y": 1.0, "yaw": 0.0}}]})
     for name, d in outcome.items():
         assert d.relocalizations == 1 and d.reached_goal and d.collisions == 0, (name, d.reason)
+        # the scans it took while still driving on the old estimate were not put into the costmap
+        assert d.recoveries == 0 and d.replans == 1, name
 
 
 def test_a_robot_that_cannot_find_itself_again_ends_lost_without_driving_on(corridor):

@@ -8,7 +8,7 @@ import os
 import sys
 from pathlib import Path
 
-from tnapf_sim.cli.common import guarded, parser, say
+from tnapf_sim.cli.common import guarded, json_safe, parser, say
 from tnapf_sim.errors import TnapfError
 
 DESCRIPTION = """\
@@ -124,7 +124,7 @@ def _main(args) -> int:
     results = campaign_results(spec.axes, rows)
     results["jobs"] = summary["jobs"]
     write_files({
-        args.out / "campaign.json": json.dumps(results, indent=2, allow_nan=False, default=_jsonable) + "\n",
+        args.out / "campaign.json": json.dumps(json_safe(results), indent=2, allow_nan=False) + "\n",
         args.out / "campaign.png": fault_campaign(results),
     })  # fmt: skip
     print(format_campaign(results))
@@ -138,10 +138,6 @@ def _main(args) -> int:
         if record["status"] != "done":
             print(f"campaign: job {record['key']} failed: {record['error']}", file=sys.stderr)
     return 1 if jobs["failed"] else 0
-
-
-def _jsonable(value):
-    raise TypeError(f"not JSON data: {value!r}")
 
 
 if __name__ == "__main__":

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import shutil
 import sys
@@ -28,6 +29,17 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescript
         if "default" in text or empty or not action.option_strings:
             return text
         return text + " (default: %(default)s)"
+
+
+def json_safe(obj):
+    """JSON-safe data: non-finite floats (an interval of one sample, an undefined figure) become null."""
+    if isinstance(obj, dict):
+        return {k: json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
 
 
 def parser(prog: str, description: str) -> argparse.ArgumentParser:

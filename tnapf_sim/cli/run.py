@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from tnapf_sim.atomic import write_files
-from tnapf_sim.cli.common import Progress, add_out, check_out, guarded, parser, say
+from tnapf_sim.cli.common import Progress, add_out, check_out, guarded, json_safe, parser, say
 from tnapf_sim.errors import TnapfError
 
 
@@ -215,17 +215,6 @@ def _frame_size(text: str):
     return FrameSize(w, h)
 
 
-def _clean(obj):
-    """JSON-safe: non-finite floats become null."""
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def _check_numbers(args) -> None:
     """Bad numbers end here, named by their flags, before any work."""
     if args.seeds is not None and args.seeds < 1:
@@ -376,7 +365,7 @@ def _main(args) -> int:
             title=f"{world.name}, seed {cfg.seed}: planned (solid) and driven (dotted)",
         )
         files = {
-            args.out / "metrics.json": json.dumps(_clean(metrics), indent=2) + "\n",
+            args.out / "metrics.json": json.dumps(json_safe(metrics), indent=2) + "\n",
             args.out / "paths.png": png,
         }
         from tnapf_sim.logs.tum import trajectory_files

@@ -72,6 +72,16 @@ class RegulatedPurePursuit:
         self.path = np.zeros((0, 2))
         self._progress = 0  # index of the segment the robot was last closest to
         self._last_omega = 0.0
+        self.last_carrot_distance = 0.0
+
+    @property
+    def turn_rate(self) -> float:
+        """The last turn rate commanded: rotating to heading ramps from it."""
+        return self._last_omega
+
+    @turn_rate.setter
+    def turn_rate(self, value: float) -> None:
+        self._last_omega = value
 
     def set_path(self, path: np.ndarray) -> None:
         path = np.asarray(path, dtype=float).reshape(-1, 2)
@@ -126,19 +136,22 @@ class RegulatedPurePursuit:
                 return b
         return self.path[-1]
 
-    def compute_command(self, pose: Pose2D, velocity: Twist2D) -> Twist2D:
+    def compute_command(self, pose: Pose2D, velocity: Twist2D, lookahead: float | None = None) -> Twist2D:
+        """The command towards the carrot; ``lookahead`` (m), if given, in place of the configured
+        one (the driver shortens it to follow a path more tightly past a corner)."""
         cfg = self.config
         if len(self.path) == 0:
             return Twist2D()
         p = np.array([pose.x, pose.y])
         self._advance(p)
-        if cfg.use_velocity_scaled_lookahead_dist:
+        if lookahead is None and cfg.use_velocity_scaled_lookahead_dist:
             lookahead = min(
                 max(abs(velocity.v) * cfg.lookahead_time, cfg.min_lookahead_dist), cfg.max_lookahead_dist
             )
-        else:
+        elif lookahead is None:
             lookahead = cfg.lookahead_dist
         carrot = self._carrot(p, lookahead)
+        self.last_carrot_distance = float(np.hypot(*(carrot - p)))
         dx, dy = carrot - p
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
         x_r = c * dx + s * dy
@@ -172,3 +185,19 @@ class RegulatedPurePursuit:
         omega = v * curvature
         self._last_omega = omega
         return Twist2D(v, omega)
+
+
+def projected_positions(pose: Pose2D, command: Twist2D, horizon: float, dt: float = 0.05) -> np.ndarray:
+    """Where the base goes (x, y) if it keeps ``command`` for ``horizon`` seconds, every ``dt``:
+    what Nav2's pure pursuit checks against the costmap before it sends a command."""
+    n = max(1, int(math.ceil(horizon / dt)))
+    t = dt * np.arange(1, n + 1)
+    if abs(command.omega) < 1e-9:
+        return np.column_stack(
+            (pose.x + command.v * t * math.cos(pose.yaw), pose.y + command.v * t * math.sin(pose.yaw))
+        )
+    r = command.v / command.omega
+    a = pose.yaw + command.omega * t
+    return np.column_stack(
+        (pose.x + r * (np.sin(a) - math.sin(pose.yaw)), pose.y - r * (np.cos(a) - math.cos(pose.yaw)))
+    )

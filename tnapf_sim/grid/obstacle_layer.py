@@ -6,11 +6,15 @@ passed through on its way, as costmap_2d's and Nav2's obstacle layers do by ray 
 obstacles are never cleared (they are the static layer's); a box that leaves is cleared by the
 first beams that pass where it stood. The planner sees the static blocked cells together with the
 marks grown by the inflation radius.
+
+The scans given to it (and to the collision monitor) are first passed through
+:func:`speckle_filter`.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from numba import njit
@@ -60,6 +64,23 @@ def _trace(marks, x0, y0, res, px, py, ends_x, ends_y, hit, mark_ok, clear_ok):
                 marks[r, c] = True
                 changed = True
     return changed
+
+
+def speckle_filter(scan: Scan, max_difference: float) -> Scan:
+    """``scan`` without its lone returns, as laser_filters' ScanSpeckleFilter (distance mode, a
+    window of one beam each side) does: a return stays only if a neighbouring beam's return is
+    within ``max_difference`` (m) of it. A solid is seen by consecutive beams (a 0.2 m box at
+    2.5 m by four), a grain of dust or a false echo by one. Without it, 2 % of false returns
+    (seven a scan) kept the corridor's planner blocked until its recoveries ran out.
+    """
+    r = np.where(scan.valid, scan.ranges, np.nan)
+    with np.errstate(invalid="ignore"):
+        near = (np.abs(r - np.roll(r, 1)) <= max_difference) | (np.abs(r - np.roll(r, -1)) <= max_difference)
+    keep = scan.valid & near
+    if keep.all() or not scan.valid.any():
+        return scan
+    ranges = np.where(keep | ~scan.valid, scan.ranges, np.nan)
+    return replace(scan, ranges=ranges, valid=keep)
 
 
 class ObstacleLayer:
@@ -138,6 +159,26 @@ class ObstacleLayer:
             if g.contains(r, c):
                 self.marks[r, c] = True
         self._grow()
+
+    def distance_to_marks(self, xs: np.ndarray, ys: np.ndarray, reach: float) -> np.ndarray:
+        """Distance (m) from each point to the centre of the nearest marked cell, looked for within
+        ``reach`` (inf beyond it)."""
+        g = self.costmap
+        out = np.full(len(xs), np.inf)
+        if not self.marks.any():
+            return out
+        k = int(math.ceil(reach / g.resolution)) + 1
+        h, w = self.marks.shape
+        for i, (x, y) in enumerate(zip(xs, ys, strict=True)):
+            r, c = g.world_to_cell(x, y)
+            r0, r1, c0, c1 = max(r - k, 0), min(r + k + 1, h), max(c - k, 0), min(c + k + 1, w)
+            if r0 >= r1 or c0 >= c1:
+                continue
+            rows, cols = np.nonzero(self.marks[r0:r1, c0:c1])
+            if len(rows):
+                centres = g.cells_to_world(np.column_stack((rows + r0, cols + c0)))
+                out[i] = float(np.min(np.hypot(centres[:, 0] - x, centres[:, 1] - y)))
+        return out
 
     def clear(self) -> bool:
         """Forget every mark (the clear-costmap recovery); whether there were any."""

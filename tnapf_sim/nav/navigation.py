@@ -12,7 +12,7 @@ import numpy as np
 from tnapf_sim.config_tree import require_count, require_positive
 from tnapf_sim.control.collision_monitor import CollisionMonitorConfig, must_stop, slow_down
 from tnapf_sim.control.goal_checker import GoalChecker, RotateToGoal
-from tnapf_sim.control.pure_pursuit import PurePursuitConfig, RegulatedPurePursuit
+from tnapf_sim.control.pure_pursuit import PurePursuitConfig, RegulatedPurePursuit, projected_positions
 from tnapf_sim.defaults import INFLATION_RADIUS, PLANNING_RESOLUTION
 from tnapf_sim.errors import PlanningError
 from tnapf_sim.grid.costmap import (
@@ -21,7 +21,7 @@ from tnapf_sim.grid.costmap import (
     cells_to_waypoints,
     nearest_free_cell,
 )
-from tnapf_sim.grid.obstacle_layer import ObstacleLayer
+from tnapf_sim.grid.obstacle_layer import ObstacleLayer, speckle_filter
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.localization.map_matcher import MapLocalizer, MatcherConfig
 from tnapf_sim.nav.observers import DriveObserver
@@ -63,8 +63,14 @@ class NavConfig:
             when it blocks the path (off: the map alone, as before faults existed).
         obstacle_range / raytrace_range: how far scans mark and clear (m; Nav2's 2.5 and 3.0).
         explained_distance: a return this close (m) to a mapped obstacle is the map's.
+        speckle_distance: the collision monitor and the obstacle layer keep a return only if a
+            neighbouring beam's return is this close (m) to it (laser_filters' speckle filter),
+            so that lone false returns neither stop the robot nor block the planner.
         monitor_mark_reach: when the collision monitor stops the robot, returns this near (m)
             are marked whether the map explains them or not.
+        collision_margin / collision_horizon: each command is projected this long (s; Nav2's
+            max_allowed_time_to_collision_up_to_carrot, 1.0) and must keep this far (m) beyond
+            the base's radius from the map's obstacles (see ``_Driver._checked_command``).
         relocalize_attempts / relocalize_spin_speed: when the localiser is lost, this many scans
             are tried against the whole map while the robot turns on the spot this fast.
         controller / goal / matcher: regulated pure pursuit, the goal checker, the localiser.
@@ -91,7 +97,10 @@ class NavConfig:
     obstacle_range: float = 2.5
     raytrace_range: float = 3.0
     explained_distance: float = 0.15
+    speckle_distance: float = 0.1
     monitor_mark_reach: float = 1.5
+    collision_margin: float = 0.02
+    collision_horizon: float = 1.0
     relocalize_attempts: int = 20
     relocalize_spin_speed: float = 0.4
     controller: PurePursuitConfig = field(default_factory=PurePursuitConfig)
@@ -121,7 +130,8 @@ class NavConfig:
         require_count("navigation", self, "max_recoveries", minimum=0)
         require_positive(
             "navigation", self, "spin_angle", "spin_speed", "wait_time", "obstacle_range", "raytrace_range",
-            "explained_distance", "monitor_mark_reach", "relocalize_spin_speed",
+            "explained_distance", "speckle_distance", "monitor_mark_reach", "relocalize_spin_speed",
+            "collision_margin", "collision_horizon",
         )  # fmt: skip
         unknown = [r for r in self.recoveries if r not in RECOVERIES]
         if not self.recoveries or unknown:
@@ -303,7 +313,8 @@ class _Path:
         self.progress = 0
 
     def blocked_ahead(self, blocked: np.ndarray, pose: Pose2D) -> bool:
-        """Whether a cell of the path ahead of the robot (from its nearest sample on) is blocked."""
+        """Whether a cell of the path ahead of the robot (from its nearest sample on) is in
+        ``blocked``."""
         window = self.points[self.progress : self.progress + 80]
         if len(window):
             d = np.hypot(window[:, 0] - pose.x, window[:, 1] - pose.y)
@@ -371,15 +382,22 @@ class _Driver:
     def _set_path(self, waypoints) -> None:
         self.controller.set_path(waypoints)
         self.path = _Path(self.costmap, waypoints)
+        # what was blocked when the path was made: only cells blocked since count against it
+        # (global_planner's polyline may clip the corner of a cell its planner saw blocked)
+        self.blocked_at_plan = self.layer.blocked.copy()
 
     def observe(self, record, estimate) -> None:
         """A scan arrived and the localiser has taken it: the obstacle layer takes it too, at the
-        estimate (unless the robot is lost, when the estimate would put things in wrong places)."""
+        estimate, if the scan matched the map there. A rejected scan says the estimate may be
+        wrong (a robot carried away is still driving on it until it calls itself lost), and its
+        returns would be marked in the wrong places."""
         self.last_record = record
-        self.last_scan = record.scan
+        # the monitor and the costmap see the scan through the speckle filter, as ROS's
+        # laser_filters chain feeds them; the localiser has matched the raw scan already
+        self.last_scan = speckle_filter(record.scan, self.config.speckle_distance)
         self.scans_seen += 1
-        if self.config.track_unmapped and not self.localizer.lost:
-            self.layer_changed |= self.layer.update(record.scan, estimate)
+        if self.config.track_unmapped and self.localizer.rejected_in_a_row == 0:
+            self.layer_changed |= self.layer.update(self.last_scan, estimate)
 
     def command(self, estimate, velocity, time) -> Twist2D | None:
         if self.localizer.lost and self.mode != "relocalize":
@@ -397,7 +415,8 @@ class _Driver:
             return self.rotate.compute_command(estimate, self.goal)
         if self.layer_changed:
             self.layer_changed = False
-            if self.path.blocked_ahead(self.blocked, estimate) and not self._replan(estimate):
+            newly = self.blocked & ~self.blocked_at_plan
+            if self.path.blocked_ahead(newly, estimate) and not self._replan(estimate):
                 return self._start_recovery(estimate)
         return self._follow(estimate, velocity)
 
@@ -405,8 +424,15 @@ class _Driver:
 
     def _follow(self, estimate, velocity) -> Twist2D | None:
         """Pure pursuit, slowed and, when something is in the way, stopped by the monitor."""
-        command = self.controller.compute_command(estimate, velocity)
+        command = self._checked_command(estimate, velocity)
+        if command is None:  # even the shortest lookahead drives into the map: back up, replan
+            return self._begin("back_up", estimate)
         command = slow_down(self.last_scan, command, self.monitor)
+        if self.localizer.rejected_in_a_row and abs(command.v) > self.monitor.slowdown_speed:
+            # the last scan did not match the map where the robot thinks it is: in doubt, slow
+            # down as near an obstacle, so that a robot carried away does not race on blind
+            scale = self.monitor.slowdown_speed / abs(command.v)
+            command = Twist2D(command.v * scale, command.omega * scale)
         if not must_stop(self.last_scan, command, self.monitor):
             return command
         if self.recoveries >= self.config.max_recoveries:
@@ -416,6 +442,39 @@ class _Driver:
         # not (a mapped wall closer than planned), so the replan does not lead back into it
         self.layer.force_marks(self.last_scan, estimate, self.config.monitor_mark_reach)
         return self._begin("back_up", estimate)
+
+    def _checked_command(self, estimate, velocity) -> Twist2D | None:
+        """Pure pursuit's command, checked as Nav2's pure pursuit checks it: the base projected
+        along it for ``collision_horizon`` seconds (or to the carrot) must keep
+        ``collision_margin`` from the map's obstacles and the obstacle layer's marks (see
+        :meth:`_gap`). A command that fails is recomputed with half the lookahead, which follows
+        the path more tightly past a corner (twice); None when that fails too."""
+        cfg = self.config
+        lookahead = None
+        turn_rate = self.controller.turn_rate  # each try starts from the same ramp state
+        for _ in range(3):
+            self.controller.turn_rate = turn_rate
+            command = self.controller.compute_command(estimate, velocity, lookahead)
+            if abs(command.v) < 1e-6:
+                return command
+            horizon = min(cfg.collision_horizon, self.controller.last_carrot_distance / abs(command.v))
+            pts = projected_positions(estimate, command, horizon)
+            now = self._gap(np.array([estimate.x]), np.array([estimate.y]))[0]
+            # a base already too near may still move, as long as it does not get nearer
+            if np.all(self._gap(pts[:, 0], pts[:, 1]) >= min(0.0, now) - 1e-3):
+                return command
+            lookahead = (lookahead or cfg.controller.lookahead_dist) / 2
+        return None
+
+    def _gap(self, xs, ys) -> np.ndarray:
+        """How much room (m) each point leaves beyond ``collision_margin`` around the base, to the
+        map's obstacles and to what the obstacle layer marked (negative: too near). Distances are
+        to cells' centres, so each limit grows by half a cell's diagonal."""
+        base = self.robot_radius + self.config.collision_margin
+        mapped = self.localizer.distance_to_map(xs, ys) - base - self.localizer.grid.resolution / math.sqrt(2)
+        reach = base + self.costmap.resolution / math.sqrt(2)
+        marked = self.layer.distance_to_marks(xs, ys, reach) - reach
+        return np.minimum(mapped, marked)
 
     def _replan(self, estimate) -> bool:
         new = _replan(
@@ -475,8 +534,9 @@ class _Driver:
             done = False
             command = Twist2D()
         else:
-            done = False
             command = Twist2D(-cfg.backoff_speed, 0.0)
+            # backing up looks behind with the monitor, as Nav2's BackUp checks its footprint
+            done = must_stop(self.last_scan, command, self.monitor)
         if not (done or self.steps_left <= 0):
             return command
         self.mode = "follow"
