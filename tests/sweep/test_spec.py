@@ -186,13 +186,19 @@ def test_a_campaign_sweeps_each_fault_axis_alone_over_its_worlds_and_seeds(tmp_p
     [
         (("severity: [0.2, 0.6]", "severity: [0.2]"), "severity: has 1 entries for 2 values"),
         (("        severity: [0.2, 0.6]\n", ""), "values that are not numbers need a severity list"),
-        (("worlds: [corridor], set", "worlds: [office], set"), "'office' is not one of the campaign's worlds (corridor, maze)"),
+        (
+            ("worlds: [corridor], set", "worlds: [office], set"),
+            "'office' is not one of the campaign's worlds (corridor, maze)",
+        ),
         (
             ("set: events.0.add_box.size", "set: events.3.add_box.size"),
             "'3' does not index the list at events",
         ),
         (("set: lidar.dropout", "set: lidar.dropot"), "faults.lidar.dropot: unknown key"),
-        (("values: [0.0, 0.5]", "valus: [0.0, 0.5]"), "faults.dropout.valus: unknown key 'valus'; did you mean 'values'?"),
+        (
+            ("values: [0.0, 0.5]", "valus: [0.0, 0.5]"),
+            "faults.dropout.valus: unknown key 'valus'; did you mean 'values'?",
+        ),
     ],
 )
 def test_a_bad_campaign_is_one_line_naming_the_key(tmp_path, change, message):
