@@ -114,3 +114,11 @@ def test_the_same_seed_and_faults_give_the_same_figures(corridor):
     b, _ = drives(corridor, data, ("tnapf",), seed=4)
     as_data = [without_wall_clock(json.loads(json.dumps(r.metrics.to_json()))) for r in (a, b)]
     assert as_data[0] == as_data[1]
+
+
+def test_scans_too_late_to_drive_on_end_the_drive_sensor_stale_without_touching_anything(corridor):
+    _, outcome = drives(corridor, {"lidar": {"latency_s": 0.8}}, ("astar",))
+    d = outcome["astar"]
+    assert d.status.value == "sensor_stale" and d.collisions == 0
+    # it stood from the first stale moment (0.6 s, a few cm on) and gave up 5 s later
+    assert d.driven_length_cm < 10.0 and d.end_time_s == pytest.approx(0.6 + 5.0, abs=0.1)

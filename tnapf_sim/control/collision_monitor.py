@@ -26,6 +26,11 @@ class CollisionMonitorConfig:
         closer than robot_radius + slowdown_margin caps the speed at slowdown_speed, so that the
         stop zone is met slowly enough to stop in (0.15 m/s brakes in 3 cm at 0.36 m/s^2; from
         the 0.5 m/s cruise the robot needs 35 cm and touched a box the map did not know).
+    source_timeout: a scan older than this (s) is not trusted and the robot stands, as Nav2's
+        collision monitor blocks on stale sources (source_timeout with block_if_invalid). At
+        cruise speed the robot covers the slowdown zone's 0.6 m in 1.2 s; this is half that,
+        and above the 0.18 s between scans plus a 0.4 s late driver. Measured: with scans 0.8 s
+        late the robot drove on and hit walls.
     """
 
     robot_radius: float = KOBUKI_RADIUS
@@ -33,10 +38,12 @@ class CollisionMonitorConfig:
     min_points: int = 3
     slowdown_margin: float = 0.6
     slowdown_speed: float = 0.15
+    source_timeout: float = 0.6
 
     def __post_init__(self) -> None:
         require_positive("monitor", self, "robot_radius")
         require_non_negative("monitor", self, "stop_margin")
+        require_positive("monitor", self, "source_timeout")
         require_count("monitor", self, "min_points")
 
 

@@ -71,6 +71,8 @@ class NavConfig:
         collision_margin / collision_horizon: each command is projected this long (s; Nav2's
             max_allowed_time_to_collision_up_to_carrot, 1.0) and must keep this far (m) beyond
             the base's radius from the map's obstacles (see ``_Driver._checked_command``).
+        stale_scan_limit: a drive whose newest scan has been older than the monitor's
+            source_timeout for this long (s) ends "sensor_stale".
         relocalize_attempts / relocalize_spin_speed: when the localiser is lost, this many scans
             are tried against the whole map while the robot turns on the spot this fast.
         controller / goal / matcher: regulated pure pursuit, the goal checker, the localiser.
@@ -102,6 +104,7 @@ class NavConfig:
     collision_margin: float = 0.02
     collision_horizon: float = 1.0
     relocalize_attempts: int = 20
+    stale_scan_limit: float = 5.0
     relocalize_spin_speed: float = 0.4
     controller: PurePursuitConfig = field(default_factory=PurePursuitConfig)
     goal: GoalChecker = field(default_factory=GoalChecker)
@@ -131,7 +134,7 @@ class NavConfig:
         require_positive(
             "navigation", self, "spin_angle", "spin_speed", "wait_time", "obstacle_range", "raytrace_range",
             "explained_distance", "speckle_distance", "monitor_mark_reach", "relocalize_spin_speed",
-            "collision_margin", "collision_horizon",
+            "collision_margin", "collision_horizon", "stale_scan_limit",
         )  # fmt: skip
         unknown = [r for r in self.recoveries if r not in RECOVERIES]
         if not self.recoveries or unknown:
@@ -163,6 +166,7 @@ class DriveStatus(enum.StrEnum):
     BLOCKED = "blocked"  # the collision monitor stopped it more often than max_recoveries allow
     GOAL_UNREACHABLE = "goal_unreachable"  # no path was left, and the recoveries did not find one
     LOST = "lost"  # the localiser lost the robot and could not find it on the map again
+    SENSOR_STALE = "sensor_stale"  # the lidar's scans came too late to drive on, for too long
 
 
 @dataclass
@@ -374,6 +378,7 @@ class _Driver:
         self.relocalize_left = 0
         self.last_record = None
         self.last_scan = None
+        self.stale_since = None
 
     @property
     def blocked(self) -> np.ndarray:
@@ -406,6 +411,16 @@ class _Driver:
             self.scan_mark = self.scans_seen - 1  # try with the scan at hand first
         if self.mode == "relocalize":
             return self._relocalize()
+        if time - self.last_scan.time > self.monitor.source_timeout:
+            # the monitor's data is too old to drive on (a lidar whose scans come late): stand,
+            # and end the drive once it has been so for stale_scan_limit
+            if self.stale_since is None:
+                self.stale_since = time
+            if time - self.stale_since >= self.config.stale_scan_limit:
+                self.status = DriveStatus.SENSOR_STALE
+                return None
+            return Twist2D()
+        self.stale_since = None
         if self.mode != "follow":
             return self._recover(estimate)
         if self.config.goal.position_reached(estimate, self.goal):
