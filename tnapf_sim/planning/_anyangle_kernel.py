@@ -114,9 +114,9 @@ def _pop(heap_f, heap_n, size):
 
 
 @njit(cache=True)
-def parent_chain(parent, start, goal, w):
+def parent_chain(parent, start, goal, w, frame=0):
     """The cells ``(N, 2)`` from ``start`` to ``goal`` following ``parent`` links back from the goal
-    (flat indices on a grid ``w`` wide)."""
+    (flat indices on a grid ``w`` wide, with ``frame`` cells of border round the map)."""
     count = 1
     v = goal
     while v != start:
@@ -125,8 +125,8 @@ def parent_chain(parent, start, goal, w):
     path = np.empty((count, 2), np.int64)
     v = goal
     for i in range(count - 1, -1, -1):
-        path[i, 0] = v // w
-        path[i, 1] = v % w
+        path[i, 0] = v // w - frame
+        path[i, 1] = v % w - frame
         if i > 0:
             v = parent[v]
     return path

@@ -15,86 +15,83 @@ import math
 import numpy as np
 from numba import njit
 
-from tnapf_sim.planning._anyangle_kernel import _pop, _push, parent_chain
-from tnapf_sim.planning._kernels_common import BOUND_HIT, DC, DR, FOUND, NO_PATH
+from tnapf_sim.planning._anyangle_kernel import parent_chain
+from tnapf_sim.planning._kernels_common import BOUND_HIT, DC, DR, FOUND, NO_PATH, heap_before
 
-
-@njit(cache=True, inline="always")
-def _free(blocked, r, c):
-    return 0 <= r < blocked.shape[0] and 0 <= c < blocked.shape[1] and blocked[r, c] == 0
-
-
-@njit(cache=True)
-def _can_move(blocked, r, c, dr, dc, policy):
-    """Whether the single move from (r, c) by (dr, dc) is legal."""
-    if not _free(blocked, r + dr, c + dc):
-        return False
-    if dr == 0 or dc == 0 or policy == 2:
-        return True
-    a = _free(blocked, r + dr, c)
-    b = _free(blocked, r, c + dc)
-    return (a and b) if policy == 0 else (a or b)
+# Cells on the framed flat grid (see _framed): a frame of blocked cells round the map, so that no
+# neighbour needs a bounds test, and one index per cell, so that a step is one add. Every jump loop
+# below is written out with no call per cell: a call that takes arrays pays atomic reference-count
+# updates on each, which made the first version (a call per scanned cell) slower than A*.
+_UNSEEN = 0
+_OPEN = 1
+_CLOSED = 2
 
 
 @njit(cache=True)
-def _forced(blocked, r, c, dr, dc, policy):
-    """Whether (r, c), reached moving by (dr, dc), has a forced neighbour under the rule."""
-    if policy == 0:
-        # no corner cutting: a straight move has a forced neighbour where a wall beside it ends;
-        # a diagonal move never has one (both cells beside it are free, so no shortcut is hidden)
-        if dr == 0:
-            return (_free(blocked, r + 1, c) and not _free(blocked, r + 1, c - dc)) or (
-                _free(blocked, r - 1, c) and not _free(blocked, r - 1, c - dc)
-            )
-        if dc == 0:
-            return (_free(blocked, r, c + 1) and not _free(blocked, r - dr, c + 1)) or (
-                _free(blocked, r, c - 1) and not _free(blocked, r - dr, c - 1)
-            )
-        return False
-    # corner cutting (allowed always, or with one free cell beside): the original rules
+def _framed(blocked):
+    h, w = blocked.shape
+    fw = w + 2
+    free = np.zeros((h + 2) * fw, np.uint8)
+    for r in range(h):
+        row = (r + 1) * fw + 1
+        for c in range(w):
+            if blocked[r, c] == 0:
+                free[row + c] = 1
+    return free
+
+
+@njit(cache=True)
+def _scan(free, u, o, s, goal, cut, scanned):
+    """The straight jump from ``u`` by offset ``o`` (``s``: the offset across it): the next jump
+    point, or -1. A jump point is the goal or a cell with a forced neighbour: without corner
+    cutting (``cut`` 0), where a wall beside the run ends; with it, where a wall beside the run
+    leaves a diagonal past its end."""
+    while True:
+        v = u + o
+        if free[v] == 0:
+            return -1
+        u = v
+        scanned[u] += 1
+        if u == goal:
+            return u
+        if cut == 0:
+            if (free[u + s] != 0 and free[u + s - o] == 0) or (free[u - s] != 0 and free[u - s - o] == 0):
+                return u
+        elif (free[u + s + o] != 0 and free[u + s] == 0) or (free[u - s + o] != 0 and free[u - s] == 0):
+            return u
+
+
+@njit(cache=True)
+def _jump(free, u, dr, dc, fw, goal, policy, scanned):
+    """From ``u`` in direction (dr, dc): the next jump point, or -1. A diagonal run stops where a
+    straight run from it would stop (or, with corner cutting, at a forced neighbour)."""
+    cut = 0 if policy == 0 else 1
     if dr == 0:
-        return (_free(blocked, r + 1, c + dc) and not _free(blocked, r + 1, c)) or (
-            _free(blocked, r - 1, c + dc) and not _free(blocked, r - 1, c)
-        )
+        return _scan(free, u, dc, fw, goal, cut, scanned)
     if dc == 0:
-        return (_free(blocked, r + dr, c + 1) and not _free(blocked, r, c + 1)) or (
-            _free(blocked, r + dr, c - 1) and not _free(blocked, r, c - 1)
-        )
-    return (_free(blocked, r + dr, c - dc) and not _free(blocked, r, c - dc)) or (
-        _free(blocked, r - dr, c + dc) and not _free(blocked, r - dr, c)
-    )
-
-
-@njit(cache=True)
-def _jump_straight(blocked, r, c, dr, dc, gr, gc, policy, scanned):
-    """From (r, c) along a straight direction: the next jump point, or (-1, -1)."""
+        return _scan(free, u, dr * fw, 1, goal, cut, scanned)
+    oh = dc
+    ov = dr * fw
+    o = oh + ov
     while True:
-        if not _can_move(blocked, r, c, dr, dc, policy):
-            return -1, -1
-        r += dr
-        c += dc
-        scanned[r, c] += 1
-        if (r == gr and c == gc) or _forced(blocked, r, c, dr, dc, policy):
-            return r, c
-
-
-@njit(cache=True)
-def _jump(blocked, r, c, dr, dc, gr, gc, policy, scanned):
-    """From (r, c) in direction (dr, dc): the next jump point, or (-1, -1)."""
-    if dr == 0 or dc == 0:
-        return _jump_straight(blocked, r, c, dr, dc, gr, gc, policy, scanned)
-    while True:
-        if not _can_move(blocked, r, c, dr, dc, policy):
-            return -1, -1
-        r += dr
-        c += dc
-        scanned[r, c] += 1
-        if (r == gr and c == gc) or _forced(blocked, r, c, dr, dc, policy):
-            return r, c
-        if _jump_straight(blocked, r, c, dr, 0, gr, gc, policy, scanned)[0] >= 0:
-            return r, c
-        if _jump_straight(blocked, r, c, 0, dc, gr, gc, policy, scanned)[0] >= 0:
-            return r, c
+        if free[u + o] == 0:
+            return -1
+        if policy == 0 and (free[u + ov] == 0 or free[u + oh] == 0):
+            return -1
+        if policy == 1 and free[u + ov] == 0 and free[u + oh] == 0:
+            return -1
+        u += o
+        scanned[u] += 1
+        if u == goal:
+            return u
+        if policy != 0 and (
+            (free[u + ov - oh] != 0 and free[u - oh] == 0) or (free[u - ov + oh] != 0 and free[u - ov] == 0)
+        ):
+            return u
+        if _scan(free, u, ov, 1, goal, cut, scanned) >= 0:
+            return u
+        if _scan(free, u, oh, fw, goal, cut, scanned) >= 0:
+            return u
 
 
 @njit(cache=True, inline="always")
@@ -103,17 +100,15 @@ def _sign(v):
 
 
 @njit(cache=True)
-def _successor_directions(blocked, r, c, pr, pc, policy, out):
-    """The pruned directions (indices 0-7) to search from (r, c), reached from (pr, pc); all
-    eight from the start. Returns how many were written to ``out``."""
+def _successor_directions(free, u, dr, dc, fw, policy, out):
+    """The pruned directions (indices 0-7) to search from ``u``, reached moving (dr, dc); all
+    eight from the start (dr = dc = 0). Returns how many were written to ``out``."""
     n = 0
-    if pr < 0:
+    if dr == 0 and dc == 0:
         for k in range(8):
             out[n] = k
             n += 1
         return n
-    dr = _sign(r - pr)
-    dc = _sign(c - pc)
     for k in range(8):
         kr, kc = DR[k], DC[k]
         keep = False
@@ -121,8 +116,8 @@ def _successor_directions(blocked, r, c, pr, pc, policy, out):
             # natural: the two straight parts and the diagonal itself
             keep = (kr == dr and kc == 0) or (kr == 0 and kc == dc) or (kr == dr and kc == dc)
             if policy != 0:  # forced, where a corner could be cut round a wall behind
-                keep = keep or (kr == dr and kc == -dc and not _free(blocked, r, c - dc))
-                keep = keep or (kr == -dr and kc == dc and not _free(blocked, r - dr, c))
+                keep = keep or (kr == dr and kc == -dc and free[u - dc] == 0)
+                keep = keep or (kr == -dr and kc == dc and free[u - dr * fw] == 0)
         elif dc != 0:  # moving along a row
             keep = kr == 0 and kc == dc
             if policy == 0:
@@ -132,7 +127,7 @@ def _successor_directions(blocked, r, c, pr, pc, policy, out):
                 keep = keep or (kr != 0 and (kc == 0 or kc == dc))
             else:
                 for side in (-1, 1):
-                    if not _free(blocked, r + side, c):
+                    if free[u + side * fw] == 0:
                         keep = keep or (kr == side and kc == dc)
         else:  # moving along a column
             keep = kr == dr and kc == 0
@@ -140,7 +135,7 @@ def _successor_directions(blocked, r, c, pr, pc, policy, out):
                 keep = keep or (kc != 0 and (kr == 0 or kr == dr))
             else:
                 for side in (-1, 1):
-                    if not _free(blocked, r, c + side):
+                    if free[u + side] == 0:
                         keep = keep or (kc == side and kr == dr)
         if keep:
             out[n] = k
@@ -149,41 +144,69 @@ def _successor_directions(blocked, r, c, pr, pc, policy, out):
 
 
 @njit(cache=True, inline="always")
-def _octile(r0, c0, r1, c1):
-    a = abs(r0 - r1)
-    b = abs(c0 - c1)
+def _octile(a, b):
     lo = min(a, b)
     return float(max(a, b) - lo) + math.sqrt(2.0) * lo
 
 
 @njit(cache=True)
 def jps_kernel(blocked, sr, sc, gr, gc, policy, max_expansions):
-    """Jump point search from (sr, sc) to (gr, gc), octile H.
+    """Jump point search from (sr, sc) to (gr, gc), octile H; the open list orders as every
+    search's (lower F, then lower H, then lower cell index).
 
     Returns (status, cell path (N, 2) int64 from start to goal with every cell between jump points,
     length in cells, per-cell scan counts, jump points expanded, jump points generated).
     """
     h, w = blocked.shape
-    n = h * w
-    g = np.full(n, np.inf)
-    parent = np.full(n, -1, np.int64)
-    closed = np.zeros(n, np.bool_)
-    scanned = np.zeros((h, w), np.int32)
-    heap_f = np.empty(1024, np.float64)
-    heap_n = np.empty(1024, np.int64)
+    fw = w + 2
+    n = (h + 2) * fw
+    inv_fw = 1.0 / fw
+    free = _framed(blocked)
+    state = np.zeros(n, np.uint8)
+    g = np.empty(n)
+    parent = np.empty(n, np.int64)
+    scanned = np.zeros(n, np.int32)
+    cap = 1024
+    hf = np.empty(cap)
+    hh = np.empty(cap)
+    hn = np.empty(cap, np.int64)
     dirs = np.empty(8, np.int64)
-    start = sr * w + sc
-    goal = gr * w + gc
+    start = (sr + 1) * fw + sc + 1
+    goal = (gr + 1) * fw + gc + 1
     g[start] = 0.0
-    heap_f, heap_n, size = _push(heap_f, heap_n, 0, _octile(sr, sc, gr, gc), start)
+    parent[start] = start
+    state[start] = _OPEN
+    h0 = _octile(abs(sr - gr), abs(sc - gc))
+    hf[0] = h0
+    hh[0] = h0
+    hn[0] = start
+    size = 1
     expanded = 0
     generated = 0
     status = NO_PATH
+    # The heap's sift loops are written out, as in the A* kernel. Entries are not decreased in
+    # place: an improved cell is pushed again and its stale entries are skipped when popped.
     while size > 0:
-        u, size = _pop(heap_f, heap_n, size)
-        if closed[u]:
+        u = hn[0]
+        size -= 1
+        xf, xh, xn = hf[size], hh[size], hn[size]
+        i = 0
+        while True:
+            child = 2 * i + 1
+            if child >= size:
+                break
+            right = child + 1
+            if right < size and heap_before(hf[right], hh[right], hn[right], hf[child], hh[child], hn[child]):
+                child = right
+            if not heap_before(hf[child], hh[child], hn[child], xf, xh, xn):
+                break
+            hf[i], hh[i], hn[i] = hf[child], hh[child], hn[child]
+            i = child
+        if size > 0:
+            hf[i], hh[i], hn[i] = xf, xh, xn
+        if state[u] == _CLOSED:
             continue
-        closed[u] = True
+        state[u] = _CLOSED
         expanded += 1
         if u == goal:
             status = FOUND
@@ -191,27 +214,51 @@ def jps_kernel(blocked, sr, sc, gr, gc, policy, max_expansions):
         if expanded >= max_expansions:
             status = BOUND_HIT
             break
-        ur, uc = u // w, u % w
+        ur = int((u + 0.5) * inv_fw)
+        uc = u - ur * fw
         p = parent[u]
-        pr, pc = (p // w, p % w) if p >= 0 else (-1, -1)
-        count = _successor_directions(blocked, ur, uc, pr, pc, policy, dirs)
-        for i in range(count):
-            k = dirs[i]
-            jr, jc = _jump(blocked, ur, uc, DR[k], DC[k], gr, gc, policy, scanned)
-            if jr < 0:
+        pr = int((p + 0.5) * inv_fw)
+        pc = p - pr * fw
+        count = _successor_directions(free, u, _sign(ur - pr), _sign(uc - pc), fw, policy, dirs)
+        gu = g[u]
+        for d in range(count):
+            k = dirs[d]
+            v = _jump(free, u, DR[k], DC[k], fw, goal, policy, scanned)
+            if v < 0 or state[v] == _CLOSED:
                 continue
-            v = jr * w + jc
-            if closed[v]:
-                continue
-            cand = g[u] + _octile(ur, uc, jr, jc)
+            vr = int((v + 0.5) * inv_fw)
+            vc = v - vr * fw
+            cand = gu + _octile(abs(vr - ur), abs(vc - uc))
             generated += 1
-            if cand < g[v]:
-                g[v] = cand
-                parent[v] = u
-                heap_f, heap_n, size = _push(heap_f, heap_n, size, cand + _octile(jr, jc, gr, gc), v)
+            if state[v] == _OPEN and cand >= g[v]:
+                continue
+            g[v] = cand
+            parent[v] = u
+            state[v] = _OPEN
+            hv = _octile(abs(vr - gr - 1), abs(vc - gc - 1))
+            fv = cand + hv
+            if size == cap:
+                cap *= 2
+                nf = np.empty(cap)
+                nh = np.empty(cap)
+                nn = np.empty(cap, np.int64)
+                nf[:size] = hf[:size]
+                nh[:size] = hh[:size]
+                nn[:size] = hn[:size]
+                hf, hh, hn = nf, nh, nn
+            i = size
+            size += 1
+            while i > 0:
+                q = (i - 1) >> 1
+                if heap_before(hf[q], hh[q], hn[q], fv, hv, v):
+                    break
+                hf[i], hh[i], hn[i] = hf[q], hh[q], hn[q]
+                i = q
+            hf[i], hh[i], hn[i] = fv, hv, v
+    counts = scanned.reshape(h + 2, fw)[1:-1, 1:-1].copy()
     if status != FOUND:
-        return status, np.empty((0, 2), np.int64), np.inf, scanned, expanded, generated
-    return status, _fill_runs(parent_chain(parent, start, goal, w)), g[goal], scanned, expanded, generated
+        return status, np.empty((0, 2), np.int64), np.inf, counts, expanded, generated
+    return status, _fill_runs(parent_chain(parent, start, goal, fw, 1)), g[goal], counts, expanded, generated
 
 
 @njit(cache=True)
