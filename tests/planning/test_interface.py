@@ -161,3 +161,20 @@ def test_every_planner_refuses_bad_endpoints_and_handles_start_equal_to_goal(nam
     same = plan(grid, (4, 5), (4, 5), planner=name)
     assert same.success and same.length_cells == 0 and same.status == PlanStatus.OK
     assert same.points().tolist()[0] == [4.0, 5.0]
+
+
+def test_a_boolean_grid_is_planned_on_without_a_copy_and_left_as_it_was():
+    import numpy as np
+
+    from tnapf_sim.planning import available_planners, plan
+
+    grid = np.zeros((12, 12), dtype=bool)
+    grid[3:9, 6] = True
+    before = grid.copy()
+    for name in available_planners():
+        r = plan(grid, (5, 1), (5, 10), planner=name)
+        assert r.success or name == "apf", name
+        if r.success and r.polyline is None:  # the compiled step count agrees with the path
+            steps = np.abs(np.diff(r.path, axis=0)).sum(axis=1)
+            assert (r.straight_steps, r.diagonal_steps) == (int((steps == 1).sum()), int((steps == 2).sum()))
+    assert np.array_equal(grid, before)

@@ -68,3 +68,26 @@ def heap_before(fa: float, ha: float, na: int, fb: float, hb: float, nb: int) ->
     """The open-list order of every search: lower F, then lower H (deeper nodes first), then lower
     cell index (deterministic). Written without branches: F ties are common and unpredictable."""
     return (fa < fb) | ((fa == fb) & ((ha < hb) | ((ha == hb) & (na < nb))))
+
+
+@njit(cache=True)
+def cell_path_shape(path, sr, sc, gr, gc):
+    """(straight steps, diagonal steps, monotone) of a cell path: monotone when no step moves away
+    from the goal along an axis (against the start-to-goal sign, or at all along an axis on which
+    start and goal agree)."""
+    sy = (gr > sr) - (gr < sr)
+    sx = (gc > sc) - (gc < sc)
+    straight = 0
+    diagonal = 0
+    monotone = True
+    for i in range(1, path.shape[0]):
+        dy = path[i, 0] - path[i - 1, 0]
+        dx = path[i, 1] - path[i - 1, 1]
+        moved = abs(dy) + abs(dx)
+        if moved == 1:
+            straight += 1
+        elif moved == 2:
+            diagonal += 1
+        if (sy == 0 and dy != 0) or dy * sy < 0 or (sx == 0 and dx != 0) or dx * sx < 0:
+            monotone = False
+    return straight, diagonal, monotone

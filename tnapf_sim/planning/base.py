@@ -23,6 +23,7 @@ from tnapf_sim.errors import (
 )
 from tnapf_sim.grid.costmap import CostGrid
 from tnapf_sim.grid.occupancy import OccupancyGrid
+from tnapf_sim.planning._kernels_common import cell_path_shape
 
 
 class PlanStatus(enum.StrEnum):
@@ -267,6 +268,8 @@ def _as_blocked(grid: CostGrid | OccupancyGrid | np.ndarray) -> tuple[np.ndarray
         raise GridError(f"grid must be a non-empty 2-D array or an OccupancyGrid, got shape {arr.shape}")
     if not (np.issubdtype(arr.dtype, np.number) or arr.dtype == bool):
         raise GridError(f"grid array must be boolean or numeric (non-zero = blocked), got dtype {arr.dtype}")
+    if arr.dtype == bool:
+        return np.ascontiguousarray(arr).view(np.uint8), 1.0  # 0 and 1 already: no copy
     return np.ascontiguousarray(arr != 0, dtype=np.uint8), 1.0
 
 
@@ -325,6 +328,11 @@ def path_shape(result: PlanResult, start: tuple[int, int], goal: tuple[int, int]
     """Step counts and monotonicity of a result's path (see :class:`PlanResult`)."""
     if not result.success:
         return {"straight_steps": None, "diagonal_steps": None, "monotone": False}
+    if result.polyline is None and result.path.dtype.kind == "i":
+        # a cell path, the common case, in one compiled pass (the numpy below costs more than
+        # a small search)
+        straight, diagonal, monotone = cell_path_shape(result.path, start[0], start[1], goal[0], goal[1])
+        return {"straight_steps": int(straight), "diagonal_steps": int(diagonal), "monotone": bool(monotone)}
     pts = result.points()
     steps = np.diff(pts, axis=0)
     direction = np.sign(np.subtract(goal, start))
