@@ -16,6 +16,9 @@ COUNTERS = (
     "iterations",
     "nodes_paper",
     "chain_backoffs",
+    "ring_searches",
+    "reachability_searches",
+    "reachability_cells",
 )
 (
     _APF,
@@ -32,4 +35,7 @@ COUNTERS = (
     _ITER,
     _PAPER,
     _BACKOFF,
-) = range(14)
+    _RING_SEARCHES,
+    _REACH_SEARCHES,
+    _REACH_CELLS,
+) = range(17)

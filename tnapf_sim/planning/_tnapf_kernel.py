@@ -176,6 +176,9 @@ def tnapf_kernel(
     line_r = np.empty(2 * (h + w) + 4, np.int64)
     line_c = np.empty(2 * (h + w) + 4, np.int64)
     segment = np.empty(n, np.int64)
+    # len(COUNTERS) is frozen into the compiled (and cached) kernel, and numba re-compiles it when
+    # this file changes, not when the files of the functions it calls do: after editing
+    # _tnapf_counters.py or _tnapf_regions.py, touch this file or clear the cache
     counters = np.zeros(len(COUNTERS), np.int64)
 
     buf = np.empty((max(64, h + w), 2), np.int64)

@@ -16,9 +16,12 @@ from tnapf_sim.planning._kernels_common import (
 )
 from tnapf_sim.planning._tnapf_counters import (
     _FILLED,
+    _REACH_CELLS,
+    _REACH_SEARCHES,
     _REG,
     _REJ_COVER,
     _REJ_CUT,
+    _RING_SEARCHES,
 )
 
 # How much wider than a rectangle the windows are in which its free ring cells must connect for
@@ -239,9 +242,11 @@ def _ring_connected_nearby(work, r0, r1, c0, c1, pad, eight, queue, mark, stamp)
 def _reachable_greedy(work, sr, sc, gr, gc, eight, heap_n, heap_key, mark, stamp):
     """Whether (gr, gc) is reachable from (sr, sc) on the working grid: a greedy best-first search
     (nearest to the goal first), which on open maps reaches the goal after a sliver of the cells
-    a breadth-first search would visit. ``mark == stamp`` flags this call's visits."""
+    a breadth-first search would visit. ``mark == stamp`` flags this call's visits. Returns
+    (reachable, cells visited)."""
     h, w = work.shape
     goal = gr * w + gc
+    visited = 1
     size = 1
     heap_n[0] = sr * w + sc
     heap_key[0] = 0.0
@@ -250,7 +255,7 @@ def _reachable_greedy(work, sr, sc, gr, gc, eight, heap_n, heap_key, mark, stamp
     while size > 0:
         u = heap_n[0]
         if u == goal:
-            return True
+            return True, visited
         size -= 1
         xn = heap_n[size]
         xk = heap_key[size]
@@ -279,6 +284,7 @@ def _reachable_greedy(work, sr, sc, gr, gc, eight, heap_n, heap_key, mark, stamp
             if mark[v] == stamp:
                 continue
             mark[v] = stamp
+            visited += 1
             key = float(max(abs(vr - gr), abs(vc - gc)))
             i = size
             size += 1
@@ -291,7 +297,7 @@ def _reachable_greedy(work, sr, sc, gr, gc, eight, heap_n, heap_key, mark, stamp
                 i = p
             heap_n[i] = v
             heap_key[i] = key
-    return False
+    return False, visited
 
 
 @njit(cache=True)
@@ -350,12 +356,17 @@ def _process_region(
                 safe = False
                 for pad in _RING_PADS:
                     stamp += 1
+                    counters[_RING_SEARCHES] += 1
                     if _ring_connected_nearby(work, r0, r1, c0, c1, pad, policy == 2, queue, mark, stamp):
                         safe = True
                         break
                 if not safe:
                     stamp += 1
-                    safe = _reachable_greedy(work, cr, cc, gr, gc, policy == 2, queue, heap_key, mark, stamp)
+                    safe, visited = _reachable_greedy(
+                        work, cr, cc, gr, gc, policy == 2, queue, heap_key, mark, stamp
+                    )
+                    counters[_REACH_SEARCHES] += 1
+                    counters[_REACH_CELLS] += visited
             if safe:
                 for i in range(filled):
                     virtual[scratch_r[i], scratch_c[i]] = 1
