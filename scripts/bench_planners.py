@@ -79,6 +79,7 @@ def bench_problem(name, blocked, queries, repeats, pf_queries):
         "ours astar manhattan": lambda s, g: ours(blocked, s, g, "astar", heuristic="manhattan"),
         "ours tnapf": lambda s, g: ours(blocked, s, g, "tnapf"),
         "ours tnapf, earlier options": lambda s, g: ours(blocked, s, g, "tnapf", **TNAPF_LEGACY_OPTIONS),
+        "ours tnapf, no rectangles": lambda s, g: ours(blocked, s, g, "tnapf", rectangles=False),
         "ours global_planner": lambda s, g: ours(blocked, s, g, "global_planner"),
         "ours jps": lambda s, g: ours(blocked, s, g, "jps"),
         "ours theta_star": lambda s, g: ours(blocked, s, g, "theta_star"),
@@ -190,6 +191,16 @@ def main() -> int:
 
     b = summary["Boston_0_256"]
     print("\nfloors:")
+    optimal = ("ours astar octile", "ours jps")
+    for m, rows in summary.items():
+        if "pyastar2d (C++)" not in rows:
+            break
+        best = min(optimal, key=lambda k: sum(rows[k][0]))
+        r = sum(rows[best][0]) / sum(rows["pyastar2d (C++)"][0])
+        print(f"  {m}: fastest optimal ({best[5:]}) / pyastar2d on its easier problem = {r:.2f} (floor <= 1)")
+    big = summary["random1024"]
+    r = sum(big["ours tnapf"][0]) / sum(big["ours astar octile"][0])
+    print(f"  random 1024: TNAPF / octile A* = {r:.2f} (floor: <= 2)")
     for ratio, r in table1.items():
         print(
             f"  Table 1 maps, ratio {ratio:.2f}: TNAPF defaults / earlier options = {r:.2f} (floor: <= 1.5)"
@@ -197,7 +208,7 @@ def main() -> int:
     if "pyastar2d (C++)" in b:
         r = sum(b["ours astar octile"][0]) / sum(b["pyastar2d (C++)"][0])
         r2 = sum(b["ours astar, pyastar2d's problem"][0]) / sum(b["pyastar2d (C++)"][0])
-        print(f"  Boston_0_256: ours (octile, no corner cutting) / pyastar2d = {r:.2f} (floor: <= 2)")
+        print(f"  Boston_0_256: ours (octile, no corner cutting) / pyastar2d = {r:.2f} (floor: <= 1.5)")
         print(f"  Boston_0_256: ours on pyastar2d's own problem / pyastar2d = {r2:.2f}")
     for m, rows in summary.items():
         if "pathfinding (Python)" in rows:

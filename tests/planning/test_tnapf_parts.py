@@ -80,6 +80,10 @@ def test_rectangle_that_would_cut_the_only_passage_is_rejected():
     assert r.success
     assert r.details["rectangles_rejected_cut"] >= 1
     assert not r.details["virtual_obstacles"][r.path[:, 0], r.path[:, 1]].any()
+    # a rejection is decided by the exact search after the cheap ring tests failed, and only then
+    d = r.details
+    assert d["reachability_searches"] >= d["rectangles_rejected_cut"] and d["reachability_cells"] > 0
+    assert d["ring_searches"] >= d["reachability_searches"]
 
 
 def test_corridor_walls_are_processed_locally_not_as_one_rectangle():
