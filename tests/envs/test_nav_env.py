@@ -121,3 +121,21 @@ def test_the_module_prefix_registers_the_env_in_a_fresh_interpreter():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "NavEnv"
+
+
+def test_faults_reach_the_episode_and_bad_ones_are_refused():
+    clean = gym.make(ENV_ID, world="corridor")
+    faulty = gym.make(ENV_ID, world="corridor", faults={"lidar": {"dropout": 0.5}})
+    try:
+        o1, _ = clean.reset(seed=3)
+        o2, _ = faulty.reset(seed=3)
+        far = clean.unwrapped.sim_config.lidar.range_max
+        # dropped beams are reported as range_max: about half of them now, 1 % without the fault
+        assert np.mean(o2["scan"] == far) > np.mean(o1["scan"] == far) + 0.3
+    finally:
+        clean.close()
+        faulty.close()
+    with pytest.raises(ValueError, match="faults.events.0..close: corridor has no door 'door_x'"):
+        gym.make(ENV_ID, world="corridor", faults={"events": [{"at_s": 1, "close": "door_x"}]})
+    with pytest.raises(ValueError, match="faults.lidar.dropot: unknown key"):
+        gym.make(ENV_ID, world="corridor", faults={"lidar": {"dropot": 0.5}})

@@ -13,6 +13,10 @@ Reward per 50 ms step: ``progress_gain`` x (metres closer to the goal, from grou
 - ``time_cost``; + ``goal_reward`` on arrival; - ``collision_penalty`` on touching a solid.
 ``terminated``: within ``goal_tolerance`` of the goal (ground truth) or a collision;
 ``truncated``: by the registered ``max_episode_steps`` (1200 steps, 60 s).
+
+``faults`` (a ``faults:`` section's data, see docs/faults.md) make the lidar, wheels and odometry
+faulty for the whole episode and play their events at their times from each reset (a door
+closes, a box appears, the robot is carried away), for robustness studies of a policy.
 """
 
 from __future__ import annotations
@@ -26,8 +30,10 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from tnapf_sim.config_tree import ConfigError, build
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.sim import SimConfig, Simulation
+from tnapf_sim.sim.faults import FaultsConfig, check_faults_world
 from tnapf_sim.types import Pose2D, Twist2D, wrap_angle
 from tnapf_sim.world import WorldSpec, load_world, rasterize, resolve_world
 
@@ -68,6 +74,7 @@ class NavEnv(gym.Env):
         time_cost: float = 0.01,
         goal_reward: float = 10.0,
         collision_penalty: float = 10.0,
+        faults: Any = None,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
@@ -88,6 +95,7 @@ class NavEnv(gym.Env):
         self.progress_gain, self.time_cost = progress_gain, time_cost
         self.goal_reward, self.collision_penalty = goal_reward, collision_penalty
         self._set_world(world)
+        self.faults = self._checked_faults(faults)
         lidar = self.sim_config.lidar
         limits = self.sim_config.robot.limits
         self.observation_space = spaces.Dict(
@@ -114,6 +122,19 @@ class NavEnv(gym.Env):
         self._renderer = None
 
     # -- setup ----------------------------------------------------------------------------------
+
+    def _checked_faults(self, faults: Any) -> FaultsConfig:
+        """``faults`` (a FaultsConfig, the data of a ``faults:`` section, or None) for this world:
+        sensor and wheel faults act all episode, events at their times from each reset. Boxes and
+        slip patches placed ``on_path`` are left out (an episode has no planned path)."""
+        if faults is None:
+            return FaultsConfig()
+        try:
+            config = faults if isinstance(faults, FaultsConfig) else build(FaultsConfig, faults, "faults")
+            check_faults_world(config, self.world, self.sim_config.robot.base_radius)
+        except ConfigError as exc:
+            raise ValueError(str(exc)) from None
+        return config
 
     def _set_world(self, world: str | WorldSpec) -> None:
         if isinstance(world, WorldSpec):
@@ -154,6 +175,7 @@ class NavEnv(gym.Env):
             raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid: {', '.join(_OPTION_KEYS)}")
         if "world" in options:
             self._set_world(options["world"])
+            self.faults = self._checked_faults(self.faults)  # its doors and poses, in the new world
         start = _pose(options["start"], "start") if "start" in options else None
         goal = _pose(options["goal"], "goal") if "goal" in options else self.world.goal
         if self.world.clearance(goal.x, goal.y) <= 0.0 or not self.world.bounds.contains(goal.x, goal.y):
@@ -165,7 +187,7 @@ class NavEnv(gym.Env):
             self.sim.close()
         sim_seed = int(self.np_random.integers(2**31 - 1))  # sensor noise, from the env's generator
         try:
-            self.sim = Simulation(self.world, self.sim_config, seed=sim_seed, start=start)
+            self.sim = Simulation(self.world, self.sim_config, seed=sim_seed, start=start, faults=self.faults)
         except TnapfError as exc:
             raise ValueError(str(exc)) from None
         self._scan = self.sim.last_scan.scan
