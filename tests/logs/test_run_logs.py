@@ -17,11 +17,11 @@ from PIL import Image
 from tnapf_sim.logs.mcap_log import PLAN_TYPE, TOPICS
 
 
-def tnapf_sim(*args):
+def tnapf_sim(*args, check=True):
     done = subprocess.run(
         [sys.executable, "-m", "tnapf_sim.cli", *map(str, args)], capture_output=True, text=True, timeout=300
     )
-    assert done.returncode == 0, done.stderr
+    assert done.returncode == 0 or not check, done.stderr
     return done
 
 
@@ -204,3 +204,23 @@ def test_the_shipped_foxglove_layout_shows_only_topics_a_run_log_has():
     assert set(three_d["topics"]) <= topics and {"/map", "/scan", "/plan/tnapf"} <= set(three_d["topics"])
     (plot,) = [cfg for name, cfg in panels.items() if name.startswith("Plot!")]
     assert all(p["value"].split(".")[0] in topics for p in plot["paths"])
+
+
+def test_what_the_faults_did_is_on_rosout_at_its_time(tmp_path, mapped):
+    faults = tmp_path / "faults.yaml"
+    faults.write_text(
+        "faults:\n  events:\n    - {at_s: 1.5, close: door_west}\n    - {at_s: 1.5, close: door_south}\n"
+    )
+    out = tmp_path / "run"
+    tnapf_sim(
+        "run", "--map", mapped / "map.yaml", "--planners", "astar", "--faults", faults, "--out", out,
+        "--log", out / "run.mcap", check=False,
+    )  # fmt: skip
+    _, messages = read_mcap(out / "run.mcap")
+    lines = [(t, m.msg, m.level) for t, m in messages["/rosout"]]
+    assert [text for _, text, _ in lines] == [
+        "astar: drive starts", "fault: door door_west closes", "fault: door door_south closes"
+    ]  # fmt: skip
+    start = lines[0][0]
+    assert all(level == 30 for _, _, level in lines[1:])
+    assert all(abs((t - start) / 1e9 - 1.5) < 1e-6 for t, _, _ in lines[1:])

@@ -40,6 +40,7 @@ TOPICS = {
     "/cmd_vel": "geometry_msgs/msg/Twist",
     "/map": "nav_msgs/msg/OccupancyGrid",
     "/costmap": "nav_msgs/msg/OccupancyGrid",
+    "/rosout": "rcl_interfaces/msg/Log",
 }
 PLAN_TYPE = "nav_msgs/msg/Path"
 
@@ -68,6 +69,8 @@ class McapRunLog:
         self._offset = 0.0  # where the current stretch's clock starts in the log
         self._last = 0.0  # the latest stamp written
         self._last_scan_time: float | None = None
+        self._events_logged = 0
+        self._planner = ""
         self._open = True
 
     # -- writing -------------------------------------------------------------------------------
@@ -132,7 +135,15 @@ class McapRunLog:
     ) -> None:
         self._offset = self._last + 1.0
         self._last_scan_time = None
+        self._events_logged = 0
+        self._planner = planner
         self._write(f"/plan/{planner}", PLAN_TYPE, msg.path(waypoints, self._offset), self._offset)
+        self._write(
+            "/rosout",
+            TOPICS["/rosout"],
+            msg.log_entry(f"{planner}: drive starts", self._offset),
+            self._offset,
+        )
 
     def on_step(self, sim, true_pose: Pose2D, estimate: Pose2D, scan: Scan, command: Twist2D) -> None:
         """One control step of a navigation drive (a ``nav.observers.DriveObserver``)."""
@@ -140,6 +151,10 @@ class McapRunLog:
             self._last_scan_time = scan.time
             self._scan(scan)
         t = self._offset + sim.time
+        for at, text in sim.event_log[self._events_logged :]:  # what the faults did, as it happened
+            te = self._offset + at
+            self._write("/rosout", TOPICS["/rosout"], msg.log_entry(f"fault: {text}", te, msg.LOG_WARN), te)
+        self._events_logged = len(sim.event_log)
         odom = sim.odom_pose()
         self._control_step(t, odom, true_pose, command)
         self._write("/tf", TOPICS["/tf"], msg.tf_message(estimate, odom, t), t)

@@ -79,6 +79,11 @@ DEFINITIONS: dict[str, str] = {
         _POINT,
         _QUATERNION,
     ),
+    "rcl_interfaces/msg/Log": _definition(
+        "builtin_interfaces/Time stamp\nuint8 level\nstring name\nstring msg\nstring file\n"
+        "string function\nuint32 line\n",
+        _TIME,
+    ),
     "nav_msgs/msg/Path": _definition(
         "std_msgs/Header header\ngeometry_msgs/PoseStamped[] poses\n",
         _HEADER,
@@ -89,6 +94,24 @@ DEFINITIONS: dict[str, str] = {
         _QUATERNION,
     ),
 }
+
+
+#: rcl_interfaces/Log levels.
+LOG_INFO = 20
+LOG_WARN = 30
+
+
+def log_entry(text: str, t: float, level: int = LOG_INFO, name: str = "tnapf_sim") -> dict[str, Any]:
+    """A ``/rosout`` line, as Foxglove's Log panel and rqt_console show them."""
+    return {
+        "stamp": stamp(t),
+        "level": level,
+        "name": name,
+        "msg": text,
+        "file": "",
+        "function": "",
+        "line": 0,
+    }
 
 
 def stamp(t: float) -> dict[str, int]:

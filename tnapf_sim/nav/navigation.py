@@ -286,7 +286,8 @@ def drive(
             estimate = localizer.predict(step.odom_pose)
             track.add(step.time, step.true_pose, estimate)
             if observer is not None:
-                observer(sim, step.true_pose, estimate, driver.last_scan, step.command)
+                # the sensor's scan as it came, not the monitor's speckle-filtered copy
+                observer(sim, step.true_pose, estimate, driver.last_record.scan, step.command)
         track.end_time = sim.time
         track.true_xy.extend(_come_to_rest(sim, sim_config.control_hz))
         final = sim.true_pose()
