@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import difflib
 import enum
 import math
@@ -226,6 +225,8 @@ def resolve_options(name: str, options: Mapping[str, Any]) -> dict[str, Any]:
     """Defaults merged with ``options``, each checked; unknown names are errors with a suggestion."""
     spec = _get_spec(name)
     resolved = {k: opt.default for k, opt in spec.options.items()}
+    if not options:
+        return resolved
     for key, value in options.items():
         if key not in spec.options:
             hint = difflib.get_close_matches(key, list(spec.options), n=1)
@@ -264,12 +265,14 @@ def _as_blocked(grid: CostGrid | OccupancyGrid | np.ndarray) -> tuple[np.ndarray
     if isinstance(grid, OccupancyGrid):
         return np.ascontiguousarray(grid.blocked(unknown_is_blocked=True), dtype=np.uint8), grid.resolution
     arr = np.asarray(grid)
+    if arr.dtype == bool and arr.ndim == 2 and arr.size and arr.flags.c_contiguous:
+        return arr.view(np.uint8), 1.0  # 0 and 1 already: no copy (no kernel writes to it)
     if arr.ndim != 2 or arr.size == 0:
         raise GridError(f"grid must be a non-empty 2-D array or an OccupancyGrid, got shape {arr.shape}")
     if not (np.issubdtype(arr.dtype, np.number) or arr.dtype == bool):
         raise GridError(f"grid array must be boolean or numeric (non-zero = blocked), got dtype {arr.dtype}")
     if arr.dtype == bool:
-        return np.ascontiguousarray(arr).view(np.uint8), 1.0  # 0 and 1 already: no copy
+        return np.ascontiguousarray(arr).view(np.uint8), 1.0
     return np.ascontiguousarray(arr != 0, dtype=np.uint8), 1.0
 
 
@@ -319,9 +322,13 @@ def plan(
     s = _as_cell("start", start, blocked.shape, blocked)
     g = _as_cell("goal", goal, blocked.shape, blocked)
     result = spec.func(grid if spec.wants_costs else blocked, s, g, resolution, **resolved)
-    return dataclasses.replace(
-        result, time_s=time.perf_counter() - t0, planner=planner, **path_shape(result, s, g)
-    )
+    # The result was made just now by the planner and nobody else holds it: its last fields are
+    # set in place (dataclasses.replace, which builds it again, cost more than a small search).
+    for key, value in path_shape(result, s, g).items():
+        object.__setattr__(result, key, value)
+    object.__setattr__(result, "planner", planner)
+    object.__setattr__(result, "time_s", time.perf_counter() - t0)
+    return result
 
 
 def path_shape(result: PlanResult, start: tuple[int, int], goal: tuple[int, int]) -> dict[str, Any]:
