@@ -1,4 +1,4 @@
-"""A plain (non-editable) wheel carries robots/ and worlds/ and finds them from anywhere."""
+"""A plain (non-editable) wheel carries robots/, worlds/ and campaigns/ and finds them from anywhere."""
 
 import subprocess
 import sys
@@ -16,7 +16,7 @@ def test_wheel_ships_data_and_finds_it_outside_the_checkout(tmp_path):
     )
     (wheel,) = wheels.glob("tnapf_sim-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    for d in ("robots", "worlds"):
+    for d in ("robots", "worlds", "campaigns"):
         shipped = {p.split(f"_data/{d}/", 1)[1] for p in names if f"tnapf_sim/_data/{d}/" in p}
         expected = {str(p.relative_to(ROOT / d)) for p in (ROOT / d).rglob("*") if p.is_file()}
         assert shipped == expected and shipped
@@ -30,6 +30,8 @@ def test_wheel_ships_data_and_finds_it_outside_the_checkout(tmp_path):
         "import tnapf_sim.resources as r; print(r.data_dir('worlds')); print(r.__file__)\n"
         "from tnapf_sim.world import load_world, resolve_world\n"
         "from tnapf_sim.sim import Simulation\n"
+        "from tnapf_sim.cli.campaign import load_campaign\n"
+        "print(load_campaign(None, 1, ['corridor'], ['doors_closed']).source)\n"
         "with Simulation(load_world(resolve_world('corridor'))) as sim: print(sim.last_scan.scan.valid.sum())"
     )
     out = subprocess.run(
@@ -41,4 +43,5 @@ def test_wheel_ships_data_and_finds_it_outside_the_checkout(tmp_path):
         check=True,
     ).stdout.split()
     assert out[0].startswith(str(site)) and out[1].startswith(str(site))
+    assert out[2].startswith(str(site)) and out[2].endswith("campaigns/robustness.yaml")  # the default spec
     assert int(out[-1]) > 300  # the installed URDF and world load and the lidar sees the walls
