@@ -1,7 +1,7 @@
 # The fault campaign `tnapf-sim campaign` runs by default: each fault on its own, swept from none
 # to severe, on the corridor and the three harder worlds, with the three Table 3 planners.
-# 4 worlds x 38 severities (about; the door and kidnap axes are the corridor's) x 5 seeds = about
-# 600 runs: roughly 25 minutes on 2 workers. Narrow it with --worlds, --only and --seeds.
+# (4 worlds x 40 severities + the corridor's 3 door settings) x 5 seeds = 815 runs, every
+# planner in each: about 50 minutes on 2 workers. Narrow it with --worlds, --only and --seeds.
 experiment: campaign
 worlds: [corridor, u_trap, warehouse, maze]
 planners: [global_planner, tnapf, astar]
