@@ -41,6 +41,11 @@ def corridor():
             "faults.events[0].add_box.sise",
         ),
         ({"events": [{"at_s": -1.0, "close": "a"}]}, "event.at_s must be a non-negative number"),
+        (
+            {"events": [{"at_s": 1.0, "add_box": 3}]},
+            "faults.events[0]: add_box must be a mapping of its settings",
+        ),
+        ({"events": [{"at_s": 1.0, "close": 3}]}, "faults.events[0].close: expected text, got 3"),
     ],
 )
 def test_bad_fault_settings_are_one_line_naming_the_key(data, message):

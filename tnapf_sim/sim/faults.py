@@ -176,6 +176,10 @@ class FaultEvent:
             object.__setattr__(self, "add_box", build(BoxEvent, self.add_box, "add_box"))
         if isinstance(self.kidnap, dict):
             object.__setattr__(self, "kidnap", build(KidnapEvent, self.kidnap, "kidnap"))
+        for name, kind in (("add_box", BoxEvent), ("kidnap", KidnapEvent)):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, kind):
+                raise ValueError(f"{name} must be a mapping of its settings, got {value!r}")
         given = [a for a in EVENT_ACTIONS if getattr(self, a) not in (None, "")]
         if len(given) != 1:
             raise ValueError(
