@@ -26,9 +26,12 @@ from tnapf_sim.planning._tnapf_counters import (
 
 # How much wider than a rectangle the windows are in which its free ring cells must connect for
 # the cheap "cannot cut a passage" tests. Any widths give the same fills (a failed test falls back
-# to a reachability search, and a passed one implies reachability), so they are fixed: with whole
-# regions a window as wide as the region's own would be a map-wide search for every rectangle.
-_RING_PADS = (5, 40)
+# to a reachability search, and a passed one implies reachability), so they only set the speed:
+# with whole regions a window as wide as the region's own would be a map-wide search for every
+# rectangle. (5, 20) against the earlier (5, 40): 1.4x faster on the 1024 x 1024 random map of
+# scripts/bench_planners.py (more reachability searches, 479 against 445, but far smaller ring
+# searches), 2 % faster on the Boston and den312d scenarios, the same paths.
+_RING_PADS = (5, 20)
 
 
 @njit(cache=True)
