@@ -10,7 +10,7 @@ from scipy import ndimage
 
 from tnapf_sim.errors import GridError
 from tnapf_sim.grid.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
-from tnapf_sim.types import Pose2D, Scan
+from tnapf_sim.types import Pose2D
 
 
 def resample(grid: OccupancyGrid, resolution: float) -> OccupancyGrid:
@@ -173,36 +173,6 @@ def cells_to_waypoints(costmap: OccupancyGrid, cells: np.ndarray, start: Pose2D,
         pts[0] = (start.x, start.y)
         pts[-1] = (goal.x, goal.y)
     return pts
-
-
-def mark_obstacles(
-    costmap: OccupancyGrid,
-    blocked: np.ndarray,
-    scan: Scan,
-    pose: Pose2D,
-    inflation_radius: float,
-    reach: float = 1.5,
-) -> np.ndarray:
-    """``blocked`` with the scan's returns within ``reach`` of the robot added, inflated."""
-    pts = scan.points()
-    if len(pts) == 0:
-        return blocked
-    pts = pts[np.hypot(pts[:, 0], pts[:, 1]) <= reach]
-    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
-    world = np.column_stack((pose.x + c * pts[:, 0] - s * pts[:, 1], pose.y + s * pts[:, 0] + c * pts[:, 1]))
-    out = blocked.copy()
-    res = costmap.resolution
-    k = int(math.ceil(inflation_radius / res))
-    for x, y in world:
-        r0, c0 = costmap.world_to_cell(x, y)
-        for dr in range(-k, k + 1):
-            for dc in range(-k, k + 1):
-                r, cc = r0 + dr, c0 + dc
-                if 0 <= r < out.shape[0] and 0 <= cc < out.shape[1]:
-                    cx, cy = costmap.cell_to_world(r, cc)
-                    if math.hypot(cx - x, cy - y) <= inflation_radius:
-                        out[r, cc] = True
-    return out
 
 
 def nearest_free_cell(blocked: np.ndarray, cell: tuple[int, int], max_cells: int) -> tuple[int, int] | None:
