@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from pathlib import Path
 
 from tnapf_sim.cli.common import guarded, json_safe, parser, say
+from tnapf_sim.cli.sweep import add_cluster_options, execute, open_study, report_failures
 from tnapf_sim.errors import TnapfError
 
 DESCRIPTION = """\
@@ -32,11 +32,7 @@ def build_parser(prog: str = "tnapf-sim campaign") -> argparse.ArgumentParser:
         "--worlds", default=None, help="comma-separated worlds to keep of the spec's (default: all of them)"
     )
     ap.add_argument("--only", default=None, help="comma-separated fault axes to keep (default: all)")
-    ap.add_argument(
-        "--workers", type=int, default=os.cpu_count() or 1, help="worker processes of the embedded cluster"
-    )
-    ap.add_argument("--scheduler", help="a Dask scheduler's address, e.g. tcp://10.0.0.5:8786")
-    ap.add_argument("--retries", type=int, default=2, help="resubmissions of a job whose worker died")
+    add_cluster_options(ap)
     return ap
 
 
@@ -95,22 +91,12 @@ def load_campaign(path: Path | None, seeds: int | None, worlds: list[str] | None
 
 def _main(args) -> int:
     try:
-        if args.workers < 1:
-            raise TnapfError(f"--workers must be at least 1, got {args.workers}")
-        if args.retries < 0:
-            raise TnapfError(f"--retries must be at least 0, got {args.retries}")
-        if args.out.exists() and not args.out.is_dir():
-            raise TnapfError(f"--out {args.out}: exists and is not a folder")
-        from tnapf_sim.sweep.store import ResultStore
-
-        spec = load_campaign(args.spec, args.seeds, _names(args.worlds), _names(args.only))
-        store = ResultStore(args.out, spec.experiment, spec.data)
-        store.open()
+        spec, store = open_study(
+            args, lambda: load_campaign(args.spec, args.seeds, _names(args.worlds), _names(args.only))
+        )
     except (TnapfError, ValueError) as exc:
         print(f"campaign: error: {exc}", file=sys.stderr)
         return 2
-    from tnapf_sim.cli.sweep import execute
-
     finished = execute(spec, store, args, "campaign")
     if isinstance(finished, int):
         return finished
@@ -134,9 +120,7 @@ def _main(args) -> int:
         f"{jobs['total']} jobs: {jobs['done']} done, {jobs['failed']} failed, {jobs['skipped']} skipped; "
         f"wrote {args.out}/campaign.json, campaign.png, results.parquet, summary.json",
     )
-    for record in records.values():
-        if record["status"] != "done":
-            print(f"campaign: job {record['key']} failed: {record['error']}", file=sys.stderr)
+    report_failures("campaign", records)
     return 1 if jobs["failed"] else 0
 
 

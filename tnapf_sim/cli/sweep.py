@@ -25,15 +25,43 @@ def build_parser(prog: str = "tnapf-sim sweep") -> argparse.ArgumentParser:
     ap = parser(prog, DESCRIPTION)
     ap.add_argument("spec", type=Path, nargs="?", help="the study's spec (YAML)")
     ap.add_argument("--out", type=Path, help="the study's folder (resumed when it holds the same spec)")
+    add_cluster_options(ap)
+    ap.add_argument(
+        "--report", type=Path, metavar="DIR", help="print the summary of a study's folder and stop"
+    )
+    return ap
+
+
+def add_cluster_options(ap: argparse.ArgumentParser) -> None:
+    """--workers, --scheduler and --retries: where a study's jobs run (sweep and campaign alike)."""
     ap.add_argument(
         "--workers", type=int, default=os.cpu_count() or 1, help="worker processes of the embedded cluster"
     )
     ap.add_argument("--scheduler", help="a Dask scheduler's address, e.g. tcp://10.0.0.5:8786")
     ap.add_argument("--retries", type=int, default=2, help="resubmissions of a job whose worker died")
-    ap.add_argument(
-        "--report", type=Path, metavar="DIR", help="print the summary of a study's folder and stop"
-    )
-    return ap
+
+
+def open_study(args, load):
+    """The study's spec (``load()``) and its open result store in ``args.out``, after the checks
+    of the cluster options and the folder. Raises TnapfError or ValueError with one line."""
+    if args.workers < 1:
+        raise TnapfError(f"--workers must be at least 1, got {args.workers}")
+    if args.retries < 0:
+        raise TnapfError(f"--retries must be at least 0, got {args.retries}")
+    if args.out.exists() and not args.out.is_dir():
+        raise TnapfError(f"--out {args.out}: exists and is not a folder")
+    from tnapf_sim.sweep.store import ResultStore
+
+    spec = load()
+    store = ResultStore(args.out, spec.experiment, spec.data)
+    store.open()
+    return spec, store
+
+
+def report_failures(name: str, records) -> None:
+    for record in records.values():
+        if record["status"] != "done":
+            print(f"{name}: job {record['key']} failed: {record['error']}", file=sys.stderr)
 
 
 def main(argv: list[str] | None = None, prog: str = "tnapf-sim sweep") -> int:
@@ -154,18 +182,9 @@ def _main(args) -> int:
             return _report(args.report)
         if args.spec is None or args.out is None:
             raise TnapfError("a spec and --out DIR are required (or --report DIR)")
-        if args.workers < 1:
-            raise TnapfError(f"--workers must be at least 1, got {args.workers}")
-        if args.retries < 0:
-            raise TnapfError(f"--retries must be at least 0, got {args.retries}")
-        if args.out.exists() and not args.out.is_dir():
-            raise TnapfError(f"--out {args.out}: exists and is not a folder")
         from tnapf_sim.sweep.spec import load_spec
-        from tnapf_sim.sweep.store import ResultStore
 
-        spec = load_spec(args.spec)
-        store = ResultStore(args.out, spec.experiment, spec.data)
-        store.open()
+        spec, store = open_study(args, lambda: load_spec(args.spec))
     except (TnapfError, ValueError) as exc:
         print(f"sweep: error: {exc}", file=sys.stderr)
         return 2
@@ -182,9 +201,7 @@ def _main(args) -> int:
         f"(done by an earlier invocation), {jobs['retried']} resubmitted after a worker died; "
         f"wrote {args.out}/results.parquet, summary.json"
     )
-    for record in outcome.records.values():
-        if record["status"] != "done":
-            print(f"sweep: job {record['key']} failed: {record['error']}", file=sys.stderr)
+    report_failures("sweep", outcome.records)
     return 1 if jobs["failed"] else 0
 
 

@@ -468,6 +468,7 @@ class _Driver:
         cfg = self.config
         lookahead = None
         turn_rate = self.controller.turn_rate  # each try starts from the same ramp state
+        now = None  # the room the base has where it stands, found once for every try
         for _ in range(3):
             self.controller.turn_rate = turn_rate
             command = self.controller.compute_command(estimate, velocity, lookahead)
@@ -475,7 +476,8 @@ class _Driver:
                 return command
             horizon = min(cfg.collision_horizon, self.controller.last_carrot_distance / abs(command.v))
             pts = projected_positions(estimate, command, horizon)
-            now = self._gap(np.array([estimate.x]), np.array([estimate.y]))[0]
+            if now is None:
+                now = self._gap(np.array([estimate.x]), np.array([estimate.y]))[0]
             # a base already too near may still move, as long as it does not get nearer
             if np.all(self._gap(pts[:, 0], pts[:, 1]) >= min(0.0, now) - 1e-3):
                 return command
