@@ -12,6 +12,7 @@ of repeated calls after a warm-up; the figures printed are ratios against our op
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib.util
 import statistics
 import sys
@@ -19,13 +20,19 @@ import time
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 from tnapf_sim.experiments.table1 import Table1Config, make_map
 from tnapf_sim.grid.movingai import read_map, read_scen
 from tnapf_sim.planning import plan
 from tnapf_sim.planning.planners import TNAPF_LEGACY_OPTIONS
 
-DATA = Path(__file__).resolve().parent.parent / "tests" / "data" / "movingai"
+ROOT = Path(__file__).resolve().parent.parent
+DATA = ROOT / "tests" / "data" / "movingai"
+sys.path.insert(0, str(ROOT))  # the tests' scipy oracle, so the account below uses the same one
+
+from tests.planning.helpers import distances  # noqa: E402
+from tnapf_sim.planning._kernels_common import DC, DR, heuristic  # noqa: E402
 
 
 def median_time(fn, repeats: int) -> float:
@@ -148,6 +155,107 @@ def bench_table1(maps: int, repeats: int) -> dict:
     return out
 
 
+@njit
+def queue_free_sweep(blocked, sr, sc, gr, gc, cells):
+    """The A* kernel's work per cell (framed grid, corner rule, g, parent, heuristic, evaluation
+    counts) with its open list replaced by a FIFO queue that costs nothing to order: a floor on the
+    time of any search that expands `cells` cells this way. Returns the cells expanded."""
+    h, w = blocked.shape
+    fw = w + 2
+    n = (h + 2) * fw
+    inv_fw = 1.0 / fw
+    state = np.full(n, 1, np.uint8)
+    for r in range(h):
+        for c in range(w):
+            if blocked[r, c] == 0:
+                state[(r + 1) * fw + c + 1] = 0
+    offset = np.empty(8, np.int64)
+    for k in range(8):
+        offset[k] = DR[k] * fw + DC[k]
+    g = np.empty(n)
+    f = np.empty(n)
+    parent = np.empty(n, np.int32)
+    evals = np.zeros(n, np.int32)
+    queue = np.empty(n, np.int64)
+    start = (sr + 1) * fw + sc + 1
+    g[start] = 0.0
+    state[start] = 3
+    queue[0] = start
+    head, tail = 0, 1
+    while head < tail and head < cells:
+        u = queue[head]
+        head += 1
+        state[u] = 2
+        ur = int((u + 0.5) * inv_fw) - 1
+        uc = u - (ur + 1) * fw - 1
+        for k in range(8):
+            v = u + offset[k]
+            sv = state[v]
+            if sv == 1 or sv == 2:
+                continue
+            if k & 1:
+                if state[u + DR[k] * fw] == 1 or state[u + DC[k]] == 1:
+                    continue
+                ng = g[u] + 1.4142135623730951
+            else:
+                ng = g[u] + 1.0
+            evals[v] += 1
+            if sv == 0 or ng < g[v]:
+                g[v] = ng
+                parent[v] = u
+                f[v] = ng + heuristic(2, ur + DR[k], uc + DC[k], gr, gc)
+                if sv == 0:
+                    state[v] = 3
+                    queue[tail] = v
+                    tail += 1
+    return head
+
+
+def random_map_account(blocked, queries, rows) -> float | None:
+    """Why no optimal search on our problem meets pyastar2d on the random map: the cells it must
+    expand (scipy's distances), what bidirectional search would expand instead, and the time of
+    expanding them with an open list that costs nothing."""
+    print("\nrandom 1024 x 1024: the work the problem sets (cells; scipy's Dijkstra as the oracle)")
+    h, w = blocked.shape
+    rr, cc = np.indices((h, w))
+    mask = blocked.astype(np.uint8)
+    sweep, pyastar_t = [], rows.get("pyastar2d (C++)", ([],))[0]
+
+    def octile(p):
+        dr, dc = np.abs(rr - p[0]), np.abs(cc - p[1])
+        return np.maximum(dr, dc) + (np.sqrt(2.0) - 1.0) * np.minimum(dr, dc)
+
+    for i, (s, g) in enumerate(queries):
+        ds, dt = distances(blocked, [s, g], "forbid")
+        best = ds[g]
+        to_goal, to_start = octile(g), octile(s)
+        must = int(np.count_nonzero(ds + to_goal < best - 1e-9))
+        # MM (Holte et al., 2016) expands a cell forward only while g < C*/2, backward likewise.
+        mm = int(np.count_nonzero((ds + to_goal < best) & (ds < best / 2))) + int(
+            np.count_nonzero((dt + to_start < best) & (dt < best / 2))
+        )
+        bidijkstra = int(np.count_nonzero(ds < best / 2) + np.count_nonzero(dt < best / 2))
+        r = plan(blocked, s, g, planner="astar", heuristic="octile")
+        easy = plan(
+            blocked, s, g, planner="astar", heuristic="chebyshev", diagonal_cost=1.0, corner_cutting="allow"
+        )
+        queue_free_sweep(mask, s[0], s[1], g[0], g[1], 10)
+        sweep.append(median_time(functools.partial(queue_free_sweep, mask, *s, *g, must), 3))
+        print(
+            f"  query {i}: C* / octile h = {best / to_goal[s]:.3f}; f < C*: {must:,}; octile A* expanded "
+            f"{r.nodes_expanded:,}; MM would {mm:,}, bidirectional Dijkstra {bidijkstra:,}; "
+            f"A* on pyastar2d's problem expands {easy.nodes_expanded:,}"
+        )
+    if not pyastar_t:
+        return None
+    ratio = sum(sweep) / sum(pyastar_t)
+    print(
+        f"  as many cells through the A* kernel's per-cell work with a queue that costs nothing: "
+        f"{sum(sweep) * 1e3:.1f} ms, {ratio:.2f} x pyastar2d's time"
+    )
+    return ratio
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scenarios", type=int, default=20, help="hardest scenarios per Moving AI map")
@@ -188,6 +296,7 @@ def main() -> int:
     summary["random1024"] = bench_problem(
         "random 1024 x 1024 (25% uniform)", blocked, queries, 3, len(queries)
     )
+    queue_free = random_map_account(blocked, queries, summary["random1024"])
 
     b = summary["Boston_0_256"]
     print("\nfloors:")
@@ -198,6 +307,8 @@ def main() -> int:
         best = min(optimal, key=lambda k: sum(rows[k][0]))
         r = sum(rows[best][0]) / sum(rows["pyastar2d (C++)"][0])
         print(f"  {m}: fastest optimal ({best[5:]}) / pyastar2d on its easier problem = {r:.2f} (floor <= 1)")
+    if queue_free is not None:
+        print(f"  random1024: the per-cell work alone, with a free open list / pyastar2d = {queue_free:.2f}")
     big = summary["random1024"]
     r = sum(big["ours tnapf"][0]) / sum(big["ours astar octile"][0])
     print(f"  random 1024: TNAPF / octile A* = {r:.2f} (floor: <= 2)")

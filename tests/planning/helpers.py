@@ -25,8 +25,9 @@ def reachable(blocked, start, goal, policy):
     return labels[start] != 0 and labels[start] == labels[goal]
 
 
-def optimum(blocked, start, goal, policy):
-    """Shortest 8-neighbour path length (straight 1, diagonal sqrt 2) by scipy's Dijkstra."""
+def distances(blocked, sources, policy):
+    """Shortest 8-neighbour path lengths (straight 1, diagonal sqrt 2) from each source cell to every
+    cell, by scipy's Dijkstra: an array (len(sources), H, W), inf where a cell is out of reach."""
     h, w = blocked.shape
     rows, cols, cost = [], [], []
     free = ~blocked
@@ -45,7 +46,13 @@ def optimum(blocked, start, goal, policy):
     graph = coo_matrix(
         (np.concatenate(cost), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w,) * 2
     )
-    return dijkstra(graph.tocsr(), indices=start[0] * w + start[1])[goal[0] * w + goal[1]]
+    field = dijkstra(graph.tocsr(), indices=[r * w + c for r, c in sources])
+    return field.reshape(len(sources), h, w)
+
+
+def optimum(blocked, start, goal, policy):
+    """Shortest 8-neighbour path length from start to goal (see `distances`)."""
+    return distances(blocked, [start], policy)[0][goal]
 
 
 POLICIES = ("forbid", "allow_one", "allow")

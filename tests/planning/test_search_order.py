@@ -7,8 +7,10 @@ vector, then left, then right; lower F, then lower H). Each row: (nodes searched
 length in cells).
 """
 
+import numpy as np
 import pytest
 
+from tests.planning.helpers import distances, uniform_problems
 from tnapf_sim.grid.movingai import read_map
 from tnapf_sim.planning import plan
 from tnapf_sim.planning.planners import TNAPF_LEGACY_OPTIONS
@@ -55,3 +57,24 @@ def test_search_work_on_moving_ai_maps_is_pinned(movingai_dir, name, start, goal
         r = plan(grid, start, goal, planner=planner, **options)
         got.append((r.nodes_searched, r.nodes_expanded, round(r.length_cells, 6)))
     assert got == PINNED[(name, start, goal)]
+
+
+def test_octile_astar_expands_the_cells_every_admissible_search_must():
+    """With the consistent octile heuristic, every cell with g* + h below the optimum C* must be
+    expanded by any search that proves its path optimal with that heuristic, and A* expands no cell
+    above C*. The bracket, from scipy's distances, is what the benchmark's account of the random
+    map rests on: A*'s work there is the problem's, not the open list's."""
+    for i, blocked, start, goal, policy in uniform_problems(17, 300, 48, 0.4):
+        r = plan(blocked, start, goal, planner="astar", heuristic="octile", corner_cutting=policy)
+        d = distances(blocked, [start], policy)[0]
+        best = d[goal]
+        if not np.isfinite(best):
+            assert not r.success
+            continue
+        rows, cols = np.indices(blocked.shape)
+        dr, dc = np.abs(rows - goal[0]), np.abs(cols - goal[1])
+        f = d + np.maximum(dr, dc) + (np.sqrt(2.0) - 1.0) * np.minimum(dr, dc)
+        below = int(np.count_nonzero(f < best - 1e-9))
+        at_most = int(np.count_nonzero(f <= best + 1e-9))
+        # The goal itself (f = C*) is the last cell taken from the open list.
+        assert below + 1 <= r.nodes_expanded <= at_most, (i, policy, below, r.nodes_expanded, at_most)
