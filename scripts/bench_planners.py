@@ -219,7 +219,8 @@ def random_map_account(blocked, queries, rows) -> float | None:
     h, w = blocked.shape
     rr, cc = np.indices((h, w))
     mask = blocked.astype(np.uint8)
-    sweep, pyastar_t = [], rows.get("pyastar2d (C++)", ([],))[0]
+    sweep, reference = [], []
+    have_pyastar = "pyastar2d (C++)" in rows
 
     def octile(p):
         dr, dc = np.abs(rr - p[0]), np.abs(cc - p[1])
@@ -240,15 +241,18 @@ def random_map_account(blocked, queries, rows) -> float | None:
             blocked, s, g, planner="astar", heuristic="chebyshev", diagonal_cost=1.0, corner_cutting="allow"
         )
         queue_free_sweep(mask, s[0], s[1], g[0], g[1], 10)
+        # Timed here beside pyastar2d again, query by query, so the ratio is of one moment.
         sweep.append(median_time(functools.partial(queue_free_sweep, mask, *s, *g, must), 3))
+        if have_pyastar:
+            reference.append(median_time(pyastar(np.where(blocked, np.inf, 1.0).astype(np.float32), s, g), 3))
         print(
             f"  query {i}: C* / octile h = {best / to_goal[s]:.3f}; f < C*: {must:,}; octile A* expanded "
             f"{r.nodes_expanded:,}; MM would {mm:,}, bidirectional Dijkstra {bidijkstra:,}; "
             f"A* on pyastar2d's problem expands {easy.nodes_expanded:,}"
         )
-    if not pyastar_t:
+    if not have_pyastar:
         return None
-    ratio = sum(sweep) / sum(pyastar_t)
+    ratio = sum(sweep) / sum(reference)
     print(
         f"  as many cells through the A* kernel's per-cell work with a queue that costs nothing: "
         f"{sum(sweep) * 1e3:.1f} ms, {ratio:.2f} x pyastar2d's time"
