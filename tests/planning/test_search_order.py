@@ -61,9 +61,10 @@ def test_search_work_on_moving_ai_maps_is_pinned(movingai_dir, name, start, goal
 
 def test_octile_astar_expands_the_cells_every_admissible_search_must():
     """With the consistent octile heuristic, every cell with g* + h below the optimum C* must be
-    expanded by any unidirectional search that proves its path optimal with that heuristic (Dechter
-    and Pearl, 1985), and A* expands no cell above C*. The bracket, from scipy's distances, is what the benchmark's account of the random
-    map rests on: A*'s work there is the problem's, not the open list's."""
+    expanded by any unidirectional search that proves its path optimal with that heuristic
+    (Dechter and Pearl, 1985), and A* expands no cell above C*. The bracket, from scipy's
+    distances, is what the benchmark's account of the random map rests on: A*'s work there is the
+    problem's, not the open list's."""
     for i, blocked, start, goal, policy in uniform_problems(17, 300, 48, 0.4):
         r = plan(blocked, start, goal, planner="astar", heuristic="octile", corner_cutting=policy)
         d = distances(blocked, [start], policy)[0]

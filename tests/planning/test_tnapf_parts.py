@@ -184,3 +184,62 @@ def test_line_tracing_and_region_growth_helpers():
     ring[1, :] = 1
     ring[3, :] = 1
     assert _ring_free_runs(ring, 2, 2, 2, 2) == 2
+
+
+@pytest.mark.parametrize("eight", [False, True])
+def test_reachability_search_leaves_a_free_path_to_the_goal_as_its_witness(eight):
+    from scipy import ndimage
+
+    from tnapf_sim.planning._tnapf_regions import _reachable_greedy
+
+    moves = [(1, 0), (-1, 0), (0, 1), (0, -1)] + ([(1, 1), (1, -1), (-1, 1), (-1, -1)] if eight else [])
+    found = 0
+    for i in range(40):
+        rng = np.random.default_rng([29, i])
+        work = (rng.random((30, 40)) < 0.3).astype(np.uint8)
+        work[0, 0] = work[29, 39] = 0
+        n = work.size
+        mark, wit = np.zeros(n, np.int64), np.zeros(n, np.int64)
+        ok, visited = _reachable_greedy(
+            work, 0, 0, 29, 39, eight, np.empty(n, np.int64), np.empty(n, np.int64), wit, mark, 7
+        )
+        labels, _ = ndimage.label(work == 0, ndimage.generate_binary_structure(2, 2 if eight else 1))
+        assert ok == (labels[0, 0] == labels[29, 39]), i
+        assert visited == np.count_nonzero(mark == 7)
+        if not ok:
+            continue
+        found += 1
+        cells = {(int(v) // 40, int(v) % 40) for v in np.flatnonzero(wit == 7)}
+        assert all(work[c] == 0 for c in cells)
+        # the witness cells join the start to the goal by the search's own moves
+        seen, todo = {(0, 0)}, [(0, 0)]
+        while todo:
+            r, c = todo.pop()
+            for dr, dc in moves:
+                if (r + dr, c + dc) in cells and (r + dr, c + dc) not in seen:
+                    seen.add((r + dr, c + dc))
+                    todo.append((r + dr, c + dc))
+        assert (29, 39) in seen, i
+    assert found >= 10
+
+
+PROOFS_AND_SEARCHES = (443, 1623)  # witness proofs, reachability searches over the 150 maps
+
+
+def test_witness_proofs_never_cut_the_goal_off():
+    # A fill proven safe by the last search's path needs no search of its own; a wrong proof would
+    # fill the only way and lose a path that exists (scipy's labelling says whether one does).
+    from tests.planning.helpers import reachable
+
+    proofs = searches = 0
+    for i in range(150):
+        rng = np.random.default_rng([31, i])
+        blocked = rng.random((128, 128)) < rng.uniform(0.2, 0.4)
+        free = np.argwhere(~blocked)
+        start, goal = tuple(map(int, free[0])), tuple(map(int, free[-1]))
+        policy = ("forbid", "allow_one", "allow")[i % 3]
+        r = plan(blocked, start, goal, planner="tnapf", corner_cutting=policy)
+        assert r.success == reachable(blocked, start, goal, policy), i
+        proofs += r.details["witness_proofs"]
+        searches += r.details["reachability_searches"]
+    assert (proofs, searches) == PROOFS_AND_SEARCHES

@@ -19,6 +19,7 @@ COUNTERS = (
     "ring_searches",
     "reachability_searches",
     "reachability_cells",
+    "witness_proofs",
 )
 (
     _APF,
@@ -38,4 +39,5 @@ COUNTERS = (
     _RING_SEARCHES,
     _REACH_SEARCHES,
     _REACH_CELLS,
-) = range(17)
+    _WITNESS_PROOFS,
+) = range(18)

@@ -154,7 +154,10 @@ def tnapf_kernel(
     scratch_r = np.empty(n, np.int64)
     scratch_c = np.empty(n, np.int64)
     queue = np.empty(n, np.int64)
-    heap_key = np.empty(n, np.float64)
+    link = np.empty(n, np.int64)
+    par = np.empty(n, np.int64)
+    wit = np.zeros(n, np.int64)
+    witness = np.zeros(3, np.int64)
     mark = np.zeros(n, np.int64)
     stamp = 0
     searched = np.zeros(n, np.int64)
@@ -212,7 +215,7 @@ def tnapf_kernel(
                 stamp = _process_region(
                     original, work, processed, virtual, switching, on_path, line_r[i], line_c[i], cr, cc,
                     gr, gc, radius, margin, use_rectangles, policy, counters, scratch_r, scratch_c, queue,
-                    mark, stamp, heap_key,
+                    mark, stamp, link, par, wit, witness,
                 )  # fmt: skip
 
         if use_field and not switching[cr, cc] and not force_search:

@@ -22,6 +22,7 @@ from tnapf_sim.planning._tnapf_counters import (
     _REJ_COVER,
     _REJ_CUT,
     _RING_SEARCHES,
+    _WITNESS_PROOFS,
 )
 
 # How much wider than a rectangle the windows are in which its free ring cells must connect for
@@ -242,40 +243,39 @@ def _ring_connected_nearby(work, r0, r1, c0, c1, pad, eight, queue, mark, stamp)
 
 
 @njit(cache=True)
-def _reachable_greedy(work, sr, sc, gr, gc, eight, heap_n, heap_key, mark, stamp):
+def _reachable_greedy(work, sr, sc, gr, gc, eight, link, par, wit, mark, stamp):
     """Whether (gr, gc) is reachable from (sr, sc) on the working grid: a greedy best-first search
     (nearest to the goal first), which on open maps reaches the goal after a sliver of the cells
     a breadth-first search would visit. ``mark == stamp`` flags this call's visits. Returns
-    (reachable, cells visited)."""
+    (reachable, cells visited).
+
+    The distance to the goal is a whole number of cells (Chebyshev), so the open list is one
+    last-in-first-out bucket per distance, linked through ``link``: a binary heap here took
+    about 60 % of TNAPF's time on the 1024 x 1024 random map. Only the answer matters to the
+    caller, and it does not depend on the order of the visits.
+
+    When the goal is reached, the path found is left as the witness: ``wit == stamp`` on its
+    cells (see `_on_witness`)."""
     h, w = work.shape
     goal = gr * w + gc
+    start = sr * w + sc
+    if start == goal:
+        wit[start] = stamp
+        return True, 1
+    head = np.full(max(h, w), -1, np.int64)
+    lo = max(abs(sr - gr), abs(sc - gc))
+    head[lo] = start
+    link[start] = -1
+    mark[start] = stamp
     visited = 1
-    size = 1
-    heap_n[0] = sr * w + sc
-    heap_key[0] = 0.0
-    mark[heap_n[0]] = stamp
     step = 1 if eight else 2
-    while size > 0:
-        u = heap_n[0]
-        if u == goal:
-            return True, visited
-        size -= 1
-        xn = heap_n[size]
-        xk = heap_key[size]
-        i = 0
-        while True:
-            child = 2 * i + 1
-            if child >= size:
-                break
-            if child + 1 < size and heap_key[child + 1] < heap_key[child]:
-                child += 1
-            if heap_key[child] >= xk:
-                break
-            heap_n[i] = heap_n[child]
-            heap_key[i] = heap_key[child]
-            i = child
-        heap_n[i] = xn
-        heap_key[i] = xk
+    while True:
+        while head[lo] < 0:
+            lo += 1
+            if lo == head.shape[0]:
+                return False, visited
+        u = head[lo]
+        head[lo] = link[u]
         ur = u // w
         uc = u - ur * w
         for k in range(0, 8, step):
@@ -287,20 +287,28 @@ def _reachable_greedy(work, sr, sc, gr, gc, eight, heap_n, heap_key, mark, stamp
             if mark[v] == stamp:
                 continue
             mark[v] = stamp
+            par[v] = u
             visited += 1
-            key = float(max(abs(vr - gr), abs(vc - gc)))
-            i = size
-            size += 1
-            while i > 0:
-                p = (i - 1) >> 1
-                if heap_key[p] <= key:
-                    break
-                heap_n[i] = heap_n[p]
-                heap_key[i] = heap_key[p]
-                i = p
-            heap_n[i] = v
-            heap_key[i] = key
-    return False, visited
+            if v == goal:
+                while v != start:
+                    wit[v] = stamp
+                    v = par[v]
+                wit[start] = stamp
+                return True, visited
+            key = max(abs(vr - gr), abs(vc - gc))
+            link[v] = head[key]
+            head[key] = v
+            if key < lo:
+                lo = key
+
+
+@njit(cache=True)
+def _on_witness(wit, witness_id, cells_r, cells_c, count, w):
+    """Whether any of the cells lies on the witness path ``witness_id``."""
+    for i in range(count):
+        if wit[cells_r[i] * w + cells_c[i]] == witness_id:
+            return True
+    return False
 
 
 @njit(cache=True)
@@ -327,9 +335,17 @@ def _process_region(
     queue,
     mark,
     stamp,
-    heap_key,
+    link,
+    par,
+    wit,
+    witness,
 ):
-    """Algorithm I and eq. 7-8 for one local region, plus its switching area. Returns the stamp."""
+    """Algorithm I and eq. 7-8 for one local region, plus its switching area. Returns the stamp.
+
+    ``witness`` is (id, row, column) of the last path the reachability search found from that
+    cell to the goal, id 0 when none holds. While every fill since has missed its cells, a fill
+    that misses them too cannot cut the goal off from that cell: the same answer the search
+    would give, without it."""
     h, w = original.shape
     r0, r1, c0, c1 = _grow_region(original, processed, seed_r, seed_c, radius, scratch_r, scratch_c)
     counters[_REG] += 1
@@ -355,9 +371,18 @@ def _process_region(
                         filled += 1
             safe = True
             if filled > 0 and _ring_free_runs(work, r0, r1, c0, c1) > 1:
-                # Cheap sufficient tests in growing windows first, then the exact one.
-                safe = False
+                # Cheap sufficient tests first (the witness, then growing windows), then the exact one.
+                safe = (
+                    witness[0] > 0
+                    and witness[1] == cr
+                    and witness[2] == cc
+                    and not _on_witness(wit, witness[0], scratch_r, scratch_c, filled, w)
+                )
+                if safe:
+                    counters[_WITNESS_PROOFS] += 1
                 for pad in _RING_PADS:
+                    if safe:
+                        break
                     stamp += 1
                     counters[_RING_SEARCHES] += 1
                     if _ring_connected_nearby(work, r0, r1, c0, c1, pad, policy == 2, queue, mark, stamp):
@@ -366,13 +391,19 @@ def _process_region(
                 if not safe:
                     stamp += 1
                     safe, visited = _reachable_greedy(
-                        work, cr, cc, gr, gc, policy == 2, queue, heap_key, mark, stamp
+                        work, cr, cc, gr, gc, policy == 2, link, par, wit, mark, stamp
                     )
                     counters[_REACH_SEARCHES] += 1
                     counters[_REACH_CELLS] += visited
+                    if safe:
+                        witness[0] = stamp
+                        witness[1] = cr
+                        witness[2] = cc
             if safe:
                 for i in range(filled):
                     virtual[scratch_r[i], scratch_c[i]] = 1
+                if witness[0] > 0 and _on_witness(wit, witness[0], scratch_r, scratch_c, filled, w):
+                    witness[0] = 0  # the fill blocks the witness path: it proves nothing any more
                 counters[_FILLED] += 1
             else:
                 for i in range(filled):
