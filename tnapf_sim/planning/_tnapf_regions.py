@@ -31,7 +31,8 @@ from tnapf_sim.planning._tnapf_counters import (
 # with whole regions a window as wide as the region's own would be a map-wide search for every
 # rectangle. (5, 20) against the earlier (5, 40): 1.4x faster on the 1024 x 1024 random map of
 # scripts/bench_planners.py (more reachability searches, 479 against 445, but far smaller ring
-# searches), 2 % faster on the Boston and den312d scenarios, the same paths.
+# searches), 2 % faster on the Boston and den312d scenarios, the same paths (measured before the
+# witness path, which now spares most of both searches).
 _RING_PADS = (5, 20)
 
 
