@@ -79,3 +79,25 @@ def test_octile_astar_expands_the_cells_every_admissible_search_must():
         at_most = int(np.count_nonzero(f <= best + 1e-9))
         # The goal itself (f = C*) is the last cell taken from the open list.
         assert below + 1 <= r.nodes_expanded <= at_most, (i, policy, below, r.nodes_expanded, at_most)
+
+
+def test_band_lists_reuse_dead_entries_without_changing_the_search():
+    # 150 x 150 maps are banded (more than _BANDED_CELLS cells). With its default pool the octile
+    # search allocates 540-570 list entries on these maps (measured); with 400 it must drop dead
+    # entries from the lists to go on, and the work is still the same, cell for cell. With 4
+    # entries its open cells cannot fit, and the kernel says so instead of writing past its pool.
+    from tnapf_sim.planning._astar_kernel import _BANDED_CELLS, astar_kernel
+
+    assert 152 * 152 > _BANDED_CELLS
+    for i in range(3):
+        rng = np.random.default_rng([41, i])
+        blocked = (rng.random((150, 150)) < 0.25).astype(np.uint8)
+        blocked[0, 0] = blocked[-1, -1] = 0
+        for heur in (1, 2):
+            args = (blocked, 0, 0, 149, 149, heur, 0, 10**9, np.sqrt(2.0))
+            full, reused = astar_kernel(*args, 0), astar_kernel(*args, 400)
+            assert full[0] == reused[0] and full[4] == reused[4] and full[2] == reused[2]
+            assert np.array_equal(full[1], reused[1]) and np.array_equal(full[3], reused[3])
+            if heur == 2:
+                with pytest.raises(ValueError, match="pool exhausted"):
+                    astar_kernel(*args, 4)

@@ -93,6 +93,7 @@ def _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expa
         CORNER_CUTTING[corner_cutting],
         _NO_LIMIT if max_expansions is None else max_expansions,
         diagonal_cost,
+        0,
     )
     elapsed = time.perf_counter() - t0
     # The goal (or the cell at the bound) is taken from the open list but its neighbours are never
