@@ -32,7 +32,7 @@ from tnapf_sim.planning._tnapf_counters import (
     _TN_SEARCHES,
     COUNTERS,
 )
-from tnapf_sim.planning._tnapf_regions import _line_seeds, _process_region
+from tnapf_sim.planning._tnapf_regions import _carry_witness, _line_seeds, _process_region
 from tnapf_sim.planning._tnapf_search import _chain_search, _three_neighbor_search
 
 
@@ -203,6 +203,7 @@ def tnapf_kernel(
             status = BOUND_HIT
             break
 
+        _carry_witness(work, wit, witness, cr, cc, policy == 2)
         m = _line_seeds(work, original, cr, cc, gr, gc, supercover, line_r, line_c)
         if pending:
             # an obstacle the last attraction step ran into, which the line missed

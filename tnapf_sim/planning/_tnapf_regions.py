@@ -304,6 +304,37 @@ def _reachable_greedy(work, sr, sc, gr, gc, eight, link, par, wit, mark, stamp):
 
 
 @njit(cache=True)
+def _carry_witness(work, wit, witness, cr, cc, eight):
+    """Keeps the witness (see `_process_region`) proving from the robot's new cell (cr, cc).
+
+    The witness cells are a connected set of free cells that holds the robot's cell and the goal.
+    A step to a neighbour keeps it so once the new cell is added, and, for a diagonal step where
+    the search moves by edges only, a free cell beside it; a cell already in the set needs
+    nothing. Any other move ends the witness (id 0)."""
+    wid = witness[0]
+    if wid == 0 or (witness[1] == cr and witness[2] == cc):
+        return
+    w = work.shape[1]
+    pr = witness[1]
+    pc = witness[2]
+    if wit[cr * w + cc] != wid:
+        if max(abs(cr - pr), abs(cc - pc)) != 1:
+            witness[0] = 0
+            return
+        if cr != pr and cc != pc and not eight:
+            if work[pr, cc] == 0:
+                wit[pr * w + cc] = wid
+            elif work[cr, pc] == 0:
+                wit[cr * w + pc] = wid
+            else:
+                witness[0] = 0
+                return
+        wit[cr * w + cc] = wid
+    witness[1] = cr
+    witness[2] = cc
+
+
+@njit(cache=True)
 def _on_witness(wit, witness_id, cells_r, cells_c, count, w):
     """Whether any of the cells lies on the witness path ``witness_id``."""
     for i in range(count):
@@ -343,10 +374,11 @@ def _process_region(
 ):
     """Algorithm I and eq. 7-8 for one local region, plus its switching area. Returns the stamp.
 
-    ``witness`` is (id, row, column) of the last path the reachability search found from that
-    cell to the goal, id 0 when none holds. While every fill since has missed its cells, a fill
-    that misses them too cannot cut the goal off from that cell: the same answer the search
-    would give, without it."""
+    ``witness`` is (id, row, column): the cells marked ``wit == id`` are the last path the
+    reachability search found to the goal, from the cell (row, column), and what
+    `_carry_witness` added as the robot moved on (id 0 when none holds). While every fill since has
+    missed them, they join the robot's cell to the goal, so a fill that misses them too cannot cut
+    the goal off: the same answer the search would give, without it."""
     h, w = original.shape
     r0, r1, c0, c1 = _grow_region(original, processed, seed_r, seed_c, radius, scratch_r, scratch_c)
     counters[_REG] += 1
