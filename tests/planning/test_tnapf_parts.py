@@ -223,7 +223,7 @@ def test_reachability_search_leaves_a_free_path_to_the_goal_as_its_witness(eight
     assert found >= 10
 
 
-PROOFS_AND_SEARCHES = (478, 1610)  # witness proofs, reachability searches over the 150 maps
+PROOFS_AND_SEARCHES = (1198, 1418)  # witness proofs, reachability searches over the 150 maps
 
 
 def test_witness_proofs_never_cut_the_goal_off():
@@ -248,24 +248,26 @@ def test_witness_proofs_never_cut_the_goal_off():
 def test_witness_follows_the_robot_only_while_its_cells_stay_joined():
     from tnapf_sim.planning._tnapf_regions import _carry_witness
 
+    def walk(cells, work, eight, wit=None):
+        """Carries a witness found at the walk's first cell along the rest of it."""
+        path = np.array(cells, np.int64)
+        if wit is None:
+            wit = np.zeros(work.size, np.int64)
+            wit[cells[0][0] * work.shape[1] + cells[0][1]] = 9
+        witness = np.array([9, *cells[0], 1])
+        _carry_witness(work, wit, witness, path, len(cells), eight)
+        return witness.tolist(), {divmod(int(v), work.shape[1]) for v in np.flatnonzero(wit == 9)}
+
     work = np.zeros((5, 5), np.uint8)
-    wit = np.zeros(25, np.int64)
-    wit[2 * 5 + 2] = 9
-    witness = np.array([9, 2, 2])
     # a diagonal step where the search moves by edges: a free cell beside it joins the two
-    _carry_witness(work, wit, witness, 3, 3, False)
-    assert witness.tolist() == [9, 3, 3] and wit[3 * 5 + 3] == 9 and wit[2 * 5 + 3] == 9
-    # the same step with both cells beside it blocked cannot be joined
-    work[3, 4] = work[4, 3] = 1
-    _carry_witness(work, wit, witness, 4, 4, False)
-    assert witness[0] == 0
-    # with corner cutting the step itself joins them; a jump away from the set ends the witness
-    witness[:] = (9, 3, 3)
-    _carry_witness(work, wit, witness, 4, 4, True)
-    assert witness.tolist() == [9, 4, 4] and wit[4 * 5 + 4] == 9
-    _carry_witness(work, wit, witness, 0, 0, True)
-    assert witness[0] == 0
-    # a jump back onto a cell of the set keeps it
-    witness[:] = (9, 4, 4)
-    _carry_witness(work, wit, witness, 2, 2, False)
-    assert witness.tolist() == [9, 2, 2]
+    assert walk([(2, 2), (3, 3)], work, False) == ([9, 3, 3, 2], {(2, 2), (2, 3), (3, 3)})
+    # with corner cutting the step itself joins them
+    assert walk([(2, 2), (3, 3), (3, 4)], work, True) == ([9, 3, 4, 3], {(2, 2), (3, 3), (3, 4)})
+    # both cells beside a diagonal step blocked, or a step that skips cells: no witness
+    work[2, 3] = work[3, 2] = 1
+    assert walk([(2, 2), (3, 3)], work, False)[0][0] == 0
+    assert walk([(2, 2), (2, 4)], work, True)[0][0] == 0
+    # a step onto a cell already in the set keeps it, whatever the step
+    wit = np.zeros(work.size, np.int64)
+    wit[[2 * 5 + 2, 4 * 5 + 4]] = 9
+    assert walk([(2, 2), (4, 4)], work, False, wit)[0] == [9, 4, 4, 2]

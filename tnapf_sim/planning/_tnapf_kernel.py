@@ -157,7 +157,7 @@ def tnapf_kernel(
     link = np.empty(n, np.int64)
     par = np.empty(n, np.int64)
     wit = np.zeros(n, np.int64)
-    witness = np.zeros(3, np.int64)
+    witness = np.zeros(4, np.int64)
     mark = np.zeros(n, np.int64)
     stamp = 0
     searched = np.zeros(n, np.int64)
@@ -203,7 +203,7 @@ def tnapf_kernel(
             status = BOUND_HIT
             break
 
-        _carry_witness(work, wit, witness, cr, cc, policy == 2)
+        _carry_witness(work, wit, witness, buf, length, policy == 2)
         m = _line_seeds(work, original, cr, cc, gr, gc, supercover, line_r, line_c)
         if pending:
             # an obstacle the last attraction step ran into, which the line missed
@@ -218,6 +218,8 @@ def tnapf_kernel(
                     gr, gc, radius, margin, use_rectangles, policy, counters, scratch_r, scratch_c, queue,
                     mark, stamp, link, par, wit, witness,
                 )  # fmt: skip
+        if witness[0] > 0 and witness[3] == 0:
+            witness[3] = length  # a witness found from this cell, the walk's last
 
         if use_field and not switching[cr, cc] and not force_search:
             # eq. 14: F_att = m1 * d * grad(d) = m1 * (X_goal - X); one cell along its direction.

@@ -202,7 +202,8 @@ def _ring_connected_nearby(work, r0, r1, c0, c1, pad, eight, queue, mark, stamp)
     """Whether all free ring cells around the rectangle connect within a window ``pad`` cells wider.
 
     Sufficient for a safe fill (any path through the rectangle can then go round it) and cheap,
-    so the map-wide search is needed only when this fails.
+    so the map-wide search is needed only when this fails. Returns how many cells the flood from
+    one ring cell reached when they all connect (their flat indices are ``queue[:n]``), else -1.
     """
     h, w = work.shape
     wr0 = max(r0 - pad, 0)
@@ -239,8 +240,8 @@ def _ring_connected_nearby(work, r0, r1, c0, c1, pad, eight, queue, mark, stamp)
         for c in range(c0 - 1, c1 + 2):
             on_ring = r == r0 - 1 or r == r1 + 1 or c == c0 - 1 or c == c1 + 1
             if on_ring and _ring_cell_free(work, r, c) and mark[r * w + c] != stamp:
-                return False
-    return True
+                return -1
+    return tail
 
 
 @njit(cache=True)
@@ -304,34 +305,40 @@ def _reachable_greedy(work, sr, sc, gr, gc, eight, link, par, wit, mark, stamp):
 
 
 @njit(cache=True)
-def _carry_witness(work, wit, witness, cr, cc, eight):
-    """Keeps the witness (see `_process_region`) proving from the robot's new cell (cr, cc).
+def _carry_witness(work, wit, witness, path, length, eight):
+    """Keeps the witness (see `_process_region`) proving from the robot's cell as it walks on.
 
     The witness cells are a connected set of free cells that holds the robot's cell and the goal.
-    A step to a neighbour keeps it so once the new cell is added, and, for a diagonal step where
-    the search moves by edges only, a free cell beside it; a cell already in the set needs
-    nothing. Any other move ends the witness (id 0)."""
+    Each step walked since (``path[witness[3]:length]``; the walk only grows) keeps it so once the
+    new cell is added, and, for a diagonal step where the search moves by edges only, a free cell
+    beside it. A step that cannot be joined ends the witness (id 0)."""
     wid = witness[0]
-    if wid == 0 or (witness[1] == cr and witness[2] == cc):
+    if wid == 0 or witness[3] == length:
         return
     w = work.shape[1]
-    pr = witness[1]
-    pc = witness[2]
-    if wit[cr * w + cc] != wid:
-        if max(abs(cr - pr), abs(cc - pc)) != 1:
-            witness[0] = 0
-            return
-        if cr != pr and cc != pc and not eight:
-            if work[pr, cc] == 0:
-                wit[pr * w + cc] = wid
-            elif work[cr, pc] == 0:
-                wit[cr * w + pc] = wid
-            else:
+    pr = path[witness[3] - 1, 0]
+    pc = path[witness[3] - 1, 1]
+    for i in range(witness[3], length):
+        r = path[i, 0]
+        c = path[i, 1]
+        if wit[r * w + c] != wid:
+            if max(abs(r - pr), abs(c - pc)) != 1:
                 witness[0] = 0
                 return
-        wit[cr * w + cc] = wid
-    witness[1] = cr
-    witness[2] = cc
+            if r != pr and c != pc and not eight:
+                if work[pr, c] == 0:
+                    wit[pr * w + c] = wid
+                elif work[r, pc] == 0:
+                    wit[r * w + pc] = wid
+                else:
+                    witness[0] = 0
+                    return
+            wit[r * w + c] = wid
+        pr = r
+        pc = c
+    witness[1] = pr
+    witness[2] = pc
+    witness[3] = length
 
 
 @njit(cache=True)
@@ -374,9 +381,9 @@ def _process_region(
 ):
     """Algorithm I and eq. 7-8 for one local region, plus its switching area. Returns the stamp.
 
-    ``witness`` is (id, row, column): the cells marked ``wit == id`` are the last path the
-    reachability search found to the goal, from the cell (row, column), and what
-    `_carry_witness` added as the robot moved on (id 0 when none holds). While every fill since has
+    ``witness`` is (id, row, column, walk length): the cells marked ``wit == id`` are the last path
+    the reachability search found to the goal and what `_carry_witness` added as the robot walked
+    on to (row, column), the walk's last cell (id 0 when none holds). While every fill since has
     missed them, they join the robot's cell to the goal, so a fill that misses them too cannot cut
     the goal off: the same answer the search would give, without it."""
     h, w = original.shape
@@ -403,6 +410,7 @@ def _process_region(
                         scratch_c[filled] = c
                         filled += 1
             safe = True
+            flooded = -1
             if filled > 0 and _ring_free_runs(work, r0, r1, c0, c1) > 1:
                 # Cheap sufficient tests first (the witness, then growing windows), then the exact one.
                 safe = (
@@ -413,12 +421,16 @@ def _process_region(
                 )
                 if safe:
                     counters[_WITNESS_PROOFS] += 1
+                flooded = -1
                 for pad in _RING_PADS:
                     if safe:
                         break
                     stamp += 1
                     counters[_RING_SEARCHES] += 1
-                    if _ring_connected_nearby(work, r0, r1, c0, c1, pad, policy == 2, queue, mark, stamp):
+                    flooded = _ring_connected_nearby(
+                        work, r0, r1, c0, c1, pad, policy == 2, queue, mark, stamp
+                    )
+                    if flooded >= 0:
                         safe = True
                         break
                 if not safe:
@@ -432,11 +444,18 @@ def _process_region(
                         witness[0] = stamp
                         witness[1] = cr
                         witness[2] = cc
+                        witness[3] = 0  # the walk's length here, which the caller fills in
             if safe:
                 for i in range(filled):
                     virtual[scratch_r[i], scratch_c[i]] = 1
                 if witness[0] > 0 and _on_witness(wit, witness[0], scratch_r, scratch_c, filled, w):
-                    witness[0] = 0  # the fill blocks the witness path: it proves nothing any more
+                    if flooded > 0:
+                        # The ring's flood joins every free cell round the rectangle, so every
+                        # piece of the witness the fill cut off: with the flood it holds again.
+                        for i in range(flooded):
+                            wit[queue[i]] = witness[0]
+                    else:
+                        witness[0] = 0  # the fill blocks the witness: it proves nothing any more
                 counters[_FILLED] += 1
             else:
                 for i in range(filled):
