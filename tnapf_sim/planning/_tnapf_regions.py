@@ -313,8 +313,8 @@ def _carry_witness(work, wit, witness, path, length, eight):
     new cell is added, and, for a diagonal step where the search moves by edges only, a free cell
     beside it. A step that cannot be joined ends the witness (id 0)."""
     wid = witness[0]
-    if wid == 0 or witness[3] == length:
-        return
+    if wid == 0 or witness[3] == 0 or witness[3] == length:
+        return  # none, one not yet placed on the walk (see tnapf_kernel), or nothing walked since
     w = work.shape[1]
     pr = path[witness[3] - 1, 0]
     pc = path[witness[3] - 1, 1]
@@ -421,7 +421,6 @@ def _process_region(
                 )
                 if safe:
                     counters[_WITNESS_PROOFS] += 1
-                flooded = -1
                 for pad in _RING_PADS:
                     if safe:
                         break
