@@ -17,7 +17,15 @@ import math
 import numpy as np
 from numba import njit
 
-from tnapf_sim.planning._kernels_common import BOUND_HIT, DC, DR, FOUND, NO_PATH, diagonal_allowed
+from tnapf_sim.planning._kernels_common import (
+    BOUND_HIT,
+    DC,
+    DR,
+    FOUND,
+    NO_PATH,
+    diagonal_allowed,
+    parent_chain,
+)
 
 
 @njit(cache=True)
@@ -111,25 +119,6 @@ def _pop(heap_f, heap_n, size):
         heap_n[m], heap_n[i] = heap_n[i], heap_n[m]
         i = m
     return top, size
-
-
-@njit(cache=True)
-def parent_chain(parent, start, goal, w, frame=0):
-    """The cells ``(N, 2)`` from ``start`` to ``goal`` following ``parent`` links back from the goal
-    (flat indices on a grid ``w`` wide, with ``frame`` cells of border round the map)."""
-    count = 1
-    v = goal
-    while v != start:
-        v = parent[v]
-        count += 1
-    path = np.empty((count, 2), np.int64)
-    v = goal
-    for i in range(count - 1, -1, -1):
-        path[i, 0] = v // w - frame
-        path[i, 1] = v % w - frame
-        if i > 0:
-            v = parent[v]
-    return path
 
 
 @njit(cache=True)

@@ -13,6 +13,7 @@ from tnapf_sim.planning._kernels_common import (
     NO_PATH,
     heap_before,
     heuristic,
+    parent_chain,
 )
 
 # Cell states on the framed grid. g, parent and slot are read only for open cells, so the arrays
@@ -344,16 +345,4 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
     cell_evals = evals.reshape(h + 2, fw)[1:-1, 1:-1].copy()
     if status != FOUND:
         return status, np.empty((0, 2), np.int64), np.inf, cell_evals, expanded
-    count = 1
-    v = goal
-    while v != start:
-        v = parent[v]
-        count += 1
-    path = np.empty((count, 2), np.int64)
-    v = goal
-    for i in range(count - 1, -1, -1):
-        r = v // fw
-        path[i, 0] = r - 1
-        path[i, 1] = v - r * fw - 1
-        v = parent[v]
-    return status, path, g[goal], cell_evals, expanded
+    return status, parent_chain(parent, start, goal, fw, 1), g[goal], cell_evals, expanded

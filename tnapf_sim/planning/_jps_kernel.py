@@ -15,8 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
-from tnapf_sim.planning._anyangle_kernel import parent_chain
-from tnapf_sim.planning._kernels_common import BOUND_HIT, DC, DR, FOUND, NO_PATH, heap_before
+from tnapf_sim.planning._kernels_common import BOUND_HIT, DC, DR, FOUND, NO_PATH, heap_before, parent_chain
 
 # Cells on the framed flat grid (see _framed): a frame of blocked cells round the map, so that no
 # neighbour needs a bounds test, and one index per cell, so that a step is one add. Every jump loop

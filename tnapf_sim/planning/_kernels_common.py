@@ -91,3 +91,22 @@ def cell_path_shape(path, sr, sc, gr, gc):
         if (sy == 0 and dy != 0) or dy * sy < 0 or (sx == 0 and dx != 0) or dx * sx < 0:
             monotone = False
     return straight, diagonal, monotone
+
+
+@njit(cache=True)
+def parent_chain(parent, start, goal, w, frame=0):
+    """The cells ``(N, 2)`` from ``start`` to ``goal`` following ``parent`` links back from the goal
+    (flat indices on a grid ``w`` wide, with ``frame`` cells of border round the map)."""
+    count = 1
+    v = goal
+    while v != start:
+        v = parent[v]
+        count += 1
+    path = np.empty((count, 2), np.int64)
+    v = goal
+    for i in range(count - 1, -1, -1):
+        path[i, 0] = v // w - frame
+        path[i, 1] = v % w - frame
+        if i > 0:
+            v = parent[v]
+    return path
