@@ -221,6 +221,7 @@ def random_map_account(blocked, queries, rows) -> float | None:
     mask = blocked.astype(np.uint8)
     sweep, reference = [], []
     have_pyastar = "pyastar2d (C++)" in rows
+    weights = np.where(blocked, np.inf, 1.0).astype(np.float32)
 
     def octile(p):
         dr, dc = np.abs(rr - p[0]), np.abs(cc - p[1])
@@ -244,7 +245,7 @@ def random_map_account(blocked, queries, rows) -> float | None:
         # Timed here beside pyastar2d again, query by query, so the ratio is of one moment.
         sweep.append(median_time(functools.partial(queue_free_sweep, mask, *s, *g, must), 3))
         if have_pyastar:
-            reference.append(median_time(pyastar(np.where(blocked, np.inf, 1.0).astype(np.float32), s, g), 3))
+            reference.append(median_time(pyastar(weights, s, g), 3))
         print(
             f"  query {i}: C* / octile h = {best / to_goal[s]:.3f}; f < C*: {must:,}; octile A* expanded "
             f"{r.nodes_expanded:,}; MM would {mm:,}, bidirectional Dijkstra {bidijkstra:,}; "
