@@ -56,34 +56,69 @@ def add_out(ap: argparse.ArgumentParser, default: str) -> None:
     )
 
 
-def check_out(out: Path, produces: Iterable[str], overwrite: bool) -> None:
-    """Refuse, before any work, an output folder that cannot be written or holds earlier results.
-
-    Nothing is created here: a run that fails later leaves no empty folder behind.
-
-    Raises:
-        TnapfError: one line naming the folder and, where it applies, ``--overwrite``.
-    """
-    if out.exists() and not out.is_dir():
-        raise TnapfError(f"--out {out}: exists and is not a folder")
-    if out.is_dir() and not overwrite:
-        earlier = sorted(name for name in produces if (out / name).exists())
-        if earlier:
-            raise TnapfError(
-                f"--out {out} already holds an earlier run's {', '.join(earlier)}; pass --overwrite to "
-                "replace them, or choose another --out"
-            )
-    ancestor = out
+def _check_writable(path: Path, flag: str) -> None:
+    """``path``'s nearest existing ancestor is a folder this process can create files in."""
+    ancestor = path
     while not ancestor.exists():
         ancestor = ancestor.parent
     if not ancestor.is_dir():
-        raise TnapfError(f"--out {out}: {ancestor} is not a folder")
+        raise TnapfError(f"{flag} {path}: {ancestor} is not a folder")
     try:
         # A real write, not os.access: root passes access checks on read-only file systems.
         probe = tempfile.mkdtemp(prefix=".tnapf-sim-probe-", dir=ancestor)
     except OSError as exc:
-        raise TnapfError(f"--out {out}: cannot write in {ancestor}: {exc.strerror or exc}") from None
+        raise TnapfError(f"{flag} {path}: cannot write in {ancestor}: {exc.strerror or exc}") from None
     shutil.rmtree(probe, ignore_errors=True)
+
+
+def check_out(out: Path, produces: Iterable[str], overwrite: bool, flag: str = "--out") -> None:
+    """Refuse, before any work, an output folder that cannot be written or holds earlier results.
+
+    ``produces`` names what the command writes into the folder: a name ending in ``/`` is a
+    folder, any other a file. With ``overwrite``, an earlier output of the other kind (a folder
+    where a file goes) is still refused, since the write would fail only after the work. Nothing
+    is created here: a run that fails later leaves no empty folder behind.
+
+    Raises:
+        TnapfError: one line naming the flag, the folder and, where it applies, ``--overwrite``.
+    """
+    if out.exists() and not out.is_dir():
+        raise TnapfError(f"{flag} {out}: exists and is not a folder")
+    if out.is_dir():
+        names = [(name.rstrip("/"), name.endswith("/")) for name in produces]
+        for name, folder in names:
+            target = out / name
+            if target.exists() and target.is_dir() != folder:
+                what = "a folder" if target.is_dir() else "a file"
+                raise TnapfError(f"{flag} {out}: {target} is {what}, where this command writes "
+                                 f"{'a folder' if folder else 'a file'}; remove it or choose another {flag}")
+        earlier = sorted(name for name, _ in names if (out / name).exists())
+        if earlier and not overwrite:
+            raise TnapfError(
+                f"{flag} {out} already holds an earlier run's {', '.join(earlier)}; pass --overwrite to "
+                f"replace them, or choose another {flag}"
+            )
+    _check_writable(out, flag)
+
+
+def check_out_file(path: Path, flag: str, overwrite: bool, suffixes: Iterable[str] = ()) -> None:
+    """Refuse, before any work, an output file that cannot be written where it is named.
+
+    A folder of that name, a missing or wrong suffix (when ``suffixes`` are given), an existing
+    file without ``overwrite``, and a folder that cannot be written are each one line naming
+    ``flag``. Nothing is created here.
+
+    Raises:
+        TnapfError: as above.
+    """
+    suffixes = tuple(suffixes)
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise TnapfError(f"{flag} {path}: expected a file name ending in {' or '.join(suffixes)}")
+    if path.is_dir():
+        raise TnapfError(f"{flag} {path}: is a folder; give a file name inside it")
+    if path.exists() and not overwrite:
+        raise TnapfError(f"{flag} {path} exists; pass --overwrite to replace it, or choose another name")
+    _check_writable(path.parent, flag)
 
 
 def interactive() -> bool:
