@@ -38,3 +38,48 @@ def test_smooth_dispatches_and_rejects_unknown_methods():
     assert smooth(path, blocked, "shortcut").tolist() == [[0, 0], [0, 2]]
     with pytest.raises(ValueError, match="unknown smoothing 'spline'"):
         smooth(path, blocked, "spline")
+
+
+def _touches(cell, a, b) -> bool:
+    """Whether the closed segment a-b meets the closed square of ``cell`` (Liang-Barsky clipping):
+    an oracle independent of the walk under test."""
+    t0, t1 = 0.0, 1.0
+    for p, d, centre in ((a[0], b[0] - a[0], cell[0]), (a[1], b[1] - a[1], cell[1])):
+        lo, hi = centre - 0.5, centre + 0.5
+        if d == 0:
+            if not lo <= p <= hi:
+                return False
+            continue
+        ta, tb = sorted(((lo - p) / d, (hi - p) / d))
+        t0, t1 = max(t0, ta), min(t1, tb)
+        if t0 > t1:
+            return False
+    return True
+
+
+def test_line_of_sight_between_continuous_points_matches_exact_clipping():
+    # global_planner's path is a polyline of fractional (row, col) points; the pipeline smooths
+    # it as it is (run --smoothing shortcut had crashed on it)
+    rng = np.random.default_rng(7)
+    for _ in range(400):
+        blocked = rng.random((9, 9)) < 0.15
+        a, b = rng.uniform(0, 8, 2), rng.uniform(0, 8, 2)
+        if rng.random() < 0.3:  # endpoints on cell centres, edges and corners too
+            a, b = np.round(a * 2) / 2, np.round(b * 2) / 2
+        expected = not any(
+            blocked[r, c] for r in range(9) for c in range(9) if _touches((r, c), a, b)
+        )
+        assert line_is_free(blocked, a, b) == expected, (a, b)
+
+
+def test_shortcut_of_a_polyline_keeps_float_points_and_stays_in_free_cells():
+    blocked = np.zeros((8, 8), bool)
+    blocked[3:6, 4] = True
+    line = np.array([(0.0, 0.0), (0.7, 1.3), (1.4, 2.6), (1.5, 4.0), (2.2, 5.1), (4.0, 5.6), (7.0, 7.0)])
+    cut = shortcut(line, blocked)
+    assert cut.dtype == float and cut[0].tolist() == [0.0, 0.0] and cut[-1].tolist() == [7.0, 7.0]
+    assert 2 < len(cut) < len(line)
+    for p, q in zip(line[:-1], line[1:], strict=True):  # the polyline itself is free
+        assert line_is_free(blocked, p, q)
+    for p, q in zip(cut[:-1], cut[1:], strict=True):
+        assert line_is_free(blocked, p, q)
