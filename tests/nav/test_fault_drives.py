@@ -122,3 +122,19 @@ def test_scans_too_late_to_drive_on_end_the_drive_sensor_stale_without_touching_
     assert d.status.value == "sensor_stale" and d.collisions == 0
     # it stood from the first stale moment (0.6 s, a few cm on) and gave up 5 s later
     assert d.driven_length_cm < 10.0 and d.end_time_s == pytest.approx(0.6 + 5.0, abs=0.1)
+
+
+def test_the_recovery_limit_holds_when_the_command_check_backs_the_robot_up():
+    # Inflated by less than the robot's radius, the warehouse's paths pass where the base does
+    # not fit, so the command check refuses to go on and backs up, again and again. Those
+    # back-ups are recoveries too: the drive ends blocked after max_recoveries of them, not at
+    # the time limit after dozens (47, before they were counted against the limit).
+    world = load_world(resolve_world("warehouse"))
+    config = NavConfig(planning_repeats=1, inflation_radius=0.05)
+    run = run_navigation(
+        world, ("tnapf",), seed=0, grid=rasterize(world, 0.05), map_source="truth", config=config
+    )
+    d = run.metrics.planners["tnapf"].drive
+    assert d.status.value == "blocked" and d.collisions == 0, d.reason
+    assert d.recoveries == sum(d.recovery_counts.values()) == config.max_recoveries
+    assert d.end_time_s < config.max_drive_time / 2

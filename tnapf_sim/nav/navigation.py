@@ -442,7 +442,7 @@ class _Driver:
         """Pure pursuit, slowed and, when something is in the way, stopped by the monitor."""
         command = self._checked_command(estimate, velocity)
         if command is None:  # even the shortest lookahead drives into the map: back up, replan
-            return self._begin("back_up", estimate)
+            return self._back_up(estimate)
         command = slow_down(self.last_scan, command, self.monitor)
         if self.localizer.rejected_in_a_row and abs(command.v) > self.monitor.slowdown_speed:
             # the last scan did not match the map where the robot thinks it is: in doubt, slow
@@ -451,12 +451,17 @@ class _Driver:
             command = Twist2D(command.v * scale, command.omega * scale)
         if not must_stop(self.last_scan, command, self.monitor):
             return command
-        if self.recoveries >= self.config.max_recoveries:
-            self.status = DriveStatus.BLOCKED
-            return None
         # what stopped the robot goes into the obstacle layer whether the map explains it or
         # not (a mapped wall closer than planned), so the replan does not lead back into it
         self.layer.force_marks(self.last_scan, estimate, self.config.monitor_mark_reach)
+        return self._back_up(estimate)
+
+    def _back_up(self, estimate) -> Twist2D | None:
+        """The robot may not go on (no safe command): back up and replan, or end ``blocked``
+        once the recoveries are spent, since a back-up is a recovery like any other."""
+        if self.recoveries >= self.config.max_recoveries:
+            self.status = DriveStatus.BLOCKED
+            return None
         return self._begin("back_up", estimate)
 
     def _checked_command(self, estimate, velocity) -> Twist2D | None:
