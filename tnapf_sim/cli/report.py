@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from tnapf_sim.atomic import write_files
-from tnapf_sim.cli.common import check_out, guarded, parser
+from tnapf_sim.cli.common import check_out_file, guarded, parser
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.experiments.table3 import format_run
 
@@ -20,20 +20,60 @@ the report renders where it is written; it is written whole or not at all.
 Exit status: 0 on success, 2 for bad input, 130 when interrupted."""
 
 
-def _load(path: Path) -> dict:
+def _load(path: Path, keys: tuple[str, ...], made_by: str) -> dict:
+    """A JSON object with ``keys`` at its top, or one line saying what is wrong with the file."""
     try:
-        return json.loads(path.read_text())
+        data = json.loads(path.read_text())
     except FileNotFoundError:
         raise TnapfError(f"{path}: not found (run the experiment with --out first)") from None
+    except IsADirectoryError:
+        raise TnapfError(f"{path}: is a folder, not {made_by}'s JSON file") from None
+    except UnicodeDecodeError:
+        raise TnapfError(f"{path}: not a text file") from None
     except json.JSONDecodeError as exc:
         raise TnapfError(f"{path}: not valid JSON: {exc.msg} at line {exc.lineno}") from None
+    missing = [k for k in keys if k not in data] if isinstance(data, dict) else list(keys)
+    if missing:
+        raise TnapfError(f"{path}: not written by {made_by} (no {missing[0]!r} key)")
+    return data
+
+
+#: What a report needs of a run's metrics.json and of table1.json.
+RUN_KEYS = ("world", "seed", "planners")
+TABLE1_KEYS = ("ratios",)
+
+
+def _table1_lines(t1: dict) -> list[str]:
+    """Table 1's rows, ours beside the paper's."""
+    lines: list[str] = []
+    lines += ["## Table 1 (20 x 20 grids)", ""]
+    lines.append(
+        "| ratio | maps | TNAPF vs A*: time % | length % | nodes % (paper count) | nodes % (cells) "
+        "| paper: time % | length % | nodes % |"
+    )
+    lines.append("|---|---|---|---|---|---|---|---|---|")
+    for r in t1["ratios"]:
+        o = r["optimization_pct"]
+        p = r.get("paper", {}).get("optimization_pct", {})
+        cell = lambda d: f"{d['mean']:.1f} +- {d['ci']:.1f}" if d else "-"  # noqa: E731
+        paper = [f"{p[k]:.1f}" if k in p else "-" for k in ("time_pct", "length_pct", "nodes_pct")]
+        lines.append(
+            f"| {r['ratio']:g} | {r['maps']} | {cell(o['time_pct'])} | {cell(o['length_pct'])} | "
+            f"{cell(o.get('nodes_paper_pct'))} | {cell(o['nodes_pct'])} | " + " | ".join(paper) + " |"
+        )
+    lines.append("")
+    return lines
 
 
 def build(run_dir: Path, table1_dir: Path | None, video: Path | None, out: Path) -> str:
-    metrics = _load(run_dir / "metrics.json")
+    metrics = _load(run_dir / "metrics.json", RUN_KEYS, "tnapf-sim run")
     rel = lambda p: os.path.relpath(p, out.parent)  # noqa: E731
     lines = [f"# tnapf_sim report: {metrics['world']}, seed {metrics['seed']}", ""]
-    lines += ["## Table 3 (navigation in simulation)", "", "```", format_run(metrics), "```", ""]
+    try:
+        table = format_run(metrics)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise TnapfError(f"{run_dir / 'metrics.json'}: not a complete run's metrics ({exc!r})") from None
+    lines += ["## Table 3 (navigation in simulation)", "", "```", table, "```", ""]
     if "summary" in metrics:
         s = metrics["summary"]
         lines.append(f"Statistics over {len(s['seeds'])} seeds are in `metrics.json` (`summary`).")
@@ -50,23 +90,11 @@ def build(run_dir: Path, table1_dir: Path | None, video: Path | None, out: Path)
             raise TnapfError(f"{video}: video not found")
         lines += [f"Video of the drives: [{video.name}]({rel(video)})", ""]
     if table1_dir is not None:
-        t1 = _load(table1_dir / "table1.json")
-        lines += ["## Table 1 (20 x 20 grids)", ""]
-        lines.append(
-            "| ratio | maps | TNAPF vs A*: time % | length % | nodes % (paper count) | nodes % (cells) "
-            "| paper: time % | length % | nodes % |"
-        )
-        lines.append("|---|---|---|---|---|---|---|---|---|")
-        for r in t1["ratios"]:
-            o = r["optimization_pct"]
-            p = r.get("paper", {}).get("optimization_pct", {})
-            cell = lambda d: f"{d['mean']:.1f} +- {d['ci']:.1f}" if d else "-"  # noqa: E731
-            paper = [f"{p[k]:.1f}" if k in p else "-" for k in ("time_pct", "length_pct", "nodes_pct")]
-            lines.append(
-                f"| {r['ratio']:g} | {r['maps']} | {cell(o['time_pct'])} | {cell(o['length_pct'])} | "
-                f"{cell(o.get('nodes_paper_pct'))} | {cell(o['nodes_pct'])} | " + " | ".join(paper) + " |"
-            )
-        lines.append("")
+        t1 = _load(table1_dir / "table1.json", TABLE1_KEYS, "tnapf-sim table1")
+        try:
+            lines += _table1_lines(t1)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise TnapfError(f"{table1_dir / 'table1.json'}: not a complete Table 1 ({exc!r})") from None
         changed = t1.get("config", {}).get("tnapf_options") or {}
         if changed:
             pairs = ", ".join(f"{k}={v}" for k, v in changed.items())
@@ -90,7 +118,7 @@ def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.report"
 def _main(args) -> int:
     out = args.out or args.run_dir / "report.md"
     try:
-        check_out(out.parent, (out.name,), args.overwrite)
+        check_out_file(out, "--out", args.overwrite, (".md",))
         write_files({out: build(args.run_dir, args.table1, args.video, out)})
     except TnapfError as exc:
         print(f"report: error: {exc}", file=sys.stderr)

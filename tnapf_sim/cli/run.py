@@ -9,7 +9,17 @@ import sys
 from pathlib import Path
 
 from tnapf_sim.atomic import write_files
-from tnapf_sim.cli.common import Progress, add_out, check_out, guarded, json_safe, parser, say
+from tnapf_sim.cli.common import (
+    Progress,
+    add_out,
+    check_out,
+    check_out_file,
+    guarded,
+    json_safe,
+    parser,
+    say,
+    worker_count,
+)
 from tnapf_sim.errors import TnapfError
 
 
@@ -53,20 +63,19 @@ def _fault_setting(text: str) -> tuple[str, object]:
 def load_faults(path: Path):
     """A FaultsConfig from a file with a top-level ``faults:`` section (one-line errors naming
     the file and the key path)."""
-    import yaml
-
     from tnapf_sim.config_tree import ConfigError, build
     from tnapf_sim.sim.faults import FaultsConfig
+    from tnapf_sim.yaml_reader import read_data
 
-    try:
-        data = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML: {str(exc).splitlines()[0]}") from None
+    data = read_data(path)
     if not isinstance(data, dict) or set(data) != {"faults"}:
-        found = ", ".join(map(str, data)) if isinstance(data, dict) else type(data).__name__
-        raise ConfigError(f"{path}: expected one top-level key 'faults:', found {found or 'nothing'}")
+        if data is None:
+            found = "an empty file"
+        elif isinstance(data, dict):
+            found = "keys " + ", ".join(map(str, data)) if data else "an empty mapping"
+        else:
+            found = f"a {type(data).__name__}"
+        raise ConfigError(f"{path}: expected one top-level key 'faults:', found {found}")
     try:
         return build(FaultsConfig, data["faults"] or {}, "faults")
     except ConfigError as exc:
@@ -104,8 +113,12 @@ files (OUT/trajectories/), all or nothing.
 Exit status: 0 when every drive reached its goal, 1 when one did not, 2 for bad input, 130 when
 interrupted."""
 
+#: What --record writes (viz.video.FORMATS; named here so that a bad name is refused before the
+#: video code is imported).
+VIDEO_FORMATS = (".mp4", ".gif")
+
 #: What a run writes into --out (checked before any work, see --overwrite).
-PRODUCES = ("metrics.json", "paths.png", "mapping.png", "map.yaml", "map.pgm", "trajectories")
+PRODUCES = ("metrics.json", "paths.png", "mapping.png", "map.yaml", "map.pgm", "trajectories/")
 
 
 def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentParser:
@@ -217,6 +230,8 @@ def _frame_size(text: str):
 
 def _check_numbers(args) -> None:
     """Bad numbers end here, named by their flags, before any work."""
+    if args.seed is not None and args.seed < 0:
+        raise ValueError(f"--seed must be at least 0 (seeds are numpy SeedSequence entropy), got {args.seed}")
     if args.seeds is not None and args.seeds < 1:
         raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
     if args.inflation is not None and not (math.isfinite(args.inflation) and args.inflation > 0):
@@ -225,6 +240,23 @@ def _check_numbers(args) -> None:
         raise ValueError(f"--workers must be at least 1, got {args.workers}")
     if args.fps < 1:
         raise ValueError(f"--fps must be at least 1, got {args.fps}")
+
+
+def _check_inflation(cfg, world, flag: str) -> None:
+    """An inflation radius that cannot give a drivable plan ends here, before mapping; one below
+    the robot's radius, which lets paths pass where the base does not fit, is said once."""
+    radius = cfg.navigation.inflation_radius
+    room = min(world.clearance(world.start.x, world.start.y), world.clearance(world.goal.x, world.goal.y))
+    if radius >= room:
+        raise ValueError(
+            f"{flag} {radius:g} m: the world's start or goal is only {room:.2f} m from an obstacle, "
+            "so it would lie inside the inflated obstacles; use less than that"
+        )
+    robot = cfg.sim.robot.base_radius
+    if radius < robot:
+        say("run", f"warning: {flag} {radius:g} m is less than the robot's radius ({robot:g} m): "
+                   "paths may pass where the base does not fit, and only the drive's command check "
+                   "and recoveries stand in the way")  # fmt: skip
 
 
 def run_config(args):
@@ -263,7 +295,8 @@ def run_config(args):
 def _run_seeds(cfg, workers: int, recorder, progress, log=None) -> list[dict]:
     """Every seed's run as a job of the sweep runner: in this process with one worker (the first
     seed then feeds the video), on an embedded Dask cluster with more. Each result holds the
-    run's metrics; the first also the arrays of its figures."""
+    run's metrics; the first also the arrays of its figures. The jobs are made as the runner
+    asks for them, so a run of many seeds starts at once."""
     from tnapf_sim.config_tree import to_data
     from tnapf_sim.experiments.campaign import Job, navigation_params
     from tnapf_sim.sweep.runner import run_jobs
@@ -272,16 +305,21 @@ def _run_seeds(cfg, workers: int, recorder, progress, log=None) -> list[dict]:
     own = {"world", "seed", "seeds", "planners", "planner_options", "faults"}
     config = {k: v for k, v in data.items() if k not in own}
     faults = data["faults"] if cfg.faults.any else None  # as a sweep's job has them
-    jobs = [
-        Job(
+
+    def job(seed: int) -> Job:
+        return Job(
             "navigation",
-            navigation_params(cfg.world, cfg.seed + k, cfg.planners, cfg.planner_options, config, faults),
+            navigation_params(cfg.world, seed, cfg.planners, cfg.planner_options, config, faults),
         )
-        for k in range(cfg.seeds)
-    ]
+
+    first = job(cfg.seed).key
     inline = workers == 1
-    hooks = {job.key: {"progress": progress} if inline else {} for job in jobs}
-    hooks[jobs[0].key] = {**hooks[jobs[0].key], "figure": True, "recorder": recorder, "log": log}
+
+    def hooks(j: Job) -> dict:
+        own_hooks = {"progress": progress} if inline else {}
+        if j.key == first:
+            own_hooks.update(figure=True, recorder=recorder, log=log)
+        return own_hooks
 
     def arrived(record, _outcome):
         if cfg.seeds == 1 or record["status"] != "done":
@@ -291,13 +329,14 @@ def _run_seeds(cfg, workers: int, recorder, progress, log=None) -> list[dict]:
             f"{n} {'reached' if (p.get('drive') or {}).get('reached_goal') else 'FAILED'}"
             for n, p in record["result"]["metrics"]["planners"].items()))  # fmt: skip
 
+    jobs = (job(cfg.seed + k) for k in range(cfg.seeds))
     outcome = run_jobs(
         jobs, workers=workers, inline=inline, hooks=hooks, on_record=arrived, raise_errors=True
     )
     failed = [r for r in outcome.records.values() if r["status"] != "done"]
     if failed:
         raise TnapfError(f"seed {failed[0]['params']['seed']}: {failed[0]['error']}")
-    return outcome.results(jobs)
+    return outcome.results()
 
 
 def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.run") -> int:
@@ -313,20 +352,24 @@ def _main(args) -> int:
         _check_numbers(args)
         check_out(args.out, PRODUCES, args.overwrite)
         if args.record is not None:
-            check_out(args.record.parent, (args.record.name,), args.overwrite)
+            check_out_file(args.record, "--record", args.overwrite, VIDEO_FORMATS)
         if args.log is not None:
-            check_out(args.log.parent, (args.log.name,), args.overwrite)
+            check_out_file(args.log, "--log", args.overwrite, (".mcap",))
         from tnapf_sim.config_tree import to_data
         from tnapf_sim.experiments.table3 import format_run, format_summary, summarize_runs
         from tnapf_sim.world import load_world, resolve_world
 
         cfg = run_config(args)
+        workers = worker_count("run", args.workers, cfg.seeds)
         for flag, value in (("--record", args.record), ("--log", args.log)):
-            if args.workers > 1 and value is not None:
+            if workers > 1 and value is not None:
                 raise ValueError(f"{flag} watches the run live in this process; use it with --workers 1")
-        if args.workers > 1 and cfg.sim.gui:
+        if workers > 1 and cfg.sim.gui:
             raise ValueError("--gui shows the drives of this process; use it with --workers 1")
         world = load_world(resolve_world(cfg.world))  # a bad world or map ends here, before any job
+        _check_inflation(
+            cfg, world, "--inflation" if args.inflation is not None else "navigation.inflation_radius"
+        )
         from tnapf_sim.sim.faults import check_faults_world
 
         check_faults_world(cfg.faults, world, cfg.sim.robot.base_radius)
@@ -343,7 +386,7 @@ def _main(args) -> int:
 
             log = McapRunLog(args.log, cfg.sim.scan_steps / cfg.sim.physics_hz)
         progress = Progress("run")
-        results = _run_seeds(cfg, args.workers, recorder, progress, log)
+        results = _run_seeds(cfg, workers, recorder, progress, log)
         runs = [r["metrics"] for r in results]
         figure = results[0]["figure"]
         metrics = dict(runs[0])
