@@ -9,6 +9,7 @@ expected and what was found; unknown keys suggest the closest valid one.
 from __future__ import annotations
 
 import difflib
+import json
 import math
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -19,23 +20,43 @@ import yaml
 from tnapf_sim.errors import InputFileError
 
 
-def load_yaml(path: str | Path) -> Node:
-    """Parse a YAML file with ``yaml.safe_load`` and return its root node."""
+def read_data(path: str | Path) -> Any:
+    """The data of a YAML file (``yaml.safe_load``), or of a JSON file by its ``.json`` suffix.
+
+    Raises:
+        InputFileError: one line naming the file: missing, a folder, not text, or not valid
+            YAML / JSON (with the line and column of the first problem).
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise InputFileError(f"{path}: file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"{path}: cannot read: {exc}") from None
+    except IsADirectoryError:
+        raise InputFileError(f"{path}: is a folder, not a file") from None
+    except UnicodeDecodeError:
+        raise InputFileError(f"{path}: not a text file (it is not UTF-8)") from None
+    except OSError as exc:
+        raise InputFileError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    if path.suffix.lower() == ".json":
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise InputFileError(
+                f"{path}: not valid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}"
+            ) from None
     try:
-        data = yaml.safe_load(text)
+        return yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise InputFileError(f"{path}: not valid YAML{where}: {problem}") from None
-    return Node(data, str(path), "")
+
+
+def load_yaml(path: str | Path) -> Node:
+    """Parse a YAML file with ``yaml.safe_load`` and return its root node."""
+    return Node(read_data(path), str(Path(path)), "")
 
 
 def _describe(value: Any) -> str:

@@ -3,11 +3,8 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
-
-import yaml
 
 from tnapf_sim.config_tree import ConfigError, build
 from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
@@ -15,6 +12,7 @@ from tnapf_sim.nav.navigation import NavConfig
 from tnapf_sim.sim import SimConfig
 from tnapf_sim.sim.faults import FaultsConfig
 from tnapf_sim.slam import GmappingConfig
+from tnapf_sim.yaml_reader import read_data
 
 
 @dataclass(frozen=True)
@@ -46,6 +44,8 @@ class RunConfig:
     faults: FaultsConfig = field(default_factory=FaultsConfig)
 
     def __post_init__(self) -> None:
+        if self.seed < 0:
+            raise ValueError(f"seed must be at least 0, got {self.seed}")
         if self.seeds < 1:
             raise ValueError(f"seeds must be at least 1, got {self.seeds}")
         if not self.planners or not all(isinstance(p, str) for p in self.planners):
@@ -61,20 +61,14 @@ def load_run_config(path: Path) -> RunConfig:
 
     Raises:
         ConfigError: one line naming the file and the key path.
+        InputFileError: the file cannot be read or parsed (one line naming it).
     """
-    try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    try:
-        data = json.loads(text) if Path(path).suffix == ".json" else yaml.safe_load(text)
-    except (json.JSONDecodeError, yaml.YAMLError) as exc:
-        raise ConfigError(
-            f"{path}: not valid {'JSON' if Path(path).suffix == '.json' else 'YAML'}: {exc}"
-        ) from None
+    data = read_data(path)
     if isinstance(data, dict) and "config" in data and "planners" in data and Path(path).suffix == ".json":
         data = data["config"]  # a run's metrics.json: repeat the run it records
     try:
+        if data is not None and not isinstance(data, dict):
+            raise ConfigError(f"expected a mapping of run settings, found {type(data).__name__}")
         return build(RunConfig, data or {}, "config")
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from None
