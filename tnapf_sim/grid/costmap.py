@@ -104,9 +104,10 @@ def inflation_cost(distance_m: np.ndarray, inscribed_radius: float, cost_scaling
     cast to unsigned char does.
     """
     d = np.asarray(distance_m, dtype=float)
-    decay = np.floor(
-        (INSCRIBED_INFLATED_OBSTACLE - 1) * np.exp(-cost_scaling_factor * (d - inscribed_radius))
-    )
+    # cells within the inscribed radius cost 253 below whatever the decay says; clipping their
+    # exponent at 0 keeps a large radius from overflowing exp() for them
+    beyond = np.maximum(d - inscribed_radius, 0.0)
+    decay = np.floor((INSCRIBED_INFLATED_OBSTACLE - 1) * np.exp(-cost_scaling_factor * beyond))
     cost = np.where(d <= inscribed_radius + 1e-9, INSCRIBED_INFLATED_OBSTACLE, decay)
     return np.where(d == 0, LETHAL_OBSTACLE, cost).astype(np.uint8)
 
