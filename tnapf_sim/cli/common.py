@@ -90,8 +90,10 @@ def check_out(out: Path, produces: Iterable[str], overwrite: bool, flag: str = "
             target = out / name
             if target.exists() and target.is_dir() != folder:
                 what = "a folder" if target.is_dir() else "a file"
-                raise TnapfError(f"{flag} {out}: {target} is {what}, where this command writes "
-                                 f"{'a folder' if folder else 'a file'}; remove it or choose another {flag}")
+                raise TnapfError(
+                    f"{flag} {out}: {target} is {what}, where this command writes "
+                    f"{'a folder' if folder else 'a file'}; remove it or choose another {flag}"
+                )
         earlier = sorted(name for name, _ in names if (out / name).exists())
         if earlier and not overwrite:
             raise TnapfError(
@@ -119,6 +121,20 @@ def check_out_file(path: Path, flag: str, overwrite: bool, suffixes: Iterable[st
     if path.exists() and not overwrite:
         raise TnapfError(f"{flag} {path} exists; pass --overwrite to replace it, or choose another name")
     _check_writable(path.parent, flag)
+
+
+def worker_count(prog: str, requested: int, jobs: int) -> int:
+    """The workers to start for ``jobs`` jobs: never more than there are jobs (a worker without a
+    job is a process that only costs its start), with one line on standard error when that caps
+    ``--workers``, and a warning when more are asked for than the machine has cores."""
+    cores = os.cpu_count() or 1
+    if requested > cores:
+        say(prog, f"warning: --workers {requested} is more than this machine's {cores} cores; the "
+                  "workers will share them, each job slower")  # fmt: skip
+    workers = max(1, min(requested, jobs))
+    if workers < requested:
+        say(prog, f"--workers {requested} capped at {workers}, the number of jobs")
+    return workers
 
 
 def interactive() -> bool:

@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from tnapf_sim.atomic import write_files
-from tnapf_sim.cli.common import Progress, add_out, check_out, guarded, parser
+from tnapf_sim.cli.common import Progress, add_out, check_out, guarded, parser, worker_count
 from tnapf_sim.errors import TnapfError
 
 
@@ -122,7 +122,16 @@ def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.table1"
 
 def _main(args) -> int:
     try:
-        from tnapf_sim.experiments.table1 import Table1Config, format_table, records_csv, summarize, timed_run
+        from dataclasses import replace
+
+        from tnapf_sim.experiments.table1 import (
+            Table1Config,
+            format_table,
+            job_count,
+            records_csv,
+            summarize,
+            timed_run,
+        )
         from tnapf_sim.planning import resolve_options
 
         tnapf_options = dict(args.tnapf_option or [])
@@ -140,6 +149,7 @@ def _main(args) -> int:
             tnapf_options=tnapf_options,
             planners=args.planners,
         )
+        cfg = replace(cfg, workers=worker_count("table1", cfg.workers, job_count(cfg)))
     except (TnapfError, ValueError) as exc:
         print(f"table1: error: {exc}", file=sys.stderr)
         return 2

@@ -6,9 +6,10 @@ on how the maps are split between worker processes (the runner of ``tnapf_sim.sw
 
 from __future__ import annotations
 
+import math
 import statistics
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -76,15 +77,21 @@ class Table1Config:
     planners: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        from tnapf_sim.planning import available_planners
+        from tnapf_sim.planning.base import planner_spec
 
         for name in self.planners:
-            if name not in available_planners():
-                raise ValueError(f"--planners: {name!r} is not a registered planner")
+            try:
+                planner_spec(name)
+            except KeyError as exc:  # UnknownPlannerError: the registered names, the closest one
+                raise ValueError(f"--planners: {exc}") from None
             if name in RUNS:
                 raise ValueError(f"--planners: {name!r} already runs in every Table 1")
         if self.maps < 1:
             raise ValueError(f"--maps must be >= 1, got {self.maps}")
+        if self.seed < 0:
+            raise ValueError(f"--seed must be >= 0, got {self.seed}")
+        if not (self.blob_size >= 1 and math.isfinite(self.blob_size)):
+            raise ValueError(f"--blob-size must be a number of cells >= 1, got {self.blob_size:g}")
         if self.size < 2:
             raise ValueError(f"--size must be >= 2, got {self.size}")
         if self.generator not in GENERATORS:
@@ -158,17 +165,26 @@ def run_map(cfg: Table1Config, ratio_index: int, map_index: int) -> dict:
 CHUNK = 50
 
 
-def table1_jobs(cfg: Table1Config, chunk: int = CHUNK) -> list:
-    """Table 1 as jobs of at most ``chunk`` maps of one ratio, in ratio then map order."""
+def iter_table1_jobs(cfg: Table1Config, chunk: int = CHUNK) -> Iterator:
+    """Table 1 as jobs of at most ``chunk`` maps of one ratio, in ratio then map order, made one
+    at a time (a billion maps are twenty million jobs: the runner draws them as it needs them)."""
     from tnapf_sim.config_tree import to_data
     from tnapf_sim.experiments.campaign import Job, table1_params
 
     data = to_data(cfg)
-    return [
-        Job("table1", table1_params(data, ri, first, min(first + chunk, cfg.maps)))
-        for ri in range(len(cfg.ratios))
-        for first in range(0, cfg.maps, chunk)
-    ]
+    for ri in range(len(cfg.ratios)):
+        for first in range(0, cfg.maps, chunk):
+            yield Job("table1", table1_params(data, ri, first, min(first + chunk, cfg.maps)))
+
+
+def table1_jobs(cfg: Table1Config, chunk: int = CHUNK) -> list:
+    """:func:`iter_table1_jobs` as a list."""
+    return list(iter_table1_jobs(cfg, chunk))
+
+
+def job_count(cfg: Table1Config, chunk: int = CHUNK) -> int:
+    """How many jobs :func:`iter_table1_jobs` makes."""
+    return len(cfg.ratios) * -(-cfg.maps // chunk)
 
 
 def run_table1(cfg: Table1Config, progress: Callable[[int], None] | None = None) -> list[dict]:
@@ -176,16 +192,13 @@ def run_table1(cfg: Table1Config, progress: Callable[[int], None] | None = None)
     embedded Dask cluster (the maps do not depend on which worker draws them)."""
     from tnapf_sim.sweep.runner import run_jobs
 
-    jobs = table1_jobs(cfg)
-
     def arrived(record, _outcome):
         if progress is not None and record["status"] == "done":
             progress(len(record["result"]["records"]))
 
-    outcome = run_jobs(
-        jobs, workers=cfg.workers, inline=cfg.workers == 1 or len(jobs) == 1, on_record=arrived
-    )
-    return [rec for result in outcome.results(jobs) for rec in result["records"]]
+    inline = cfg.workers == 1 or job_count(cfg) == 1
+    outcome = run_jobs(iter_table1_jobs(cfg), workers=cfg.workers, inline=inline, on_record=arrived)
+    return [rec for result in outcome.results() for rec in result["records"]]
 
 
 def _pct(base: float, new: float) -> float:

@@ -14,13 +14,15 @@ What the engine guarantees, and how:
 - With a :class:`~tnapf_sim.sweep.store.ResultStore`, each record is written the moment it
   arrives and jobs finished earlier are skipped, so an interrupted study loses at most the jobs in
   flight.
+- Jobs are drawn from their iterable as they are needed, a few per worker ahead: a study of a
+  billion maps starts at once and holds the records of the jobs it has run, not a billion jobs.
 """
 
 from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -46,17 +48,18 @@ class SweepOutcome:
     def counts(self) -> dict[str, int]:
         return {"done": self.done, "failed": self.failed, "skipped": self.skipped, "retried": self.retried}
 
-    def results(self, jobs: Sequence[Job]) -> list[dict[str, Any]]:
-        """The results of ``jobs`` in their order (with their ``figure`` arrays, where asked for).
+    def results(self, jobs: Sequence[Job] | None = None) -> list[dict[str, Any]]:
+        """The results of ``jobs`` (by default every job run, in job order), with their
+        ``figure`` arrays where asked for.
 
         Raises:
             JobFailedError: a job failed (its key and error text).
         """
         out = []
-        for job in jobs:
-            record = self.records[job.key]
+        for key in self.records if jobs is None else (job.key for job in jobs):
+            record = self.records[key]
             if record["status"] != "done":
-                raise JobFailedError(f"job {job.key} failed: {record['error']}")
+                raise JobFailedError(f"job {key} failed: {record['error']}")
             figure = {"figure": record["figure"]} if "figure" in record else {}
             out.append({**record["result"], **figure})
         return out
@@ -128,8 +131,15 @@ def local_cluster(workers: int):
         )
 
 
+#: Jobs submitted to a cluster ahead of the results, per worker: enough to keep every worker busy
+#: while results come back, few enough that the jobs not yet run are never all in memory.
+AHEAD_PER_WORKER = 4
+
+Hooks = Mapping[str, dict[str, Any]] | Callable[[Job], dict[str, Any]]
+
+
 def run_jobs(
-    jobs: Sequence[Job],
+    jobs: Iterable[Job],
     *,
     workers: int = 1,
     scheduler: str | None = None,
@@ -138,12 +148,14 @@ def run_jobs(
     retries: int = 2,
     store: ResultStore | None = None,
     on_record: Callable[[dict[str, Any], SweepOutcome], None] | None = None,
-    hooks: dict[str, dict[str, Any]] | None = None,
+    hooks: Hooks | None = None,
     raise_errors: bool = False,
 ) -> SweepOutcome:
     """Run every job once and return their records.
 
     Args:
+        jobs: the jobs, drawn as they are needed (a generator is never expanded whole); a job
+            whose key came before is run once.
         workers: worker processes of the embedded cluster.
         scheduler: a Dask scheduler's address (``tcp://host:8786``) to run on instead.
         client: a ``dask.distributed.Client`` to run on (tests, notebooks); it is not closed.
@@ -152,28 +164,34 @@ def run_jobs(
         retries: how many times a job whose worker died is submitted again.
         store: where records are written as they arrive and earlier ones are found.
         on_record: called with each record as it arrives (finished, failed or skipped).
-        hooks: per job key, keyword arguments for its job function; ``recorder`` and
-            ``progress`` only work inline, ``figure`` anywhere.
+        hooks: keyword arguments for a job's function, per job key or as a function of the job;
+            ``recorder`` and ``progress`` only work inline, ``figure`` anywhere.
         raise_errors: inline, let a job's exception end the call (a command that runs a few
             jobs of its own reports the error as it is); on a cluster failures stay records.
     """
     if retries < 0:
-        raise ValueError(f"--retries must be >= 0, got {retries}")
+        raise ValueError(f"retries must be >= 0, got {retries}")
     if workers < 1:
-        raise ValueError(f"--workers must be >= 1, got {workers}")
-    hooks = hooks or {}
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    hooks_of = _hooks_of(hooks)
     outcome = SweepOutcome()
-    unique = list({job.key: job for job in jobs}.values())
-    pending = []
-    for job in unique:
-        earlier = store.finished(job.key) if store is not None else None
-        if earlier is None:
-            pending.append(job)
-            continue
-        outcome.records[job.key] = earlier
-        outcome.skipped += 1
-        if on_record is not None:
-            on_record(earlier, outcome)
+    order: list[str] = []
+
+    def pending() -> Iterator[Job]:
+        seen: set[str] = set()
+        for job in jobs:
+            if job.key in seen:
+                continue
+            seen.add(job.key)
+            order.append(job.key)
+            earlier = store.finished(job.key) if store is not None else None
+            if earlier is None:
+                yield job
+                continue
+            outcome.records[job.key] = earlier
+            outcome.skipped += 1
+            if on_record is not None:
+                on_record(earlier, outcome)
 
     def arrive(record: dict[str, Any]) -> None:
         outcome.records[record["key"]] = record
@@ -189,40 +207,67 @@ def run_jobs(
     if inline is None:
         inline = workers == 1 and scheduler is None and client is None
     if inline:
-        for job in pending:
-            arrive(execute(job, raise_errors=raise_errors, **hooks.get(job.key, {})))
-    elif pending:
-        _run_on_dask(pending, workers, scheduler, client, retries, hooks, arrive, outcome)
-    outcome.records = {job.key: outcome.records[job.key] for job in unique if job.key in outcome.records}
+        for job in pending():
+            arrive(execute(job, raise_errors=raise_errors, **hooks_of(job)))
+    else:
+        _run_on_dask(pending(), workers, scheduler, client, retries, hooks_of, arrive, outcome)
+    outcome.records = {key: outcome.records[key] for key in order if key in outcome.records}
     return outcome
 
 
-def _run_on_dask(pending, workers, scheduler, client, retries, hooks, arrive, outcome) -> None:
-    from dask.distributed import Client, as_completed
+def _hooks_of(hooks: Hooks | None) -> Callable[[Job], dict[str, Any]]:
+    if hooks is None:
+        return lambda job: {}
+    if callable(hooks):
+        return hooks
+    return lambda job: hooks.get(job.key, {})
+
+
+def _connect(workers: int, scheduler: str | None):
+    """A client of the cluster at ``scheduler``, or of a new embedded one; and that cluster."""
+    from dask.distributed import Client
+
+    if scheduler is not None:
+        try:
+            return Client(scheduler, timeout="10s"), None
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise TnapfError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+    cluster = local_cluster(workers)
+    client = Client(cluster)
+    # Ctrl-C in a terminal reaches the whole process group: the embedded workers leave the
+    # shutdown to this process instead of each printing a traceback
+    client.register_plugin(_ctrl_c_ignored(), name="tnapf-sim-ctrl-c")
+    return client, cluster
+
+
+def _run_on_dask(pending, workers, scheduler, client, retries, hooks_of, arrive, outcome) -> None:
+    from dask.distributed import as_completed
     from distributed.scheduler import KilledWorker
 
+    first = next(pending, None)
+    if first is None:  # nothing left to run: no cluster is started
+        return
     cluster = None
     own_client = client is None
     if own_client:
-        if scheduler is not None:
-            try:
-                client = Client(scheduler, timeout="10s")
-            except (OSError, TimeoutError, ValueError) as exc:
-                raise TnapfError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
-        else:
-            cluster = local_cluster(workers)
-            client = Client(cluster)
-            # Ctrl-C in a terminal reaches the whole process group: the embedded workers leave the
-            # shutdown to this process instead of each printing a traceback
-            client.register_plugin(_ctrl_c_ignored(), name="tnapf-sim-ctrl-c")
+        client, cluster = _connect(workers, scheduler)
     try:
         futures = {}
-        for job in pending:
+        flow = as_completed()
+
+        def submit(job: Job, attempt: int) -> None:
             future = client.submit(
-                execute_on_worker, job, key=f"{job.key}-0", pure=False, **hooks.get(job.key, {})
+                execute_on_worker, job, key=f"{job.key}-{attempt}", pure=False, **hooks_of(job)
             )
-            futures[future] = (job, 0)
-        flow = as_completed(list(futures))
+            futures[future] = (job, attempt)
+            flow.add(future)
+
+        ahead = AHEAD_PER_WORKER * max(1, workers if own_client and scheduler is None else _cores(client))
+        submit(first, 0)
+        for job in pending:
+            submit(job, 0)
+            if len(futures) >= ahead:
+                break
         for future in flow:
             job, attempt = futures.pop(future)
             if future.status == "finished":
@@ -231,12 +276,7 @@ def _run_on_dask(pending, workers, scheduler, client, retries, hooks, arrive, ou
                 exc = future.exception()
                 if isinstance(exc, KilledWorker) and attempt < retries:
                     outcome.retried += 1
-                    again = client.submit(
-                        execute_on_worker, job, key=f"{job.key}-{attempt + 1}", pure=False,
-                        **hooks.get(job.key, {}),
-                    )  # fmt: skip
-                    futures[again] = (job, attempt + 1)
-                    flow.add(again)
+                    submit(job, attempt + 1)
                 else:
                     why = (
                         f"its worker died {attempt + 1} time(s) ({exc})"
@@ -246,8 +286,19 @@ def _run_on_dask(pending, workers, scheduler, client, retries, hooks, arrive, ou
                     arrive({"key": job.key, "kind": job.kind, "params": job.params, "status": "failed",
                             "error": why, "result": None, "job_seconds": None})  # fmt: skip
             future.release()
+            for job in pending:  # one in, one out: keep the same number in flight
+                submit(job, 0)
+                break
     finally:
         if own_client:
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+def _cores(client) -> int:
+    """The task threads of the cluster behind ``client`` (at least one)."""
+    try:
+        return max(1, sum(client.nthreads().values()))
+    except Exception:  # a cluster that cannot say: keep a few jobs ahead all the same
+        return 1
