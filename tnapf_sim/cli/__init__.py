@@ -38,6 +38,8 @@ three-neighbour A* with an attraction-only potential field (TNAPF).
 commands:
 {commands}
 
+tnapf-sim --version prints the installed version.
+
 Every command is also a module: python -m tnapf_sim.run, python -m tnapf_sim.table1, ...
 """
 
@@ -48,11 +50,25 @@ def usage() -> str:
     return USAGE.format(commands=rows)
 
 
+def version() -> str:
+    """The installed distribution's version (the checkout's own when run from it uninstalled)."""
+    from importlib.metadata import PackageNotFoundError
+    from importlib.metadata import version as installed
+
+    try:
+        return installed("tnapf_sim")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help"):
         print(usage(), end="")
         return 0 if argv else 2
+    if argv[0] in ("-V", "--version"):
+        print(f"tnapf-sim {version()}")
+        return 0
     name, rest = argv[0], argv[1:]
     if name not in SUBCOMMANDS:
         hint = difflib.get_close_matches(name, list(SUBCOMMANDS), n=1)
