@@ -2,29 +2,97 @@
 
 from __future__ import annotations
 
-import io
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch
 
-import matplotlib
-
-matplotlib.use("Agg")  # off screen: reports are made on machines without a display
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
-
-from tnapf_sim.grid.occupancy import OccupancyGrid  # noqa: E402
-
-COLOURS = {"global_planner": "#1f5fbf", "tnapf": "#2e9e44", "astar": "#8c564b"}
-LABELS = {"global_planner": "A* (global_planner)", "tnapf": "TNAPF (proposed)", "astar": "A* (8-neighbour)"}
+from tnapf_sim.grid.occupancy import OccupancyGrid
+from tnapf_sim.viz._style import (
+    COLOURS,
+    FREE_RGB,
+    INFLATION_RGBA,
+    OCCUPIED_RGB,
+    UNKNOWN_RGB,
+    planner_label,
+    plt,
+    to_png,
+)
+from tnapf_sim.viz.campaign_figure import campaign_figure, fault_campaign  # noqa: F401 - the CLI's names
 
 
 def _draw_map(ax, grid: OccupancyGrid, free_shade: float = 0.9) -> None:
     """The grid in world coordinates: unknown mid grey, free light grey, occupied black."""
-    x0, y0 = grid.origin[0], grid.origin[1]
-    extent = (x0, x0 + grid.width * grid.resolution, y0, y0 + grid.height * grid.resolution)
-    img = np.full(grid.shape + (3,), 0.55)
+    img = np.full(grid.shape + (3,), UNKNOWN_RGB[0])
     img[grid.free] = (free_shade, free_shade, free_shade)
-    img[grid.occupied] = (0.05, 0.05, 0.05)
-    ax.imshow(img, origin="lower", extent=extent, interpolation="nearest")
+    img[grid.occupied] = OCCUPIED_RGB
+    ax.imshow(img, origin="lower", extent=_extent(grid), interpolation="nearest")
+
+
+def _extent(grid: OccupancyGrid) -> tuple[float, float, float, float]:
+    x0, y0 = grid.origin[0], grid.origin[1]
+    return (x0, x0 + grid.width * grid.resolution, y0, y0 + grid.height * grid.resolution)
+
+
+def paths_figure(
+    grid: OccupancyGrid,
+    costmap: OccupancyGrid,
+    paths: dict[str, np.ndarray],
+    trajectories: dict[str, np.ndarray],
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    title: str = "",
+    options: dict[str, dict] | None = None,
+) -> Figure:
+    """The figure :func:`map_with_paths` saves (the caller closes it).
+
+    Args:
+        grid: the built map.
+        costmap: the planning grid; its occupied cells beyond the map's obstacles are the inflation.
+        paths: each planner's planned path, ``(n, 2)`` world points.
+        trajectories: each planner's driven track, ``(n, 2)`` world points.
+        start: the start, world ``(x, y)``.
+        goal: the goal, world ``(x, y)``.
+        title: the axes' title.
+        options: each planner's options, for its name (see :func:`planner_label`).
+
+    Returns:
+        The figure, its legend outside the map.
+    """
+    # constrained layout makes room for a legend outside the axes, which tight_layout does not
+    fig, ax = plt.subplots(figsize=(9.0, 6.4), dpi=120, layout="constrained")
+    _draw_map(ax, grid, free_shade=FREE_RGB[0])
+    inflated = np.zeros(costmap.shape + (4,))
+    inflated[costmap.occupied] = INFLATION_RGBA
+    ax.imshow(inflated, origin="lower", extent=_extent(costmap), interpolation="nearest")
+    # The costmap's occupied cells include the obstacles themselves; drawn again on top, the
+    # obstacles keep their own black instead of the tint's slate.
+    walls = np.zeros(grid.shape + (4,))
+    walls[grid.occupied] = (*OCCUPIED_RGB, 1.0)
+    ax.imshow(walls, origin="lower", extent=_extent(grid), interpolation="nearest")
+    for name, pts in paths.items():
+        colour = COLOURS.get(name, None)
+        label = planner_label(name, (options or {}).get(name))
+        ax.plot(pts[:, 0], pts[:, 1], "-", lw=2.0, color=colour, label=f"{label} plan")
+        track = trajectories.get(name)
+        if track is not None and len(track):
+            ax.plot(track[:, 0], track[:, 1], ":", lw=1.4, color=colour, label=f"{label} driven")
+    ax.plot(*start, "o", color="#d62728", ms=8, label="start")
+    ax.plot(*goal, "*", color="#d62728", ms=13, label="goal")
+    shades = [
+        Patch(facecolor=FREE_RGB, edgecolor="0.6", label="free"),
+        Patch(facecolor=OCCUPIED_RGB, label="obstacle"),
+        Patch(facecolor=UNKNOWN_RGB, label="unknown"),
+        Patch(facecolor=INFLATION_RGBA, label="inflation (inscribed radius)"),
+    ]
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal")
+    if title:
+        ax.set_title(title, fontsize=10)
+    handles, _ = ax.get_legend_handles_labels()
+    # outside the axes: inside, it covered the corner where the corridor's paths all turn
+    ax.legend(handles=handles + shades, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7)
+    return fig
 
 
 def map_with_paths(
@@ -35,51 +103,14 @@ def map_with_paths(
     start: tuple[float, float],
     goal: tuple[float, float],
     title: str = "",
+    options: dict[str, dict] | None = None,
 ) -> bytes:
     """PNG bytes of the built map with the inflated obstacles, planned paths and driven tracks,
-    laid out like the paper's Figure 16 (grey free space, black obstacles, tinted inflation)."""
-    fig, ax = plt.subplots(figsize=(6.4, 6.4), dpi=120)
-    _draw_map(ax, grid, free_shade=0.86)
-    cx0, cy0 = costmap.origin[0], costmap.origin[1]
-    c_extent = (cx0, cx0 + costmap.width * costmap.resolution, cy0, cy0 + costmap.height * costmap.resolution)
-    inflated = np.zeros(costmap.shape + (4,))
-    inflated[costmap.occupied] = (0.55, 0.75, 0.95, 0.45)  # Figure 16's light blue inflation
-    ax.imshow(inflated, origin="lower", extent=c_extent, interpolation="nearest")
-    for name, pts in paths.items():
-        colour = COLOURS.get(name, None)
-        ax.plot(pts[:, 0], pts[:, 1], "-", lw=2.0, color=colour, label=f"{LABELS.get(name, name)} plan")
-        track = trajectories.get(name)
-        if track is not None and len(track):
-            ax.plot(
-                track[:, 0], track[:, 1], ":", lw=1.4, color=colour, label=f"{LABELS.get(name, name)} driven"
-            )
-    ax.plot(*start, "o", color="#d62728", ms=8, label="start")
-    ax.plot(*goal, "*", color="#d62728", ms=13, label="goal")
-    shades = [
-        Patch(facecolor=(0.86, 0.86, 0.86), edgecolor="0.6", label="free"),
-        Patch(facecolor=(0.05, 0.05, 0.05), label="obstacle"),
-        Patch(facecolor=(0.55, 0.55, 0.55), label="unknown"),
-        Patch(facecolor=(0.55, 0.75, 0.95, 0.45), label="inflation (inscribed radius)"),
-    ]
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_aspect("equal")
-    if title:
-        ax.set_title(title, fontsize=10)
-    handles, _ = ax.get_legend_handles_labels()
-    ax.legend(handles=handles + shades, loc="upper left", fontsize=7, framealpha=0.85)
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    plt.close(fig)
-    return buf.getvalue()
+    laid out like the paper's Figure 16 (grey free space, black obstacles, tinted inflation).
 
-
-def _png(fig) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    plt.close(fig)
-    return buf.getvalue()
+    The arguments are :func:`paths_figure`'s.
+    """
+    return to_png(paths_figure(grid, costmap, paths, trajectories, start, goal, title, options))
 
 
 #: Human names of the Table 1 runs.
@@ -136,33 +167,67 @@ def search_comparison(grid: OccupancyGrid, results: dict, start, goal, title: st
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout(rect=(0, 0.06, 1, 1))
-    return _png(fig)
+    return to_png(fig)
 
 
-def optimization_effects(summary: dict) -> bytes:
-    """Figure 11 analogue: TNAPF's optimisation effect against Manhattan A* per obstacle ratio
-    (time, length, nodes), means with 95 % intervals, the paper's figures as markers."""
+#: Figure 11's bars: (summary key, label, the paper's key it is compared with or None). The
+#: paper counts nodes as cost evaluations, repeats included; our "paper count" is the same count
+#: and the only one its markers stand beside. Distinct cells have no paper figure.
+EFFECT_BARS = (
+    ("time_pct", "search time", "time_pct"),
+    ("length_pct", "path length", "length_pct"),
+    ("nodes_paper_pct", "nodes, paper count (evaluations)", "nodes_pct"),
+    ("nodes_pct", "nodes, distinct cells", None),
+)
+
+
+def effects_figure(summary: dict) -> Figure:
+    """The figure :func:`optimization_effects` saves (the caller closes it).
+
+    Args:
+        summary: :func:`tnapf_sim.experiments.table1.summarize`'s result.
+
+    Returns:
+        The figure: per obstacle ratio, a bar per :data:`EFFECT_BARS` entry and the paper's
+        effect as a marker on the bar it is like for like with.
+    """
     ratios = summary["ratios"]
-    keys = (("time_pct", "search time"), ("length_pct", "path length"), ("nodes_pct", "nodes searched"))
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=110)
-    width = 0.25
+    fig, ax = plt.subplots(figsize=(7.2, 4.2), dpi=110, layout="constrained")
+    width = 0.8 / len(EFFECT_BARS)
     x = np.arange(len(ratios))
-    for k, (key, label) in enumerate(keys):
-        means = [r["optimization_pct"][key]["mean"] for r in ratios]
-        cis = [r["optimization_pct"][key]["ci"] for r in ratios]
-        ax.bar(x + (k - 1) * width, means, width, yerr=cis, capsize=3, label=f"ours: {label}")
-        paper = [r.get("paper", {}).get("optimization_pct", {}).get(key) for r in ratios]
-        px = [xi + (k - 1) * width for xi, v in zip(x, paper, strict=True) if v is not None]
+    marked = False
+    for k, (key, label, paper_key) in enumerate(EFFECT_BARS):
+        centres = x + (k - (len(EFFECT_BARS) - 1) / 2) * width
+        effects = [r["optimization_pct"].get(key) or {} for r in ratios]
+        ax.bar(
+            centres,
+            [e.get("mean", np.nan) for e in effects],
+            width,
+            yerr=[e.get("ci", 0.0) for e in effects],
+            capsize=3,
+            label=f"ours: {label}",
+        )
+        if paper_key is None:
+            continue
+        paper = [r.get("paper", {}).get("optimization_pct", {}).get(paper_key) for r in ratios]
+        px = [c for c, v in zip(centres, paper, strict=True) if v is not None]
         pv = [v for v in paper if v is not None]
         if pv:
-            ax.plot(px, pv, "k^", ms=6, label="paper" if k == 0 else None)
+            ax.plot(px, pv, "k^", ms=6, label=None if marked else "paper (its Table 1 rows)")
+            marked = True
     ax.axhline(0, color="k", lw=0.8)
     ax.set_xticks(x, [f"{r['ratio']:g}" for r in ratios])
     ax.set_xlabel("obstacle ratio")
     ax.set_ylabel("optimization effect of TNAPF vs A* (%)\n(positive: TNAPF lower)")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    return _png(fig)
+    return fig
+
+
+def optimization_effects(summary: dict) -> bytes:
+    """Figure 11 analogue: TNAPF's optimisation effect against Manhattan A* per obstacle ratio
+    (time, length, nodes in the paper's count and in distinct cells), means with 95 % intervals,
+    the paper's figures as markers on the bars counted as the paper counts."""
+    return to_png(effects_figure(summary))
 
 
 def mapping_result(grid: OccupancyGrid, truth: OccupancyGrid, estimate, odometry, truth_poses) -> bytes:
@@ -185,59 +250,77 @@ def mapping_result(grid: OccupancyGrid, truth: OccupancyGrid, estimate, odometry
     handles, _ = axes[0].get_legend_handles_labels()
     axes[0].legend(handles=handles + shades, fontsize=7, loc="upper left")
     fig.tight_layout()
-    return _png(fig)
+    return to_png(fig)
 
 
-def recorded_mapping(grid: OccupancyGrid, estimate, odometry, reference=None, title: str = "") -> bytes:
-    """A map built from recorded data with the SLAM trajectory, raw odometry and, if the recording
-    has one, its reference trajectory."""
-    fig, ax = plt.subplots(figsize=(7, 6), dpi=110)
+def view_limits(
+    grid: OccupancyGrid, tracks: list[np.ndarray | None], margin: float = 0.5
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The x and y limits that hold the grid's known cells and every track, plus ``margin``.
+
+    Args:
+        grid: the map; only its free and occupied cells count.
+        tracks: ``(n, 2)`` world points each (None and empty ones are left out).
+        margin: metres added on every side.
+
+    Returns:
+        ``((xmin, xmax), (ymin, ymax))`` in world metres; the whole grid when nothing is known
+        and there is no track.
+    """
+    known = np.argwhere(grid.free | grid.occupied)
+    x0, y0, res = grid.origin[0], grid.origin[1], grid.resolution
+    lo, hi = [], []
+    if len(known):
+        (r0, c0), (r1, c1) = known.min(axis=0), known.max(axis=0)
+        lo.append((x0 + c0 * res, y0 + r0 * res))
+        hi.append((x0 + (c1 + 1) * res, y0 + (r1 + 1) * res))
+    for track in tracks:
+        if track is not None and len(track):
+            pts = np.asarray(track, float)[:, :2]
+            lo.append(pts.min(axis=0))
+            hi.append(pts.max(axis=0))
+    if not lo:
+        e = _extent(grid)
+        return (e[0], e[1]), (e[2], e[3])
+    (xa, ya), (xb, yb) = np.min(lo, axis=0), np.max(hi, axis=0)
+    return (float(xa - margin), float(xb + margin)), (float(ya - margin), float(yb + margin))
+
+
+def recorded_mapping_figure(
+    grid: OccupancyGrid, estimate, odometry, reference=None, title: str = ""
+) -> Figure:
+    """The figure :func:`recorded_mapping` saves (the caller closes it); its arguments are that
+    function's. The view is cropped to :func:`view_limits`: a recording's grid is sized for any
+    drive (28 x 28 m), and the mapped part filled a fifth of it."""
+    fig, ax = plt.subplots(figsize=(7, 6), dpi=110, layout="constrained")
     _draw_map(ax, grid)
     if reference is not None:
         ax.plot(reference[:, 0], reference[:, 1], "-", color="#2ca02c", lw=1.2, label="reference")
     ax.plot(estimate[:, 0], estimate[:, 1], "--", color="#1f5fbf", lw=1.2, label="SLAM (best particle)")
     ax.plot(odometry[:, 0], odometry[:, 1], ":", color="#d62728", lw=1.2, label="odometry")
+    xlim, ylim = view_limits(grid, [estimate, odometry, reference])
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
     ax.set_title(title, fontsize=10)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
-    ax.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
-    return _png(fig)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    return fig
 
 
-def fault_campaign(results: dict) -> bytes:
-    """One panel per fault: each planner's success rate against the fault's severity, one line
-    per world (solid) and the 90 % line the breaking severities are read against."""
-    faults = results["faults"]
-    n = max(1, len(faults))
-    cols = min(3, n)
-    rows = (n + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
-    styles = ("-", "--", ":", "-.")
-    for ax, (fault, data) in zip(axes.flat, faults.items(), strict=False):
-        for w, (world, planners) in enumerate(data["worlds"].items()):
-            for planner, entry in planners.items():
-                pts = entry["points"]
-                ax.plot(
-                    [p["severity"] for p in pts],
-                    [100 * p["success_rate"] for p in pts],
-                    styles[w % len(styles)],
-                    marker="o",
-                    ms=3,
-                    color=COLOURS.get(planner),
-                    label=f"{LABELS.get(planner, planner)}, {world}",
-                )
-        ax.axhline(100 * results["breaking_success_rate"], color="0.6", lw=0.8)
-        ax.set_title(fault, fontsize=10)
-        ax.set_xlabel("severity")
-        ax.set_ylabel("goals reached (%)")
-        ax.set_ylim(-5, 105)
-        ax.grid(alpha=0.3)
-    for ax in list(axes.flat)[len(faults) :]:
-        ax.axis("off")
-    handles, labels = axes.flat[0].get_legend_handles_labels()
-    if handles:
-        fig.legend(handles, labels, loc="lower center", ncol=min(4, len(labels)), fontsize=7, frameon=False)
-    fig.tight_layout(rect=(0, 0.04 + 0.025 * ((len(labels) + 3) // 4), 1, 1))
-    return _png(fig)
+def recorded_mapping(grid: OccupancyGrid, estimate, odometry, reference=None, title: str = "") -> bytes:
+    """A map built from recorded data with the SLAM trajectory, raw odometry and, if the recording
+    has one, its reference trajectory, cropped to what was mapped and driven.
+
+    Args:
+        grid: the built map.
+        estimate: the SLAM trajectory, ``(n, 2+)`` world points.
+        odometry: the raw odometry trajectory, ``(n, 2+)``.
+        reference: the recording's reference trajectory, if it has one.
+        title: the axes' title.
+
+    Returns:
+        PNG bytes.
+    """
+    return to_png(recorded_mapping_figure(grid, estimate, odometry, reference, title))
