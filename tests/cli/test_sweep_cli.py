@@ -15,7 +15,9 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
+from tests.conftest import ROOT
 from tnapf_sim.experiments.campaign import WALL_CLOCK_COLUMNS
+from tnapf_sim.sweep.spec import load_spec
 
 
 def sweep(*args, timeout=300):
@@ -182,14 +184,159 @@ def test_ctrl_c_keeps_the_finished_jobs_and_a_rerun_completes_the_study(tmp_path
     assert f"5 jobs: {5 - kept} done, 0 failed, {kept} skipped" in finish.stdout
 
 
-def test_a_scheduler_that_cannot_be_reached_is_one_line(tmp_path):
+def listing(folder: Path) -> dict[str, bytes | None]:
+    """Every path under ``folder`` with its bytes (None for a folder): what a failed run must not change."""
+    return {
+        str(p.relative_to(folder)): None if p.is_dir() else p.read_bytes() for p in sorted(folder.rglob("*"))
+    }
+
+
+@pytest.mark.parametrize("address", ["notanaddress", "tcp://127.0.0.1:1"])
+def test_a_scheduler_that_cannot_be_reached_is_one_line_and_leaves_nothing(tmp_path, capsys, address):
+    from tnapf_sim.cli.sweep import main
+
     spec = tmp_path / "t1.yaml"
     spec.write_text(yaml.safe_dump(TABLE1))
-    done = sweep(spec, "--out", tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9")
-    assert done.returncode == 2, done.stderr
-    assert (
-        done.stderr.strip()
-        .splitlines()[-1]
-        .startswith("sweep: error: --scheduler tcp://127.0.0.1:9: cannot connect")
+    before = listing(tmp_path)
+    out = tmp_path / "new" / "study"  # its parent is new too: neither may be left behind
+    started = time.monotonic()
+    status = main([str(spec), "--out", str(out), "--scheduler", address])
+    assert time.monotonic() - started < 30  # the connection attempt is bounded
+    err = capsys.readouterr().err.splitlines()
+    assert status == 2
+    assert err[0] == f"sweep: {len(load_spec(spec).jobs)} jobs of {spec} on {address}; results in {out}"
+    assert len(err) == 2 and err[1].startswith(f"sweep: error: --scheduler {address}: cannot connect (")
+    assert listing(tmp_path) == before
+
+
+def test_a_resumed_study_whose_scheduler_cannot_be_reached_keeps_its_files_as_they_were(tmp_path, capsys):
+    from tnapf_sim.cli.sweep import main
+
+    spec = tmp_path / "t1.yaml"
+    spec.write_text(yaml.safe_dump(TABLE1))
+    out = tmp_path / "out"
+    (out / "jobs").mkdir(parents=True)
+    (out / "spec.yaml").write_text(yaml.safe_dump(TABLE1))
+    # an earlier invocation's files: whatever they hold, a run that never started leaves them be
+    (out / "jobs" / f"{load_spec(spec).jobs[0].key}.json").write_text('{"status": "failed"}\n')
+    (out / "results.parquet").write_bytes(b"an earlier table")
+    (out / "summary.json").write_text('{"earlier": true}\n')
+    before = listing(out)
+    assert main([str(spec), "--out", str(out), "--scheduler", "notanaddress"]) == 2
+    assert capsys.readouterr().err.splitlines()[-1].startswith("sweep: error: --scheduler notanaddress:")
+    assert listing(out) == before
+
+
+def test_the_usage_shows_out_as_required_with_a_spec():
+    from tnapf_sim.cli.sweep import build_parser
+
+    usage = build_parser().format_usage()
+    assert usage.splitlines() == [
+        "usage: tnapf-sim sweep [-h] [--workers N] [--scheduler ADDRESS] [--retries K] SPEC --out DIR",
+        "       tnapf-sim sweep --report DIR",
+    ]
+    assert "[--out" not in build_parser().format_help()
+
+
+# -- campaign: its spec by shipped name or path, its narrowing, and the same clean failure ----------
+
+SHIPPED = ROOT / "campaigns"
+
+
+def shipped_names() -> list[str]:
+    return sorted(p.stem for p in SHIPPED.glob("*.yaml"))
+
+
+@pytest.mark.parametrize("name", ["corridor_floors", "corridor_floors.yaml"])
+def test_a_shipped_campaign_is_found_by_name_from_any_folder(tmp_path, monkeypatch, name):
+    from tnapf_sim.cli.campaign import load_campaign
+    from tnapf_sim.resources import data_dir
+
+    monkeypatch.chdir(tmp_path)  # no campaigns/ here, as after a non-editable install
+    spec = load_campaign(name, None, None, None)
+    assert spec.source == str(data_dir("campaigns") / "corridor_floors.yaml")
+    shipped = yaml.safe_load((SHIPPED / "corridor_floors.yaml").read_text())
+    assert len(spec.jobs) == shipped["seeds"]["count"] * sum(
+        len(axis["values"]) for axis in shipped["faults"].values()
     )
-    assert "Traceback" not in done.stderr
+
+
+def test_a_campaign_path_is_read_as_a_path_even_with_a_shipped_name(tmp_path, monkeypatch):
+    from tnapf_sim.cli.campaign import load_campaign
+
+    own = yaml.safe_load((SHIPPED / "corridor_floors.yaml").read_text())
+    own["seeds"] = {"count": 1}
+    monkeypatch.chdir(tmp_path)
+    Path("corridor_floors.yaml").write_text(yaml.safe_dump(own))
+    spec = load_campaign("corridor_floors.yaml", None, None, None)
+    assert spec.source == "corridor_floors.yaml" and len(spec.jobs) == len(own["faults"]) * 1
+    (tmp_path / "mine").mkdir()
+    Path("mine/spec.yaml").write_text(yaml.safe_dump(own))
+    assert load_campaign("mine/spec.yaml", None, None, None).source == "mine/spec.yaml"
+
+
+@pytest.mark.parametrize(
+    ("given", "line"),
+    [
+        (
+            "corridor_flors",
+            "unknown campaign 'corridor_flors': not a file, nor a shipped campaign ({names}); "
+            "did you mean 'corridor_floors'?",
+        ),
+        (
+            "nothing_like_it.yaml",
+            "unknown campaign 'nothing_like_it.yaml': not a file, nor a shipped campaign ({names})",
+        ),
+        (
+            "campaigns/corridor_floors.yaml",
+            "campaigns/corridor_floors.yaml: campaign spec not found; "
+            "did you mean the shipped 'corridor_floors'?",
+        ),
+    ],
+    ids=["typo", "unknown", "missing-path"],
+)
+def test_an_unknown_campaign_is_one_line_naming_the_shipped_ones(tmp_path, monkeypatch, capsys, given, line):
+    from tnapf_sim.cli.campaign import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main([given, "--out", "out"]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        "campaign: error: " + line.format(names=", ".join(shipped_names()))
+    ]
+    assert list(tmp_path.iterdir()) == []
+
+
+def _corridor_only_axes() -> dict[str, list[str]]:
+    faults = yaml.safe_load((SHIPPED / "robustness.yaml").read_text())["faults"]
+    return {name: axis["worlds"] for name, axis in faults.items() if "worlds" in axis}
+
+
+def test_a_narrowing_that_leaves_no_axis_is_refused_in_one_line(tmp_path, capsys):
+    from tnapf_sim.cli.campaign import main
+
+    axes = _corridor_only_axes()
+    assert axes == {"doors_closed": ["corridor"]}  # what the lines below name
+    out = tmp_path / "out"
+    assert main(["--worlds", "maze", "--only", "doors_closed", "--out", str(out)]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        "campaign: error: --worlds maze: nothing left to run (the doors_closed axis runs on corridor only)"
+    ]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_axis_the_narrowing_leaves_out_is_named_and_a_failed_start_leaves_nothing(tmp_path, capsys):
+    from tnapf_sim.cli.campaign import main
+    from tnapf_sim.resources import data_dir
+
+    out = tmp_path / "out"
+    argv = ["--worlds", "maze", "--only", "doors_closed,lidar_dropout", "--seeds", "1", "--out", str(out)]
+    assert main([*argv, "--scheduler", "notanaddress"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    dropout = yaml.safe_load((SHIPPED / "robustness.yaml").read_text())["faults"]["lidar_dropout"]
+    assert err[:2] == [
+        "campaign: left out the doors_closed axis: it runs on corridor only, not on --worlds maze",
+        f"campaign: {len(dropout['values'])} jobs of {data_dir('campaigns') / 'robustness.yaml'} on "
+        f"notanaddress; results in {out}",
+    ]
+    assert len(err) == 3 and err[2].startswith("campaign: error: --scheduler notanaddress: cannot connect (")
+    assert list(tmp_path.iterdir()) == []

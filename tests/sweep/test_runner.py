@@ -114,6 +114,33 @@ def test_a_folder_of_another_spec_is_refused(tmp_path):
         ResultStore(tmp_path, "table1", {"experiment": "table1", "maps": 7}).open()
 
 
+def test_abandoning_a_store_removes_only_what_its_open_created(tmp_path):
+    spec = {"experiment": "table1", "maps": 6}
+    fresh = ResultStore(tmp_path / "a" / "b", "table1", spec)
+    fresh.open()
+    assert (tmp_path / "a" / "b" / "spec.yaml").is_file()
+    assert fresh.abandon() and list(tmp_path.iterdir()) == []  # the folders it made go too
+
+    resumed = ResultStore(tmp_path / "a", "table1", spec)
+    resumed.open()
+    spec_bytes = (tmp_path / "a" / "spec.yaml").read_bytes()
+    again = ResultStore(tmp_path / "a", "table1", spec)
+    again.open()
+    assert again.abandon() and (tmp_path / "a" / "spec.yaml").read_bytes() == spec_bytes
+
+    ran = ResultStore(tmp_path / "c", "table1", spec)
+    ran.open()
+    ran.put({"key": "table1-x", "status": "done"})
+    assert not ran.abandon()  # a job was recorded: the study stays, to be finished as usual
+    assert sorted(p.name for p in (tmp_path / "c").iterdir()) == ["jobs", "spec.yaml"]
+
+    shared = ResultStore(tmp_path / "d" / "e", "table1", spec)
+    shared.open()
+    (tmp_path / "d" / "other").write_text("not the store's")
+    assert shared.abandon()
+    assert sorted(p.name for p in (tmp_path / "d").iterdir()) == ["other"]
+
+
 def _kill_busy_workers(client, times: int, killed: list) -> None:
     """Kill the worker running a job, ``times`` times (the nanny restarts it in between)."""
     deadline = time.monotonic() + 90

@@ -23,8 +23,19 @@ only the jobs that are missing. See docs/sweeps.md.
 
 def build_parser(prog: str = "tnapf-sim sweep") -> argparse.ArgumentParser:
     ap = parser(prog, DESCRIPTION)
-    ap.add_argument("spec", type=Path, nargs="?", help="the study's spec (YAML)")
-    ap.add_argument("--out", type=Path, help="the study's folder (resumed when it holds the same spec)")
+    # Two forms, so --out cannot be required by argparse (--report needs none); the usage shows
+    # it as the required part of a run that it is.
+    ap.usage = (
+        "%(prog)s [-h] [--workers N] [--scheduler ADDRESS] [--retries K] SPEC --out DIR\n"
+        f"{' ' * len('usage: ')}%(prog)s --report DIR"
+    )
+    ap.add_argument("spec", type=Path, nargs="?", metavar="SPEC", help="the study's spec (YAML)")
+    ap.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="the study's folder, required with a SPEC (resumed when it holds the same spec)",
+    )
     add_cluster_options(ap)
     ap.add_argument(
         "--report", type=Path, metavar="DIR", help="print the summary of a study's folder and stop"
@@ -35,10 +46,18 @@ def build_parser(prog: str = "tnapf-sim sweep") -> argparse.ArgumentParser:
 def add_cluster_options(ap: argparse.ArgumentParser) -> None:
     """--workers, --scheduler and --retries: where a study's jobs run (sweep and campaign alike)."""
     ap.add_argument(
-        "--workers", type=int, default=os.cpu_count() or 1, help="worker processes of the embedded cluster"
+        "--workers",
+        type=int,
+        default=os.cpu_count() or 1,
+        metavar="N",
+        help="worker processes of the embedded cluster",
     )
-    ap.add_argument("--scheduler", help="a Dask scheduler's address, e.g. tcp://10.0.0.5:8786")
-    ap.add_argument("--retries", type=int, default=2, help="resubmissions of a job whose worker died")
+    ap.add_argument(
+        "--scheduler", metavar="ADDRESS", help="a Dask scheduler's address, e.g. tcp://10.0.0.5:8786"
+    )
+    ap.add_argument(
+        "--retries", type=int, default=2, metavar="K", help="resubmissions of a job whose worker died"
+    )
 
 
 def open_study(args, load):
@@ -124,6 +143,17 @@ def _report(folder: Path) -> int:
     return 1 if jobs["failed"] else 0
 
 
+def _write_results(spec, store, outcome) -> dict:
+    """The store's table and summary of every job finished, from ``outcome`` or, without one (an
+    interrupted or failed runner), from the records on disk."""
+    if outcome is None:
+        records = {j.key: r for j in spec.jobs if (r := store.finished(j.key)) is not None}
+        counts = {"done": len(records), "failed": 0, "skipped": 0, "retried": 0}
+    else:
+        records, counts = outcome.records, outcome.counts()
+    return store.finish(spec.jobs, records, counts)
+
+
 def execute(spec, store, args, name: str):
     """Run a spec's jobs into an open store (``args``: workers, scheduler, retries, out). Returns
     the summary and the runner's outcome, or an exit status (interrupted, cluster unreachable)."""
@@ -132,7 +162,6 @@ def execute(spec, store, args, name: str):
     where = args.scheduler or f"an embedded cluster of {args.workers} worker(s)"
     say(name, f"{len(spec.jobs)} jobs of {spec.source} on {where}; results in {args.out}")
     progress = _JobProgress(len(spec.jobs), name)
-    outcome = None
     try:
         outcome = run_jobs(
             spec.jobs,
@@ -143,32 +172,28 @@ def execute(spec, store, args, name: str):
             store=store,
             on_record=progress,
         )
-    except TnapfError as exc:  # the cluster cannot be reached
+    except TnapfError as exc:  # the cluster cannot be reached: no job ran
         progress.close()
+        # a failed start leaves no study behind (an empty table would read as a finished one),
+        # and a resumed study's files as they were
+        if not store.abandon():
+            _write_results(spec, store, None)
         print(f"{name}: error: {exc}", file=sys.stderr)
         return 2
     except BaseException as exc:
-        if not caused_by_ctrl_c(exc):
-            raise
-        interrupted = True
-    else:
-        interrupted = False
-    finally:
         progress.close()
         # also when interrupted: the table and summary then hold every job finished so far
-        if outcome is None:
-            records = {j.key: r for j in spec.jobs if (r := store.finished(j.key)) is not None}
-            counts = {"done": len(records), "failed": 0, "skipped": 0, "retried": 0}
-        else:
-            records, counts = outcome.records, outcome.counts()
-        summary = store.finish(spec.jobs, records, counts)
-    if interrupted:
+        summary = _write_results(spec, store, None)
+        if not caused_by_ctrl_c(exc):
+            raise
         print(
             f"{name}: interrupted; the {summary['jobs']['done']} finished job(s) are kept in {args.out} "
             "(run the same command again to resume)",
             file=sys.stderr,
         )
         return INTERRUPTED
+    progress.close()
+    summary = _write_results(spec, store, outcome)
     if outcome.skipped:
         say(name, f"skipped {outcome.skipped} job(s) finished by an earlier run into {args.out}")
     return summary, outcome
@@ -181,7 +206,7 @@ def _main(args) -> int:
                 raise TnapfError("--report DIR prints a finished study; give no spec with it")
             return _report(args.report)
         if args.spec is None or args.out is None:
-            raise TnapfError("a spec and --out DIR are required (or --report DIR)")
+            raise TnapfError("a SPEC and --out DIR are required (or --report DIR)")
         from tnapf_sim.sweep.spec import load_spec
 
         spec, store = open_study(args, lambda: load_spec(args.spec))

@@ -30,6 +30,9 @@ class ResultStore:
         self.experiment = experiment
         self.spec_data = spec_data
         self.jobs_dir = self.out / "jobs"
+        #: what :meth:`open` created (spec.yaml, then the folders made for it, deepest first)
+        self._created: list[Path] = []
+        self._recorded = False
 
     def open(self) -> None:
         """Record the spec, or check that a study already in the folder is of the same spec.
@@ -49,7 +52,34 @@ class ResultStore:
                     "to start a new study, or rerun that spec to complete it"
                 )
         else:
+            folders = []
+            folder = self.out
+            while not folder.exists():
+                folders.append(folder)
+                folder = folder.parent
             write_files({spec_file: yaml.safe_dump(self.spec_data, sort_keys=False)})
+            self._created = [spec_file, *folders]
+
+    def abandon(self) -> bool:
+        """Remove what :meth:`open` created, unless a job has been recorded since.
+
+        For an invocation that fails before any job ran (a cluster that cannot be reached): the
+        folder is left as it was found, so a new study leaves nothing, and a resumed one keeps its
+        earlier results exactly as they were (they are not even rewritten).
+
+        Returns:
+            True when nothing of this invocation is left; False when jobs were recorded, and the
+            results should be written with :meth:`finish` as usual.
+        """
+        if self._recorded:
+            return False
+        for path in self._created:
+            try:
+                path.rmdir() if path.is_dir() else path.unlink()
+            except OSError:
+                break  # a folder something else has written into since: it stays, and its parents
+        self._created = []
+        return True
 
     def record_path(self, key: str) -> Path:
         return self.jobs_dir / f"{key}.json"
@@ -67,6 +97,7 @@ class ResultStore:
         return record if record.get("status") == "done" else None
 
     def put(self, record: dict[str, Any]) -> None:
+        self._recorded = True
         data = {k: v for k, v in record.items() if k != "figure"}
         write_files({self.record_path(record["key"]): json.dumps(data, allow_nan=True) + "\n"})
 
