@@ -1,4 +1,5 @@
 import pickle
+import sys
 import warnings
 
 import gymnasium as gym
@@ -139,3 +140,52 @@ def test_faults_reach_the_episode_and_bad_ones_are_refused():
         gym.make(ENV_ID, world="corridor", faults={"events": [{"at_s": 1, "close": "door_x"}]})
     with pytest.raises(ValueError, match="faults.lidar.dropot: unknown key"):
         gym.make(ENV_ID, world="corridor", faults={"lidar": {"dropot": 0.5}})
+
+
+linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the display is X11's on Linux")
+
+
+@linux_only
+@pytest.mark.parametrize(
+    ("wayland", "why"),
+    [
+        (None, "neither DISPLAY nor WAYLAND_DISPLAY is set"),
+        ("wayland-0", "WAYLAND_DISPLAY is set but DISPLAY is not, and PyBullet's window needs X11 "
+                      "(XWayland)"),
+    ],
+    ids=["no-display", "wayland-alone"],
+)
+def test_human_rendering_without_a_display_fails_at_construction(monkeypatch, wayland, why):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    if wayland is not None:
+        monkeypatch.setenv("WAYLAND_DISPLAY", wayland)
+    # gymnasium.make, not only the class: it would otherwise wrap "rgb_array" in its pygame window,
+    # which fails only at reset
+    with pytest.raises(gym.error.DependencyNotInstalled) as caught:
+        gym.make("tnapf_sim.envs:tnapf_sim/Nav-v0", world="corridor", render_mode="human")
+    assert str(caught.value) == (
+        f"render_mode='human' opens PyBullet's window, which needs a display: {why} "
+        "(render_mode='rgb_array' gives the frames without one)"
+    )
+    # what this process cannot render is not declared, so check_env's round of the modes holds
+    env = gym.make(ENV_ID)
+    assert env.unwrapped.metadata["render_modes"] == ["rgb_array"]
+    check_env(env.unwrapped, skip_render_check=False)
+    env.close()
+
+
+@linux_only
+def test_human_rendering_is_decided_by_the_display_at_construction(monkeypatch):
+    monkeypatch.setenv("DISPLAY", ":99")  # construction opens no window: the client starts at reset
+    env = gym.make(ENV_ID, render_mode="human")
+    assert env.unwrapped.render_mode == "human" and env.unwrapped.sim_config.gui
+    assert not any(isinstance(w, gym.wrappers.HumanRendering) for w in _wrappers(env))
+    assert env.unwrapped.metadata["render_modes"] == ["rgb_array", "human"]
+    env.close()
+
+
+def _wrappers(env):
+    while isinstance(env, gym.Wrapper):
+        yield env
+        env = env.env

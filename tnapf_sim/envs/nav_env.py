@@ -29,6 +29,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import DependencyNotInstalled
 
 from tnapf_sim.config_tree import ConfigError, build
 from tnapf_sim.errors import TnapfError
@@ -52,15 +53,27 @@ def _pose(value: Any, what: str) -> Pose2D:
     return Pose2D(*vals)
 
 
+def missing_display() -> str | None:
+    """Why PyBullet's window ("human" rendering) cannot open in this process, or None if it can.
+
+    On Linux the window is an X11 one (also under Wayland, through XWayland), so DISPLAY it is;
+    elsewhere PyBullet opens its own native window.
+    """
+    if not sys.platform.startswith("linux") or os.environ.get("DISPLAY"):
+        return None
+    if os.environ.get("WAYLAND_DISPLAY"):
+        return "WAYLAND_DISPLAY is set but DISPLAY is not, and PyBullet's window needs X11 (XWayland)"
+    return "neither DISPLAY nor WAYLAND_DISPLAY is set"
+
+
 class NavEnv(gym.Env):
     """See the module docstring for the spaces, the reward and the episode ends."""
 
-    # "human" opens PyBullet's window, so it is only offered where there is a display to open it on
-    metadata = {
-        "render_modes": ["rgb_array"]
-        + (["human"] if os.environ.get("DISPLAY") or sys.platform != "linux" else []),
-        "render_fps": 10,
-    }
+    # Every mode the env has. The class declares "human" wherever it is, so that gymnasium.make
+    # hands it over instead of wrapping "rgb_array" in its pygame window (which then fails only at
+    # reset without pygame or a display); each instance's metadata names only the modes this
+    # process can render, so check_env's round of every declared mode holds without a display.
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
 
     def __init__(
         self,
@@ -80,6 +93,15 @@ class NavEnv(gym.Env):
             raise ValueError(
                 f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
             )
+        headless = missing_display()
+        if render_mode == "human" and headless is not None:
+            # as gymnasium's own envs do for a missing pygame: at construction, not at reset
+            raise DependencyNotInstalled(
+                f"render_mode='human' opens PyBullet's window, which needs a display: {headless} "
+                "(render_mode='rgb_array' gives the frames without one)"
+            )
+        modes = [m for m in NavEnv.metadata["render_modes"] if m != "human" or headless is None]
+        self.metadata = {**NavEnv.metadata, "render_modes": modes}
         self.render_mode = render_mode
         self.sim_config = sim_config or SimConfig()
         if render_mode == "human":
