@@ -206,3 +206,23 @@ def test_a_bad_campaign_is_one_line_naming_the_key(tmp_path, change, message):
     with pytest.raises(InputFileError) as err:
         load_spec(path)
     assert message in str(err.value) and "\n" not in str(err.value)
+
+
+def test_the_docs_spec_with_its_faults_is_read_as_the_doc_counts_it(tmp_path):
+    """docs/sweeps.md's navigation spec, fault settings and all, is one the reader takes, with the
+    jobs the doc says it has (the doc once said a sweep's faults had to be empty)."""
+    import re
+
+    from tests.conftest import ROOT
+
+    doc = (ROOT / "docs" / "sweeps.md").read_text()
+    (block,) = [b for b in re.findall(r"```yaml\n(.*?)```", doc, flags=re.S) if "experiment: navigation" in b]
+    spec = load_spec(write(tmp_path, block))
+    stated = re.search(r"The spec above is (.*?) = (\d+)\s+jobs", doc, flags=re.S)
+    assert stated is not None and len(spec.jobs) == int(stated.group(2))
+    settings = {j.params["faults"]["lidar"]["dropout"]: j.params["faults"]["lidar"] for j in spec.jobs}
+    assert settings == {
+        0.0: {"dropout": 0.0, "noise_scale": 2.0},
+        0.2: {"dropout": 0.2, "noise_scale": 2.0},
+    }
+    assert "must be empty" not in doc
