@@ -12,6 +12,11 @@ from tnapf_sim.viz.video import VideoWriter
 #: TinyRenderer took 35 ms for a 320 x 320 view and 9 ms for 160 x 160, and at full size the
 #: recording tripled the run's time.
 CAMERA_DOWNSCALE = 2
+#: The plan details drawn on the top-down panel: (details key, colour, key label, opacity).
+OVERLAYS = (
+    ("switching_area", SWITCHING_RGB, "switching area", 0.55),
+    ("virtual_obstacles", VIRTUAL_RGB, "virtual obstacles", 1.0),
+)
 
 
 def render_frame(
@@ -42,10 +47,11 @@ class RunRecorder:
 
     def begin_drive(self, planner: str, grid, costmap, waypoints: np.ndarray, details: dict) -> None:
         self._panel = TopDownPanel(grid, costmap, self.size.panel)
-        for key, rgb in (("virtual_obstacles", VIRTUAL_RGB), ("switching_area", SWITCHING_RGB)):
+        # switching area first: the virtual obstacles, opaque, go over it and show whole
+        for key, rgb, label, alpha in OVERLAYS:
             mask = details.get(key)
             if mask is not None and np.shape(mask) == costmap.shape:
-                self._panel.add_overlay(np.asarray(mask, dtype=bool), costmap, rgb)
+                self._panel.add_overlay(np.asarray(mask, dtype=bool), costmap, rgb, label, alpha)
         self._paths = {planner: np.asarray(waypoints)}
         self._track = []
         self._planner = planner
