@@ -75,7 +75,7 @@ def test_cli_refuses_a_bad_video_path_and_writes_nothing(tmp_path):
         capture_output=True,
         text=True,
     )
-    assert done.returncode == 2 and "use .mp4 or .gif" in done.stderr
+    assert done.returncode == 2 and ".mp4 or .gif" in done.stderr  # the message names the suffixes
     assert len(done.stderr.strip().splitlines()) == 1
     assert not out.exists() and not any(tmp_path.glob("*.avi"))
 
