@@ -246,7 +246,7 @@ class TopDownPanel:
         the swatch one of ``"line"``, ``"box"``, ``"disc"``, ``"ring"``."""
         out = [("line", PATH_RGB.get(n, (90, 90, 200)), "plan" if n in PATH_RGB else n) for n in paths]
         shown = {
-            "track": track is not None and len(track) > 1,
+            "track": track is not None,  # even before it has a length: the key does not reflow
             "beams": scan is not None and true_pose is not None,
             "truth": true_pose is not None,
             "estimate": estimate is not None,
