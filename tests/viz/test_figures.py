@@ -184,3 +184,13 @@ def test_campaign_axes_name_their_unit_and_count_in_whole_numbers(close_figures)
     lo, hi = doors.get_xlim()
     ticks = [t for t in doors.get_xticks() if lo <= t <= hi]
     assert ticks and all(float(t).is_integer() for t in ticks)
+
+
+def test_campaign_legend_fits_a_single_panel(close_figures):
+    results = _campaign()
+    results["faults"] = {"doors_closed": results["faults"]["doors_closed"]}
+    fig = campaign_figure(results)
+    fig.canvas.draw()
+    box, page = fig.legends[0].get_window_extent(), fig.bbox
+    assert page.x0 <= box.x0 and box.x1 <= page.x1 and page.y0 <= box.y0
+    assert not any(box.overlaps(ax.get_window_extent()) for ax in fig.axes)

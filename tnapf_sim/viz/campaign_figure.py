@@ -83,9 +83,12 @@ def campaign_figure(results: dict) -> Figure:
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
             legend.setdefault(label, handle)
     labels, handles = list(legend), list(legend.values())
+    # a column of legend per column of panels: a single panel's three columns ran off the figure
+    ncol = max(1, min(cols, len(labels)))
     if handles:
-        fig.legend(handles, labels, loc="lower center", ncol=min(3, len(labels)), fontsize=7, frameon=False)
-    fig.tight_layout(rect=(0, 0.04 + 0.03 * ((len(labels) + 2) // 3), 1, 1))
+        fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=7, frameon=False)
+    legend_in = 0.1 + 0.16 * -(-len(labels) // ncol)  # inches: a 7-point line is about 0.16
+    fig.tight_layout(rect=(0, legend_in / fig.get_figheight(), 1, 1))
     return fig
 
 
