@@ -12,16 +12,26 @@ the ``mcap`` reader and its ROS 2 decoder, rosbag2 folders with the ``rosbags`` 
   (else the laser is taken to sit at the base's origin).
 - A reference trajectory, when the recording has one: ``geometry_msgs/msg/PoseStamped`` on
   ``/ground_truth``.
+- Restarts (a ``tnapf-sim run`` log's drives, a teleport, an odometry reset, a restarted clock):
+  the recording is cut into continuous stretches there (``tnapf_sim.logs.stretches``: the drive
+  lines on ``/rosout``, jumps of the odometry or ground truth, the clock going back), and odometry
+  is interpolated within a stretch only, never across a restart.
+
+A missing reader package (``rosbags`` for rosbag2 folders, ``mcap-ros2-support`` for ``.mcap``
+files) is one line naming it.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from tnapf_sim.errors import InputFileError
+from tnapf_sim.logs.mcap_log import DRIVE_STARTS
+from tnapf_sim.logs.stretches import Stretch, clock_restarts, intervals, pose_restarts
 from tnapf_sim.slam.recorded import Recording
 from tnapf_sim.types import Pose2D, Scan
 
@@ -69,94 +79,177 @@ def _interpolate(times: np.ndarray, poses: np.ndarray, t: float) -> Pose2D | Non
     return Pose2D(float(a[0] + w * (b[0] - a[0])), float(a[1] + w * (b[1] - a[1])), float(a[2] + w * dyaw))
 
 
+@dataclass
+class _Streams:
+    """What a recording holds for mapping, each message with its position in the recording."""
+
+    scans: list = field(default_factory=list)  # (position, LaserScan)
+    odom: list = field(default_factory=list)  # (position, stamp, (x, y, yaw))
+    truth: list = field(default_factory=list)
+    starts: list = field(default_factory=list)  # (position, why): /rosout lines of a drive starting
+    mounts: dict[str, Pose2D] = field(default_factory=dict)
+    base_frame: str | None = None
+    seen_topics: set = field(default_factory=set)
+
+
+def _pose(position, orientation) -> tuple[float, float, float]:
+    return (position.x, position.y, _yaw(orientation))
+
+
+def _take(streams: _Streams, seq: int, topic: str, msg, scan_topic: str, odom_topic, odom_frame: str) -> None:
+    if topic == scan_topic:
+        streams.scans.append((seq, msg))
+    elif odom_topic is not None and topic == odom_topic:
+        streams.odom.append(
+            (seq, _stamp(msg.header), _pose(msg.pose.pose.position, msg.pose.pose.orientation))
+        )
+        streams.base_frame = streams.base_frame or msg.child_frame_id
+    elif topic == "/tf" and odom_topic is None:
+        for tf in msg.transforms:
+            if tf.header.frame_id == odom_frame and (streams.base_frame in (None, tf.child_frame_id)):
+                streams.base_frame = tf.child_frame_id
+                tr = tf.transform
+                streams.odom.append((seq, _stamp(tf.header), _pose(tr.translation, tr.rotation)))
+    elif topic == "/tf_static":
+        for tf in msg.transforms:
+            tr = tf.transform
+            streams.mounts[f"{tf.header.frame_id}>{tf.child_frame_id}"] = Pose2D(
+                *_pose(tr.translation, tr.rotation)
+            )
+    elif topic == "/ground_truth":
+        streams.truth.append((seq, _stamp(msg.header), _pose(msg.pose.position, msg.pose.orientation)))
+    elif topic == "/rosout" and msg.msg.endswith(DRIVE_STARTS):
+        streams.starts.append((seq, f"/rosout {msg.msg!r} at {_stamp(msg):.2f} s"))
+
+
+def _read(path: Path, scan_topic: str, odom_topic: str | None, odom_frame: str) -> _Streams:
+    topics = {scan_topic, "/tf", "/tf_static", "/ground_truth", "/rosout"} | (
+        {odom_topic} if odom_topic else set()
+    )
+    streams = _Streams()
+    try:
+        for seq, (topic, msg) in enumerate(_messages(path, topics)):
+            streams.seen_topics.add(topic)
+            _take(streams, seq, topic, msg, scan_topic, odom_topic, odom_frame)
+    except InputFileError:
+        raise
+    except ImportError as exc:  # an install without the reader's package
+        package = "rosbags" if "rosbags" in str(exc) else "mcap-ros2-support"
+        raise InputFileError(f"{path}: reading it needs the {package!r} package (pip install {package}): "
+                             f"{exc}") from None  # fmt: skip
+    except Exception as exc:  # a reader's own errors: not a bag, a broken file, an unknown type
+        raise InputFileError(f"{path}: cannot read as a ROS 2 recording: {exc}") from None
+    if not streams.scans:
+        raise InputFileError(f"{path}: no sensor_msgs/msg/LaserScan on topic {scan_topic!r} (topics read: "
+                             f"{', '.join(sorted(streams.seen_topics)) or 'none'})")  # fmt: skip
+    if not streams.odom:
+        what = f"topic {odom_topic!r}" if odom_topic else f"/tf transforms from frame {odom_frame!r}"
+        raise InputFileError(f"{path}: no odometry ({what})")
+    return streams
+
+
+def _by_stamp(samples) -> tuple[np.ndarray, np.ndarray]:
+    """Stamps in increasing order, one sample per stamp, and their poses."""
+    if not samples:
+        return np.zeros(0), np.zeros((0, 3))
+    stamps = np.array([t for _, t, _ in samples])
+    order = np.argsort(stamps, kind="stable")
+    times = stamps[order]
+    poses = np.array([p for _, _, p in samples])[order]
+    keep = np.ones(len(times), bool)
+    keep[1:] = np.diff(times) > 0
+    return times[keep], poses[keep]
+
+
+def _scan(msg, max_range: float | None) -> Scan:
+    n = len(msg.ranges)
+    angles = msg.angle_min + msg.angle_increment * np.arange(n)
+    raw = np.asarray(msg.ranges, dtype=np.float64)
+    top = min(msg.range_max, max_range) if max_range else msg.range_max
+    ranges = np.where(np.isnan(raw), np.nan, raw)
+    ranges = np.where(raw > top, np.inf, ranges)
+    ranges = np.where(raw < msg.range_min, -np.inf, ranges)
+    return Scan(_stamp(msg.header), angles, ranges, np.isfinite(ranges), float(msg.range_min), float(top))
+
+
+def _stretch(path: Path, streams: _Streams, lo: int, hi: float, begins: str, max_range) -> Stretch | None:
+    """The stretch of recording positions [lo, hi), or None when none of its scans can be placed."""
+
+    def inside(samples: list) -> list:
+        return [s for s in samples if lo <= s[0] < hi]
+
+    times, poses = _by_stamp(inside(streams.odom))
+    out_scans, out_odom = [], []
+    skipped: dict[str, int] = {}
+    for _, msg in inside(streams.scans):
+        odom = _interpolate(times, poses, _stamp(msg.header))
+        if odom is None:
+            why = "scans outside the odometry's time span"
+            skipped[why] = skipped.get(why, 0) + 1
+            continue
+        mount = streams.mounts.get(f"{streams.base_frame}>{msg.header.frame_id}")
+        out_scans.append(_scan(msg, max_range))
+        out_odom.append(odom.compose(mount) if mount is not None else odom)
+    if not out_scans:
+        return None
+    truth_t, truth_p = _by_stamp(inside(streams.truth))
+    recording = Recording(
+        str(path),
+        out_scans,
+        out_odom,
+        reference=truth_p if len(truth_t) else None,
+        reference_times=truth_t if len(truth_t) else None,
+        skipped=skipped,
+    )
+    return Stretch(recording, begins, (out_scans[0].time, out_scans[-1].time))
+
+
+def read_bag_stretches(
+    path: str | Path,
+    scan_topic: str = "/scan",
+    odom_topic: str | None = None,
+    odom_frame: str = "odom",
+    max_range: float | None = None,
+) -> list[Stretch]:
+    """A ROS 2 recording as its continuous stretches (``logs.stretches``), each a recording of
+    scans with odometry (see the module docstring), in recorded order.
+
+    Raises:
+        InputFileError: the file cannot be read, or it has no scans on ``scan_topic``, no odometry,
+            or no scan within the odometry's time span.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise InputFileError(f"{path}: file not found")
+    streams = _read(path, scan_topic, odom_topic, odom_frame)
+    cuts = list(streams.starts)
+    cuts += clock_restarts([(seq, _stamp(msg.header)) for seq, msg in streams.scans], "scans'")
+    cuts += pose_restarts(streams.odom, "odometry")
+    cuts += pose_restarts(streams.truth, "ground truth", clock=False)
+    stretches = []
+    for lo, hi, begins in intervals(cuts, [seq for seq, _ in streams.scans]):
+        stretch = _stretch(path, streams, lo, hi, begins, max_range)
+        if stretch is not None:
+            stretches.append(stretch)
+    if not stretches:
+        raise InputFileError(f"{path}: no scan within the odometry's time span")
+    return stretches
+
+
 def read_bag(
     path: str | Path,
     scan_topic: str = "/scan",
     odom_topic: str | None = None,
     odom_frame: str = "odom",
     max_range: float | None = None,
+    stretch: int = 1,
 ) -> Recording:
-    """A ROS 2 recording as a recording of scans with odometry (see the module docstring).
+    """One continuous stretch of a ROS 2 recording (the first unless ``stretch`` says which, from 1).
 
     Raises:
-        InputFileError: the file cannot be read, or it has no scans on ``scan_topic`` or no odometry.
+        InputFileError: as :func:`read_bag_stretches`, or there is no such stretch.
     """
-    path = Path(path)
-    if not path.exists():
-        raise InputFileError(f"{path}: file not found")
-    topics = {scan_topic, "/tf", "/tf_static", "/ground_truth"} | ({odom_topic} if odom_topic else set())
-    scans, odom_t, odom_p, truth_t, truth_p = [], [], [], [], []
-    mounts: dict[str, Pose2D] = {}
-    base_frame = None
-    seen_topics = set()
-    try:
-        for topic, msg in _messages(path, topics):
-            seen_topics.add(topic)
-            if topic == scan_topic:
-                scans.append(msg)
-            elif odom_topic is not None and topic == odom_topic:
-                p = msg.pose.pose
-                odom_t.append(_stamp(msg.header))
-                odom_p.append((p.position.x, p.position.y, _yaw(p.orientation)))
-                base_frame = base_frame or msg.child_frame_id
-            elif topic == "/tf" and odom_topic is None:
-                for tf in msg.transforms:
-                    if tf.header.frame_id == odom_frame and (base_frame in (None, tf.child_frame_id)):
-                        base_frame = tf.child_frame_id
-                        tr = tf.transform
-                        odom_t.append(_stamp(tf.header))
-                        odom_p.append((tr.translation.x, tr.translation.y, _yaw(tr.rotation)))
-            elif topic == "/tf_static":
-                for tf in msg.transforms:
-                    tr = tf.transform
-                    mounts[f"{tf.header.frame_id}>{tf.child_frame_id}"] = Pose2D(
-                        tr.translation.x, tr.translation.y, _yaw(tr.rotation)
-                    )
-            elif topic == "/ground_truth":
-                truth_t.append(_stamp(msg.header))
-                truth_p.append((msg.pose.position.x, msg.pose.position.y, _yaw(msg.pose.orientation)))
-    except InputFileError:
-        raise
-    except Exception as exc:  # a reader's own errors: not a bag, a broken file, an unknown type
-        raise InputFileError(f"{path}: cannot read as a ROS 2 recording: {exc}") from None
-    if not scans:
-        raise InputFileError(f"{path}: no sensor_msgs/msg/LaserScan on topic {scan_topic!r} (topics read: "
-                             f"{', '.join(sorted(seen_topics)) or 'none'})")  # fmt: skip
-    if not odom_t:
-        what = f"topic {odom_topic!r}" if odom_topic else f"/tf transforms from frame {odom_frame!r}"
-        raise InputFileError(f"{path}: no odometry ({what})")
-    order = np.argsort(odom_t, kind="stable")
-    times = np.asarray(odom_t)[order]
-    poses = np.asarray(odom_p)[order]
-    keep = np.ones(len(times), bool)
-    keep[1:] = np.diff(times) > 0  # one sample per stamp
-    times, poses = times[keep], poses[keep]
-    out_scans, out_odom = [], []
-    skipped: dict[str, int] = {}
-    for msg in scans:
-        t = _stamp(msg.header)
-        odom = _interpolate(times, poses, t)
-        if odom is None:
-            why = "scans outside the odometry's time span"
-            skipped[why] = skipped.get(why, 0) + 1
-            continue
-        mount = mounts.get(f"{base_frame}>{msg.header.frame_id}")
-        if mount is not None:
-            odom = odom.compose(mount)
-        n = len(msg.ranges)
-        angles = msg.angle_min + msg.angle_increment * np.arange(n)
-        raw = np.asarray(msg.ranges, dtype=np.float64)
-        top = min(msg.range_max, max_range) if max_range else msg.range_max
-        ranges = np.where(np.isnan(raw), np.nan, raw)
-        ranges = np.where(raw > top, np.inf, ranges)
-        ranges = np.where(raw < msg.range_min, -np.inf, ranges)
-        out_scans.append(Scan(t, angles, ranges, np.isfinite(ranges), float(msg.range_min), float(top)))
-        out_odom.append(odom)
-    return Recording(
-        str(path),
-        out_scans,
-        out_odom,
-        reference=np.asarray(truth_p) if truth_p else None,
-        reference_times=np.asarray(truth_t) if truth_t else None,
-        skipped=skipped,
-    )
+    stretches = read_bag_stretches(path, scan_topic, odom_topic, odom_frame, max_range)
+    if not 1 <= stretch <= len(stretches):
+        raise InputFileError(f"{path}: no stretch {stretch}; it has {len(stretches)}")
+    return stretches[stretch - 1].recording

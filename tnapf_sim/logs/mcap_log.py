@@ -14,7 +14,9 @@ Topics (message types in ``tnapf_sim.logs.messages.DEFINITIONS``):
 
 Every message is stamped with the simulation clock. Each drive restarts the simulator's clock, so
 the log places the drives one after another: the mapping drive from 0, planning 0.5 s after it,
-each navigation drive 1 s after the previous stretch ends. The file is written under a temporary
+each navigation drive 1 s after the previous stretch ends, opened by a ``/rosout`` line
+``"<planner>: drive starts"`` (``tnapf-sim mapping --input`` maps one stretch, the mapping drive
+unless told otherwise, and never splices drives). The file is written under a temporary
 name and renamed when the run has finished; a run that fails leaves nothing.
 """
 
@@ -43,6 +45,9 @@ TOPICS = {
     "/rosout": "rcl_interfaces/msg/Log",
 }
 PLAN_TYPE = "nav_msgs/msg/Path"
+#: How the ``/rosout`` line that opens each navigation drive ends (``"<planner>: drive starts"``):
+#: a reader cuts the log there (``tnapf_sim.logs.stretches``), since each drive restarts the robot.
+DRIVE_STARTS = "drive starts"
 
 
 class McapRunLog:
@@ -133,6 +138,8 @@ class McapRunLog:
     def begin_drive(
         self, planner: str, grid: OccupancyGrid, costmap: OccupancyGrid, waypoints: np.ndarray, details
     ) -> None:
+        """A navigation drive starts, 1 s after the previous stretch: its plan, and the ``/rosout``
+        line by which a reader knows the robot was put back at the start."""
         self._offset = self._last + 1.0
         self._last_scan_time = None
         self._events_logged = 0
@@ -141,7 +148,7 @@ class McapRunLog:
         self._write(
             "/rosout",
             TOPICS["/rosout"],
-            msg.log_entry(f"{planner}: drive starts", self._offset),
+            msg.log_entry(f"{planner}: {DRIVE_STARTS}", self._offset),
             self._offset,
         )
 
