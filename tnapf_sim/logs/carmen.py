@@ -15,6 +15,13 @@ Messages read (one per line, fields separated by spaces, ``#`` comments):
 - ``ODOM`` and ``PARAM`` lines are read past: the laser messages carry their own poses (CARMEN
   applies the laser offset from PARAM when it writes them).
 
+Timestamps: the laser messages' ``ts`` field. Some logs have none worth the name (all 0, or one
+constant value written with too few digits, as in Radish's CSAIL log): when the laser stamps do
+not strictly increase, every laser message is given a time from its order instead, at
+:data:`NOMINAL_HZ`, and each ``TRUEPOS`` the time of the laser message before it (several between
+two laser messages are spread evenly between them; one before the first is skipped and counted),
+so the trajectories written from the log have increasing stamps that a tool like evo can pair.
+
 A reading at or beyond the maximum range (``--max-range``, default 80 m for FLASER, the message's
 own for ROBOTLASER1) is "no return" (REP-117 ``+inf``), not a wall. Other message types are
 counted and skipped; a malformed laser line is an error naming the file and line.
@@ -24,6 +31,7 @@ from __future__ import annotations
 
 import gzip
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +44,8 @@ from tnapf_sim.types import Pose2D, Scan
 FLASER_MAX_RANGE = 80.0
 #: A range shorter than this is not a return (m).
 MIN_RANGE = 0.01
+#: The rate (Hz) laser messages are timed at when the log's own stamps do not increase.
+NOMINAL_HZ = 10.0
 _SKIP = {"ODOM", "PARAM", "SYNC", "NMEAGGA", "NMEARMC", "SONAR", "BUMPER", "SCANMARK", "POSITIONLASER"}
 
 
@@ -71,8 +81,18 @@ def read_carmen(path: str | Path, max_range: float | None = None) -> Recording:
     Raises:
         InputFileError: the file cannot be read, or a laser line is malformed (file and line named).
     """
+    return carmen_recording(path, max_range)[0]
+
+
+def carmen_recording(path: str | Path, max_range: float | None = None) -> tuple[Recording, str | None]:
+    """A CARMEN log as a recording, and why its messages were timed by their order (None when
+    its own stamps were used); see the module docstring.
+
+    Raises:
+        InputFileError: as :func:`read_carmen`.
+    """
     path = Path(path)
-    scans, odometry, truth, truth_t = [], [], [], []
+    scans, odometry, truth = [], [], []
     skipped: dict[str, int] = {}
     with _open(path) as fh:
         for number, line in enumerate(fh, 1):
@@ -81,52 +101,87 @@ def read_carmen(path: str | Path, max_range: float | None = None) -> Recording:
                 continue
             kind = fields[0]
             try:
-                if kind in ("FLASER", "RLASER"):
-                    n = int(fields[1])
-                    values = [float(v) for v in fields[2 : 2 + n + 6]]
-                    if n < 2 or len(values) != n + 6 or len(fields) < 2 + n + 7:
-                        raise ValueError("too few fields")
-                    raw = np.array(values[:n])
-                    x, y, th = values[n : n + 3]
-                    t = float(fields[2 + n + 6])
-                    scans.append(_scan(t, flaser_angles(n), raw, max_range or FLASER_MAX_RANGE))
-                    odometry.append(Pose2D(x, y, th))
-                elif kind == "ROBOTLASER1":
-                    start, fov, res, mr = (float(v) for v in fields[2:6])
-                    n = int(fields[8])
-                    raw = np.array([float(v) for v in fields[9 : 9 + n]])
-                    k = 9 + n
-                    n_rem = int(fields[k])
-                    k += 1 + n_rem
-                    x, y, th = (float(v) for v in fields[k : k + 3])
-                    t = float(fields[k + 11])
-                    if n < 2 or len(raw) != n:
-                        raise ValueError("too few readings")
-                    angles = start + res * np.arange(n)
-                    if not abs(res * (n - 1) - fov) <= abs(res) + 1e-6:
-                        raise ValueError(
-                            f"{n} readings {res:g} rad apart do not span the field of view {fov:g}"
-                        )
-                    scans.append(_scan(t, angles, raw, max_range or mr))
-                    odometry.append(Pose2D(x, y, th))
+                if kind in ("FLASER", "RLASER", "ROBOTLASER1"):
+                    scan, pose = _laser(kind, fields, max_range)
+                    scans.append(scan)
+                    odometry.append(pose)
                 elif kind == "TRUEPOS":
                     tx, ty, tth = (float(v) for v in fields[1:4])
-                    truth.append((tx, ty, tth))
-                    truth_t.append(float(fields[7]))
+                    truth.append((len(scans), float(fields[7]), (tx, ty, tth)))
                 else:
                     key = kind if kind in _SKIP else f"unknown {kind}"
                     skipped[key] = skipped.get(key, 0) + 1
             except (ValueError, IndexError) as exc:
                 raise InputFileError(f"{path}: line {number}: malformed {kind} message ({exc})") from None
-    reference = np.array(truth) if truth else None
-    return Recording(
-        str(path),
-        scans,
-        odometry,
-        reference=reference,
-        reference_times=np.array(truth_t) if truth else None,
-        skipped=skipped,
+    stamps = np.array([scan.time for scan in scans])
+    retimed = None
+    if len(stamps) > 1 and not (np.diff(stamps) > 0).all():
+        retimed = (
+            "the laser timestamps are all 0" if not stamps.any()
+            else f"the laser timestamps do not increase ({len(stamps)} messages, "
+            f"{_count(len(np.unique(stamps)), 'distinct stamp')})"
+        )  # fmt: skip
+        scans = [replace(scan, time=k / NOMINAL_HZ) for k, scan in enumerate(scans)]
+        truth = _timed_by_order(truth, skipped)
+    return (
+        Recording(
+            str(path),
+            scans,
+            odometry,
+            reference=np.array([p for _, _, p in truth]) if truth else None,
+            reference_times=np.array([t for _, t, _ in truth]) if truth else None,
+            skipped=skipped,
+        ),
+        retimed,
     )
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}{'' if n == 1 else 's'}"
+
+
+def _laser(kind: str, fields: list[str], max_range: float | None) -> tuple[Scan, Pose2D]:
+    """A FLASER, RLASER or ROBOTLASER1 line's scan and the laser's odometry pose."""
+    if kind in ("FLASER", "RLASER"):
+        n = int(fields[1])
+        values = [float(v) for v in fields[2 : 2 + n + 6]]
+        if n < 2 or len(values) != n + 6 or len(fields) < 2 + n + 7:
+            raise ValueError("too few fields")
+        x, y, th = values[n : n + 3]
+        t = float(fields[2 + n + 6])
+        return _scan(t, flaser_angles(n), np.array(values[:n]), max_range or FLASER_MAX_RANGE), Pose2D(
+            x, y, th
+        )
+    start, fov, res, mr = (float(v) for v in fields[2:6])
+    n = int(fields[8])
+    raw = np.array([float(v) for v in fields[9 : 9 + n]])
+    k = 9 + n
+    n_rem = int(fields[k])
+    k += 1 + n_rem
+    x, y, th = (float(v) for v in fields[k : k + 3])
+    t = float(fields[k + 11])
+    if n < 2 or len(raw) != n:
+        raise ValueError("too few readings")
+    angles = start + res * np.arange(n)
+    if not abs(res * (n - 1) - fov) <= abs(res) + 1e-6:
+        raise ValueError(f"{n} readings {res:g} rad apart do not span the field of view {fov:g}")
+    return _scan(t, angles, raw, max_range or mr), Pose2D(x, y, th)
+
+
+def _timed_by_order(truth: list, skipped: dict[str, int]) -> list:
+    """TRUEPOS ``(lasers before it, stamp, pose)`` timed by their place among the laser messages."""
+    groups: dict[int, list] = {}
+    for after, _, pose in truth:
+        groups.setdefault(after, []).append(pose)
+    out = []
+    for after, poses in groups.items():
+        if after == 0:  # no laser message to take a time from
+            skipped["TRUEPOS before the first laser message (untimed log)"] = len(poses)
+            continue
+        # the same arithmetic as the laser messages' k / NOMINAL_HZ, so the first after laser k
+        # has exactly its time
+        out += [(after, (after - 1 + j / len(poses)) / NOMINAL_HZ, p) for j, p in enumerate(poses)]
+    return out
 
 
 def carmen_text(times, scans, odometry, truth=None) -> str:

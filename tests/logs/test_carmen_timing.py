@@ -1,0 +1,110 @@
+"""CARMEN logs whose laser timestamps do not increase (all 0, or one constant too coarse to tell
+the messages apart) are timed by message order, said so, and give TUM files evo can pair."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from tests.conftest import ROOT
+from tnapf_sim.cli.mapping import main
+from tnapf_sim.logs.carmen import NOMINAL_HZ, carmen_recording, read_carmen
+
+CSAIL_SLICE = ROOT / "tests" / "data" / "carmen" / "csail-slice.log.gz"
+CORRIDOR_EXTENT = "--extent=-1,-1,6.5,7"
+
+
+@pytest.fixture(scope="module")
+def carmen_log(tmp_path_factory):
+    """A simulated mapping drive written as a CARMEN log (ROBOTLASER1 and TRUEPOS, timed)."""
+    root = tmp_path_factory.mktemp("carmen")
+    done = subprocess.run(
+        [sys.executable, "-m", "tnapf_sim.cli", "mapping", "--world", "corridor", "--out", str(root / "live"),
+         "--carmen-log", str(root / "run.log")],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    return root / "run.log"
+
+
+def zero_stamps(text: str) -> str:
+    """Every message's ``ts host logger_ts`` tail written as ``0 host 0``."""
+    return re.sub(r" (\S+) tnapf_sim (\S+)$", " 0 tnapf_sim 0", text, flags=re.M)
+
+
+def evo_ape(estimate, reference):
+    """APE rmse by evo, after pairing the two files by their stamps, and how many it paired."""
+    from evo.core import metrics, sync
+    from evo.tools import file_interface
+
+    est = file_interface.read_tum_trajectory_file(str(estimate))
+    ref = file_interface.read_tum_trajectory_file(str(reference))
+    ref, est = sync.associate_trajectories(ref, est, max_diff=1e-6)
+    ape = metrics.APE(metrics.PoseRelation.translation_part)
+    ape.process_data((ref, est))
+    return ape.get_all_statistics()["rmse"], len(est.timestamps)
+
+
+def test_a_log_with_zero_stamps_maps_as_the_timed_log_and_evo_can_pair_it(carmen_log, tmp_path, capsys):
+    untimed = tmp_path / "untimed.log"
+    untimed.write_text(zero_stamps(carmen_log.read_text()))
+    for name, log in (("timed", carmen_log), ("untimed", untimed)):
+        assert main(["--input", str(log), CORRIDOR_EXTENT, "--out", str(tmp_path / name)]) == 0
+        err = capsys.readouterr().err
+        warned = f"the laser timestamps are all 0; each laser message is timed by its order at a nominal " \
+                 f"{NOMINAL_HZ:g} Hz" in err  # fmt: skip
+        assert warned == (name == "untimed")
+    timed, again = (json.loads((tmp_path / n / "quality.json").read_text()) for n in ("timed", "untimed"))
+    assert timed["timestamps_by_order_hz"] is None and again["timestamps_by_order_hz"] == NOMINAL_HZ
+    assert again["timestamps_note"] == "the laser timestamps are all 0"
+    # the filter never reads the stamps, and each TRUEPOS keeps its own laser message's time
+    assert again["ate_m"] == timed["ate_m"] and again["odometry_ate_m"] == timed["odometry_ate_m"]
+    assert (tmp_path / "timed" / "map.pgm").read_bytes() == (tmp_path / "untimed" / "map.pgm").read_bytes()
+    folder = tmp_path / "untimed" / "trajectories"
+    slam = np.loadtxt(folder / "mapping_slam.tum")
+    assert (np.diff(slam[:, 0]) > 0).all()
+    assert (np.diff(np.loadtxt(folder / "mapping_reference.tum")[:, 0]) > 0).all()
+    rmse, paired = evo_ape(folder / "mapping_slam.tum", folder / "mapping_reference.tum")
+    assert paired == len(slam) and rmse == pytest.approx(again["ate_m"], abs=1e-9)
+    rmse, _ = evo_ape(folder / "mapping_odometry.tum", folder / "mapping_reference.tum")
+    assert rmse == pytest.approx(again["odometry_ate_m"], abs=1e-9)
+
+
+def test_the_csail_logs_constant_stamps_are_replaced_by_message_order(tmp_path, capsys):
+    """Radish's CSAIL log writes every laser stamp as 1.13486e+09 (tests/data/carmen/README.md)."""
+    recording, retimed = carmen_recording(CSAIL_SLICE)
+    assert retimed == "the laser timestamps do not increase (39 messages, 1 distinct stamp)"
+    assert [s.time for s in recording.scans] == [k / NOMINAL_HZ for k in range(39)]
+    assert recording.skipped == {"ODOM": 222, "unknown NEFF": 39}
+    out = tmp_path / "csail"
+    assert main(["--input", str(CSAIL_SLICE), "--param", "particles=5", "--out", str(out)]) == 0
+    assert "do not increase" in capsys.readouterr().err
+    assert json.loads((out / "quality.json").read_text())["timestamps_by_order_hz"] == NOMINAL_HZ
+    stamps = np.loadtxt(out / "trajectories" / "mapping_slam.tum")[:, 0]
+    assert len(stamps) > 1 and (np.diff(stamps) > 0).all()
+
+
+def test_truepos_lines_take_the_time_of_the_laser_message_before_them(tmp_path):
+    readings = " ".join(["2.0"] * 180)
+    laser = f"FLASER 180 {readings} 0 0 0 0 0 0 0 host 0\n"
+    truth = "TRUEPOS {x} 0 0 0 0 0 0 host 0\n"
+    log = tmp_path / "untimed.log"
+    log.write_text(
+        truth.format(x=9) + laser + truth.format(x=1) + truth.format(x=2) + laser + truth.format(x=3)
+    )
+    rec = read_carmen(log)
+    assert [s.time for s in rec.scans] == [0.0, 0.1]
+    period = 1 / NOMINAL_HZ
+    assert rec.reference_times.tolist() == [0.0, period / 2, period]
+    assert rec.reference[:, 0].tolist() == [1.0, 2.0, 3.0]
+    assert rec.skipped == {"TRUEPOS before the first laser message (untimed log)": 1}
+
+
+def test_a_timed_log_keeps_its_stamps(carmen_log):
+    recording, retimed = carmen_recording(carmen_log)
+    assert retimed is None and recording.scans[1].time > 0.0
