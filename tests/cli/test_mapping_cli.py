@@ -26,3 +26,76 @@ def test_a_route_with_no_filter_update_prints_na_not_a_traceback(tmp_path):
         and "median update n/a ms" in done.stdout
     )
     assert json.loads((out / "quality.json").read_text())["update_ms_median"] is None
+
+
+# -- every output path is checked before any work, each refusal naming its flag ---------------
+
+import pytest  # noqa: E402
+
+from tnapf_sim.cli.mapping import main  # noqa: E402
+
+
+@pytest.fixture
+def no_drive(monkeypatch):
+    """The simulated drive replaced by a failure: a refusal must come before it."""
+    import tnapf_sim.nav.mapping_run as mapping_run
+
+    def drive(*args, **kwargs):
+        raise AssertionError("the drive started before the outputs were checked")
+
+    monkeypatch.setattr(mapping_run, "run_mapping", drive)
+
+
+def refused(argv, capsys) -> str:
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.splitlines() == [err]
+    return err
+
+
+def test_a_folder_named_as_the_log_is_refused_even_with_overwrite(tmp_path, capsys, no_drive):
+    (tmp_path / "run.mcap").mkdir()
+    err = refused(["--out", str(tmp_path / "m"), "--log", str(tmp_path / "run.mcap"), "--overwrite"], capsys)
+    assert err.startswith(f"mapping: error: --log {tmp_path / 'run.mcap'}: is a folder")
+    assert not (tmp_path / "m").exists()
+
+
+def test_log_names_are_checked_for_suffix_and_earlier_files(tmp_path, capsys, no_drive):
+    err = refused(["--out", str(tmp_path / "m"), "--log", str(tmp_path / "run.txt")], capsys)
+    assert "--log" in err and ".mcap" in err
+    err = refused(["--out", str(tmp_path / "m"), "--carmen-log", str(tmp_path / "run.mcap")], capsys)
+    assert "--carmen-log" in err and ".log or .clf" in err
+    (tmp_path / "run.log").write_text("an earlier log\n")
+    err = refused(["--out", str(tmp_path / "m"), "--carmen-log", str(tmp_path / "run.log")], capsys)
+    assert "--carmen-log" in err and "--overwrite" in err
+    assert (tmp_path / "run.log").read_text() == "an earlier log\n"
+    # with --overwrite the checks pass and the drive is reached
+    with pytest.raises(AssertionError, match="the drive started"):
+        main(["--out", str(tmp_path / "m"), "--carmen-log", str(tmp_path / "run.log"), "--overwrite"])
+
+
+def test_flags_of_a_simulated_drive_are_refused_with_input_and_the_other_way(tmp_path, capsys, no_drive):
+    log = tmp_path / "a.log"
+    log.write_text("FLASER 180 " + " ".join(["2.0"] * 180) + " 0 0 0 0 0 0 1 host 1\n")
+    err = refused(
+        ["--input", str(log), "--out", str(tmp_path / "m"), "--log", str(tmp_path / "x.mcap")], capsys
+    )
+    assert "--log" in err and "--input" in err
+    err = refused(["--out", str(tmp_path / "m"), "--stretch", "2"], capsys)
+    assert "--stretch" in err and "--input" in err
+    assert not (tmp_path / "m").exists()
+
+
+def test_an_input_mapping_repeated_with_overwrite_replaces_its_trajectories_folder(tmp_path, capsys):
+    log = tmp_path / "a.log"
+    lines = [
+        f"FLASER 180 {' '.join(['2.0'] * 180)} {0.3 * k} 0 0 {0.3 * k} 0 0 {k} host {k}" for k in range(4)
+    ]
+    log.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "m"
+    argv = ["--input", str(log), "--extent=-3,-3,4,3", "--out", str(out)]
+    assert main(argv) == 0 and (out / "trajectories").is_dir()
+    capsys.readouterr()
+    err = refused(argv, capsys)
+    assert "--overwrite" in err
+    assert main([*argv, "--overwrite"]) == 0

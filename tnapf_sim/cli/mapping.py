@@ -8,9 +8,9 @@ import sys
 from pathlib import Path
 
 from tnapf_sim.atomic import write_files
-from tnapf_sim.cli.common import Progress, add_out, check_out, guarded, parser
+from tnapf_sim.cli.common import Progress, add_out, check_out, check_out_file, guarded, parser
 from tnapf_sim.errors import TnapfError
-from tnapf_sim.experiments.mapping import mapping_report
+from tnapf_sim.experiments.mapping import mapping_report, recorded_report
 
 
 def _param(text: str) -> tuple[str, float | int]:
@@ -34,7 +34,9 @@ OUT/quality.json (map and trajectory quality against the world's ground truth), 
 
 Exit status: 0 on success, 2 for bad input, 130 when interrupted."""
 
-PRODUCES = ("map.yaml", "map.pgm", "quality.json", "trajectories")
+PRODUCES = ("map.yaml", "map.pgm", "quality.json", "trajectories/")
+#: What --log and --carmen-log may be called.
+LOG_SUFFIXES = {"--log": (".mcap",), "--carmen-log": (".log", ".clf")}
 
 
 def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.ArgumentParser:
@@ -64,6 +66,15 @@ def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.Argument
         default=None,
         help="map a recording instead of driving the simulator: a CARMEN log (.log, .clf, plain or "
         "gzipped) or a ROS 2 recording (.mcap, or a rosbag2 folder with mcap or sqlite3 storage)",
+    )
+    ap.add_argument(
+        "--stretch",
+        type=_positive_int,
+        default=None,
+        metavar="N",
+        help="with --input, which continuous stretch of the recording to map, from 1 (default: the "
+        "first). A recording is cut where the robot restarts (each drive of a tnapf-sim run log, a "
+        "teleport, an odometry reset, a restarted clock), since one map cannot span a restart",
     )
     ap.add_argument("--scan-topic", default="/scan", help="the LaserScan topic of a ROS 2 recording")
     ap.add_argument(
@@ -106,6 +117,16 @@ def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.mapping
     return guarded("mapping", lambda: _main(args))
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number from 1, got {text!r}")
+    return value
+
+
 def _extent(text: str):
     try:
         values = [float(v) for v in text.split(",")]
@@ -120,23 +141,48 @@ def _extent(text: str):
 QUIET_SKIPS = {"ODOM", "PARAM", "SYNC"}
 
 
-def _read_recording(args):
-    from tnapf_sim.logs.bag import read_bag
-    from tnapf_sim.logs.carmen import read_carmen
+def _check_input_outputs(args) -> None:
+    """Every output of ``--input`` checked before any work; the flags that write a simulated
+    drive are refused, since there is none."""
+    for flag, path in (("--log", args.log), ("--carmen-log", args.carmen_log)):
+        if path is not None:
+            raise ValueError(f"{flag} writes the simulated drive, and --input maps a recording instead; "
+                             f"drop one of them")  # fmt: skip
+    check_out(args.out, PRODUCES + ("mapping.png",), args.overwrite)
+    if args.max_range is not None and not args.max_range > 0:
+        raise ValueError(f"--max-range must be a positive number of metres, got {args.max_range:g}")
 
-    path = args.input
-    if path.is_dir() or path.suffix in (".mcap", ".db3"):
-        return read_bag(path, args.scan_topic, args.odom_topic, args.odom_frame, args.max_range)
-    return read_carmen(path, args.max_range)
+
+def _chosen_stretch(args, recorded):
+    """The stretch ``--stretch`` names (the first by default), said on standard error when the
+    recording has more than one or was timed by its order."""
+    stretches = recorded.stretches
+    number = args.stretch or 1
+    if number > len(stretches):
+        raise ValueError(f"--stretch {number}: {args.input} has {len(stretches)} continuous "
+                         f"stretch{'es' if len(stretches) > 1 else ''}")  # fmt: skip
+    chosen = stretches[number - 1]
+    if recorded.retimed:
+        print(f"mapping: warning: {args.input}: {recorded.retimed}; each laser message is timed by its "
+              f"order at a nominal {recorded.nominal_hz:g} Hz instead", file=sys.stderr)  # fmt: skip
+    if len(stretches) > 1:
+        a, b = chosen.span
+        print(f"mapping: warning: {args.input} holds {len(stretches)} continuous stretches (the robot "
+              f"restarts between them, and one map cannot span a restart); mapping stretch {number} "
+              f"({a:.2f}-{b:.2f} s, {len(chosen.recording.scans)} scans); choose another with "
+              f"--stretch N", file=sys.stderr)  # fmt: skip
+        for k, stretch in enumerate(stretches[1:], 2):
+            print(f"mapping:   stretch {k} from {stretch.span[0]:.2f} s: {stretch.begins}", file=sys.stderr)
+    return number, chosen
 
 
 def _map_input(args) -> int:
-    """``--input``: gmapping-lite on a recording; the same outputs as a simulated run, less what
-    needs ground truth (unless the recording has a reference trajectory)."""
+    """``--input``: gmapping-lite on one continuous stretch of a recording; the same outputs as a
+    simulated run, less what needs ground truth (unless the recording has a reference trajectory)."""
     import numpy as np
 
-    from tnapf_sim.config_tree import to_data
     from tnapf_sim.grid.rosmap import map_files
+    from tnapf_sim.logs.stretches import read_recording
     from tnapf_sim.logs.tum import tum_text
     from tnapf_sim.slam import GmappingConfig, MapExtent
     from tnapf_sim.slam.recorded import map_recording
@@ -144,11 +190,13 @@ def _map_input(args) -> int:
 
     progress = None
     try:
-        check_out(args.out, PRODUCES + ("mapping.png",), args.overwrite)
-        if args.max_range is not None and not args.max_range > 0:
-            raise ValueError(f"--max-range must be a positive number of metres, got {args.max_range:g}")
+        _check_input_outputs(args)
         slam_config = GmappingConfig().with_overrides(dict(args.param))
-        recording = _read_recording(args)
+        recorded = read_recording(
+            args.input, args.scan_topic, args.odom_topic, args.odom_frame, args.max_range
+        )
+        number, stretch = _chosen_stretch(args, recorded)
+        recording = stretch.recording
         for what, count in recording.skipped.items():
             if what not in QUIET_SKIPS:  # the messages a log always has and mapping never needs
                 print(f"mapping: warning: {args.input}: skipped {count} {what}", file=sys.stderr)
@@ -159,12 +207,7 @@ def _map_input(args) -> int:
         # mapped with its seed repeats the run's map
         seed = np.random.SeedSequence(args.seed).spawn(3)[2]
         result = map_recording(recording, slam_config, extent, seed)
-        report = {
-            "input": str(args.input),
-            "seed": args.seed,
-            "gmapping": to_data(slam_config),
-            **result.report,
-        }
+        report = recorded_report(args.input, args.seed, slam_config, result, recorded, number)
         files = map_files(result.grid, args.out / "map.yaml")
         files[args.out / "quality.json"] = json.dumps(report, indent=2) + "\n"
         folder = args.out / "trajectories"
@@ -190,8 +233,9 @@ def _map_input(args) -> int:
         if "ate_m" in r
         else ""
     )
+    part = f" (stretch {number} of {len(recorded.stretches)})" if len(recorded.stretches) > 1 else ""
     print(
-        f"{args.input}: {r['scans']} scans, {r['updates']} updates, {r['resamples']} resamples, "
+        f"{args.input}{part}: {r['scans']} scans, {r['updates']} updates, {r['resamples']} resamples, "
         f"median update {r['update_ms_median']:.0f} ms{ate}\n"
         f"wrote {args.out}/map.yaml, map.pgm, quality.json, mapping.png, trajectories/"
     )
@@ -206,9 +250,11 @@ def _main(args) -> int:
     carmen = [] if args.carmen_log is not None else None
     try:
         check_out(args.out, PRODUCES, args.overwrite)
-        for extra in (args.log, args.carmen_log):
-            if extra is not None:
-                check_out(extra.parent, (extra.name,), args.overwrite)
+        if args.stretch is not None:
+            raise ValueError("--stretch chooses a stretch of an --input recording; there is none")
+        for flag, path in (("--log", args.log), ("--carmen-log", args.carmen_log)):
+            if path is not None:
+                check_out_file(path, flag, args.overwrite, LOG_SUFFIXES[flag])
         from tnapf_sim.nav.mapping_run import run_mapping
         from tnapf_sim.sim import OdometryConfig, SimConfig
         from tnapf_sim.slam import GmappingConfig

@@ -27,3 +27,36 @@ def mapping_report(world, seed: int, result, slam_config, odometry_noise: float)
         "gmapping": asdict(slam_config),
         "odometry_noise_scale": odometry_noise,
     }
+
+
+def recorded_report(source, seed: int, slam_config, result, recorded, stretch: int) -> dict:
+    """What mapping a recording did (``result``: a slam.recorded.RecordedMapping) and on which part.
+
+    Args:
+        source: the recording's file or folder.
+        seed: the seed the filter's draws came from.
+        slam_config: the gmapping parameters used.
+        result: the mapping of the chosen stretch.
+        recorded: the recording as read (a logs.stretches.RecordedInput): its stretches, and
+            whether its messages were timed by their order.
+        stretch: the stretch mapped, from 1.
+
+    ``stretches`` counts the recording's continuous stretches (one map never spans a restart);
+    ``timestamps_by_order_hz`` is the nominal rate the messages were timed at when the
+    recording's own stamps did not increase, else None.
+    """
+    from tnapf_sim.config_tree import to_data
+
+    chosen = recorded.stretches[stretch - 1]
+    return {
+        "input": str(source),
+        "seed": seed,
+        "gmapping": to_data(slam_config),
+        "stretches": len(recorded.stretches),
+        "stretch": stretch,
+        "stretch_span_s": list(chosen.span),
+        "stretch_begins": chosen.begins,
+        "timestamps_by_order_hz": recorded.nominal_hz if recorded.retimed else None,
+        "timestamps_note": recorded.retimed,
+        **result.report,
+    }
