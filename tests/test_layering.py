@@ -32,6 +32,7 @@ CONFINED = {
     "pyarrow": {"sweep"},
     "mcap": {"logs"},
     "mcap_ros2": {"logs"},
+    "rosbags": {"logs"},
 }
 SOURCES = sorted(p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts)
 

@@ -150,8 +150,10 @@ linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="th
     ("wayland", "why"),
     [
         (None, "neither DISPLAY nor WAYLAND_DISPLAY is set"),
-        ("wayland-0", "WAYLAND_DISPLAY is set but DISPLAY is not, and PyBullet's window needs X11 "
-                      "(XWayland)"),
+        (
+            "wayland-0",
+            "WAYLAND_DISPLAY is set but DISPLAY is not, and PyBullet's window needs X11 (XWayland)",
+        ),
     ],
     ids=["no-display", "wayland-alone"],
 )

@@ -155,5 +155,5 @@ def test_more_planners_run_beside_the_four_and_optimal_ones_match_the_optimum(tm
     for entry in summary["ratios"]:
         assert entry["planners"]["jps"]["gap_to_optimal_pct"]["mean"] == pytest.approx(0.0, abs=1e-9)
         assert entry["planners"]["apf"]["success_rate"] < 1.0  # the classic field stalls on clutter
-    with pytest.raises(ValueError, match="unknown planner .jsp.; registered: .*did you mean .jps.\?"):
+    with pytest.raises(ValueError, match=r"unknown planner .jsp.; registered: .*did you mean .jps.\?"):
         Table1Config(planners=("jsp",))

@@ -66,9 +66,7 @@ def test_line_of_sight_between_continuous_points_matches_exact_clipping():
         a, b = rng.uniform(0, 8, 2), rng.uniform(0, 8, 2)
         if rng.random() < 0.3:  # endpoints on cell centres, edges and corners too
             a, b = np.round(a * 2) / 2, np.round(b * 2) / 2
-        expected = not any(
-            blocked[r, c] for r in range(9) for c in range(9) if _touches((r, c), a, b)
-        )
+        expected = not any(blocked[r, c] for r in range(9) for c in range(9) if _touches((r, c), a, b))
         assert line_is_free(blocked, a, b) == expected, (a, b)
 
 

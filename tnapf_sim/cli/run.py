@@ -406,6 +406,7 @@ def _main(args) -> int:
             (world.start.x, world.start.y),
             (world.goal.x, world.goal.y),
             title=f"{world.name}, seed {cfg.seed}: planned (solid) and driven (dotted)",
+            options={name: p.get("options") for name, p in metrics["planners"].items()},
         )
         files = {
             args.out / "metrics.json": json.dumps(json_safe(metrics), indent=2) + "\n",

@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from tnapf_sim.cli.common import INTERRUPTED, Progress, guarded, interactive, parser, say
+from tnapf_sim.cli.common import INTERRUPTED, Progress, guarded, interactive, parser, say, worker_count
 from tnapf_sim.errors import TnapfError, caused_by_ctrl_c
 
 DESCRIPTION = """\
@@ -159,13 +159,14 @@ def execute(spec, store, args, name: str):
     the summary and the runner's outcome, or an exit status (interrupted, cluster unreachable)."""
     from tnapf_sim.sweep.runner import run_jobs
 
-    where = args.scheduler or f"an embedded cluster of {args.workers} worker(s)"
+    workers = args.workers if args.scheduler else worker_count(name, args.workers, len(spec.jobs))
+    where = args.scheduler or f"an embedded cluster of {workers} worker(s)"
     say(name, f"{len(spec.jobs)} jobs of {spec.source} on {where}; results in {args.out}")
     progress = _JobProgress(len(spec.jobs), name)
     try:
         outcome = run_jobs(
             spec.jobs,
-            workers=args.workers,
+            workers=workers,
             scheduler=args.scheduler,
             inline=False,
             retries=args.retries,

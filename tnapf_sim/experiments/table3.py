@@ -131,9 +131,13 @@ def format_run(metrics: dict) -> str:
         )
         lines.append(f"{'':26}(TNAPF against {row_name(BASELINE)}, as in the paper)")
     lines.append("")
+    drives = [p["drive"] for p in metrics["planners"].values() if p.get("drive")]
+    # as wide as the longest outcome ("no (goal_unreachable)"), so the columns stay aligned
+    width = max([8] + [len(f"no ({d['reason']})") + 1 for d in drives if not d["reached_goal"]])
     lines.append(
-        f"{'drive':26}{'reached':>8}{'collisions':>11}{'final err (m)':>14}{'loc err mean/max (m)':>22}"
-        f"{'x-track (m)':>12}{'driven (cm)':>12}{'time (s)':>9}{'clearance (m)':>14}"
+        f"{'drive':26}{'reached':>{width}}{'collisions':>11}{'final err (m)':>14}"
+        f"{'loc err mean/max (m)':>22}{'x-track (m)':>12}{'driven (cm)':>12}{'time (s)':>9}"
+        f"{'clearance (m)':>14}"
     )
     for name, p in metrics["planners"].items():
         d = p.get("drive")
@@ -142,7 +146,7 @@ def format_run(metrics: dict) -> str:
             continue
         reached = "yes" if d["reached_goal"] else f"no ({d['reason']})"
         lines.append(
-            f"{row_name(name, p):26}{reached:>8}{d['collisions']:>11d}"
+            f"{row_name(name, p):26}{reached:>{width}}{d['collisions']:>11d}"
             f"{d['final_position_error_m']:>14.3f}"
             f"{d['mean_localization_error_m']:>12.3f} / {d['max_localization_error_m']:.3f}"
             f"{d['cross_track_rmse_m']:>12.3f}{d['driven_length_cm']:>12.1f}"
