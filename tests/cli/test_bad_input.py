@@ -231,3 +231,15 @@ def test_jobs_are_drawn_as_the_runner_needs_them_not_all_first():
     keys = [job.key for job in jobs]
     assert order == [("drawn", keys[0]), ("ran", keys[0]), ("drawn", keys[1]), ("ran", keys[1])]
     assert [r["records"][0]["map"] for r in outcome.results()] == [0, 1]
+
+
+@pytest.mark.parametrize(("flag", "name"), [("--record", "run.mp4"), ("--log", "run.mcap")])
+def test_an_output_file_on_a_read_only_file_system_is_refused_by_its_own_flag(capsys, tmp_path, flag, name):
+    # /proc cannot take a new file, even for root (a permission check would pass root)
+    line = one_error(
+        capsys,
+        ["run", flag, f"/proc/{name}", "--out", str(tmp_path / "o")],
+        f"run: error: {flag} /proc/{name}: cannot write in /proc",
+    )
+    assert "--out" not in line
+    assert not (tmp_path / "o").exists()

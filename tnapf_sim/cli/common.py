@@ -56,18 +56,19 @@ def add_out(ap: argparse.ArgumentParser, default: str) -> None:
     )
 
 
-def _check_writable(path: Path, flag: str) -> None:
-    """``path``'s nearest existing ancestor is a folder this process can create files in."""
-    ancestor = path
+def _check_writable(folder: Path, flag: str, given: Path) -> None:
+    """``folder``'s nearest existing ancestor is a folder this process can create files in;
+    errors name ``flag`` and the path ``given`` to it."""
+    ancestor = folder
     while not ancestor.exists():
         ancestor = ancestor.parent
     if not ancestor.is_dir():
-        raise TnapfError(f"{flag} {path}: {ancestor} is not a folder")
+        raise TnapfError(f"{flag} {given}: {ancestor} is not a folder")
     try:
         # A real write, not os.access: root passes access checks on read-only file systems.
         probe = tempfile.mkdtemp(prefix=".tnapf-sim-probe-", dir=ancestor)
     except OSError as exc:
-        raise TnapfError(f"{flag} {path}: cannot write in {ancestor}: {exc.strerror or exc}") from None
+        raise TnapfError(f"{flag} {given}: cannot write in {ancestor}: {exc.strerror or exc}") from None
     shutil.rmtree(probe, ignore_errors=True)
 
 
@@ -100,7 +101,7 @@ def check_out(out: Path, produces: Iterable[str], overwrite: bool, flag: str = "
                 f"{flag} {out} already holds an earlier run's {', '.join(earlier)}; pass --overwrite to "
                 f"replace them, or choose another {flag}"
             )
-    _check_writable(out, flag)
+    _check_writable(out, flag, out)
 
 
 def check_out_file(path: Path, flag: str, overwrite: bool, suffixes: Iterable[str] = ()) -> None:
@@ -120,7 +121,7 @@ def check_out_file(path: Path, flag: str, overwrite: bool, suffixes: Iterable[st
         raise TnapfError(f"{flag} {path}: is a folder; give a file name inside it")
     if path.exists() and not overwrite:
         raise TnapfError(f"{flag} {path} exists; pass --overwrite to replace it, or choose another name")
-    _check_writable(path.parent, flag)
+    _check_writable(path.parent, flag, path)
 
 
 def worker_count(prog: str, requested: int, jobs: int) -> int:
