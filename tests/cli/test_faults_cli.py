@@ -85,7 +85,7 @@ def test_a_fault_setting_on_the_command_line_is_applied(tmp_path, truth_map):
             ["--faults", "FILE:faults: {whels: {}}"],
             "faults.whels: unknown key (valid: lidar, wheels, odometry, events)",
         ),
-        (["--faults", "FILE:lidar: {dropout: 0.1}"], "expected one top-level key 'faults:', found lidar"),
+        (["--faults", "FILE:lidar: {dropout: 0.1}"], "one top-level key 'faults:', found keys lidar"),
         (["--faults", "FILE:faults: [1"], "not valid YAML"),
     ],
 )

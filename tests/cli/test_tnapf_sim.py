@@ -82,13 +82,18 @@ def test_an_unwritable_out_is_refused_before_any_work(command, tmp_path):
 
 def test_a_second_run_does_not_replace_the_first_without_overwrite(tmp_path):
     out = tmp_path / "t1"
-    assert tnapf_sim("table1", "--maps", "2", "--repeats", "1", "--out", str(out)).returncode == 0
+    assert (
+        tnapf_sim("table1", "--maps", "2", "--repeats", "1", "--workers", "1", "--out", str(out)).returncode
+        == 0
+    )
     first = (out / "table1.json").read_bytes()
-    again = tnapf_sim("table1", "--maps", "3", "--repeats", "1", "--out", str(out))
+    again = tnapf_sim("table1", "--maps", "3", "--repeats", "1", "--workers", "1", "--out", str(out))
     assert again.returncode == 2 and "--overwrite" in again.stderr
     assert len(again.stderr.strip().splitlines()) == 1
     assert (out / "table1.json").read_bytes() == first
-    forced = tnapf_sim("table1", "--maps", "3", "--repeats", "1", "--out", str(out), "--overwrite")
+    forced = tnapf_sim(
+        "table1", "--maps", "3", "--repeats", "1", "--workers", "1", "--out", str(out), "--overwrite"
+    )
     assert forced.returncode == 0 and (out / "table1.json").read_bytes() != first
 
 

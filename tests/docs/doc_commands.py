@@ -5,9 +5,9 @@ Every fenced code block line and every inline code span that starts a ``tnapf-si
 ``python -m tnapf_sim...`` command is one, split at ``&&`` and stripped of a trailing comment.
 Each document is a session: its commands run in order in one fresh folder, as a user following
 that page would run them, through ``tnapf_sim.cli.main`` in this process. What is narrowed to fit
-a test run (maps, seeds, a campaign's axes, a study's seeds) is narrowed with the flags the docs
-name for it; what the docs leave to the user (a scenario file, a log, a spec of one's own) is
-made from the repository's own files.
+a test run (maps, seeds, a campaign's axes, a study's seeds, a run that names no planner driving
+one) is narrowed with the flags the docs name for it; what the docs leave to the user (a
+scenario file, a log, a spec of one's own) is made from the repository's own files.
 """
 
 from __future__ import annotations
@@ -44,7 +44,11 @@ WRITES = {"--out", "--log", "--record", "--carmen-log"}
 
 #: Each shipped campaign narrowed to one axis, with one seed on the corridor: its cheapest axis
 #: that still drives (a campaign of every axis is the 50-minute study the docs describe).
-CAMPAIGN_AXIS = {"robustness": "lidar_yaw_offset_deg", "corridor_floors": "dropout_0.2_and_noise_x2"}
+CAMPAIGN_AXIS = {"robustness": "box_on_path", "corridor_floors": "dropout_0.2_and_noise_x2"}
+
+#: The one planner a documented run drives when it names none (the golden corridor test drives
+#: all three): the documented flags are what is under test here, not the planners.
+PLANNER = "tnapf"
 
 #: The largest map count and seed count a test run of a documented command uses.
 MAPS, SEEDS, SCENARIOS = 3, 2, 10
@@ -154,17 +158,20 @@ class Planned:
 
     @property
     def key(self) -> tuple:
-        """What makes two commands the same run (their outputs' places apart)."""
-        words, skip = [], False
-        for word, after in zip(self.argv, [*self.argv[1:], None]):  # noqa: B905 - the pairs
-            if skip:
-                skip = False
+        """What makes two commands the same run: their words and flags in any order, apart from
+        where they write and flags at their defaults."""
+        words, pairs, i = [], set(), 0
+        while i < len(self.argv):
+            word = self.argv[i]
+            after = self.argv[i + 1] if i + 1 < len(self.argv) else None
+            if word.startswith("--") and after is not None and not after.startswith("--"):
+                if word not in WRITES and (word, after) not in DEFAULTS:
+                    pairs.add((word, after))
+                i += 2
                 continue
-            if word in WRITES or (word, after) in DEFAULTS:
-                skip = True
-                continue
-            words.append(word)
-        return tuple(words)
+            (pairs.add((word, None)) if word.startswith("--") else words.append(word))
+            i += 1
+        return (tuple(words), frozenset(pairs))
 
 
 def _value(argv: list[str], flag: str) -> str | None:
@@ -208,6 +215,8 @@ def plan(doc: DocCommand, scheduler: str | None = None) -> Planned:
         words = _set(_capped(words, "--maps", MAPS), "--repeats", "1")
     elif sub == "run":
         words = _capped(words, "--seeds", SEEDS) if "--seeds" in words else words
+        if _value(words, "--planners") is None and _value(words, "--config") is None:
+            words = _set(words, "--planners", PLANNER)
         if "close: door_west}, {at_s: 1.0, close: door_south}" in doc.text:
             expect = 1  # both doors closed: no drive can reach the goal, as the docs say
     elif sub == "campaign":
@@ -258,10 +267,16 @@ def plans(commands: list[DocCommand], scheduler: str | None = None) -> dict[str,
     out = {}
     for source, entries in sessions.items():
         needed = {i for i, (_, new) in enumerate(entries) if new}
-        for j, (reader, _) in enumerate(entries):
-            for path in reader.reads:  # the last command before it that writes what it reads
-                writers = [i for i in range(j) if any(_inside(path, w) for w in entries[i][0].writes)]
-                needed.update(writers[-1:])
+        for _ in range(len(entries)):  # what a kept command reads, the last writer before it makes
+            more = {
+                writers[-1]
+                for j in needed
+                for path in entries[j][0].reads
+                if (writers := [i for i in range(j) if any(_inside(path, w) for w in entries[i][0].writes)])
+            }
+            if more <= needed:
+                break
+            needed |= more
         out[source] = [planned for i, (planned, _) in enumerate(entries) if i in needed]
     return out
 
@@ -273,8 +288,11 @@ def _narrowed_spec(name: str) -> str:
     spec = yaml.safe_load((ROOT / "docs" / "studies" / name).read_text())
     if spec.get("experiment") == "table1":
         spec.update(maps=MAPS, chunk=MAPS, repeats=1)
-    else:
-        spec.update(worlds=spec["worlds"][:1], seeds={"start": 0, "count": 1})
+    else:  # one world, one seed, and only the planners whose options the study varies
+        varied = [name for name in spec["planners"] if name in (spec.get("planner_options") or {})]
+        spec.update(
+            worlds=spec["worlds"][:1], seeds={"start": 0, "count": 1}, planners=varied or spec["planners"][:1]
+        )
     return yaml.safe_dump(spec)
 
 
@@ -317,7 +335,7 @@ def make_input(name: str, cwd: Path) -> bool:
         "my_campaign.yaml": lambda: shutil.copy(ROOT / "campaigns" / "corridor_floors.yaml", target),
         "MAP": lambda: shutil.copy(movingai / "arena.map", target),
         "SCEN": lambda: shutil.copy(movingai / "arena.map.scen", target),
-        "SPEC.yaml": lambda: target.write_text(_narrowed_spec("corridor_heuristics.yaml")),
+        "SPEC.yaml": lambda: target.write_text(_narrowed_spec("table1_ablation.yaml")),
     }
     if name.startswith("narrowed/"):
         target.write_text(_narrowed_spec(Path(name).name))

@@ -42,7 +42,8 @@ def test_each_pages_commands_run_as_written(page, tmp_path, capsys, monkeypatch,
 #: shortcut`), so that every documented flag runs somewhere; the coverage test below keeps this
 #: list complete. Without a display, --gui ends with one line and status 2, as it must.
 EXTRA = [
-    "tnapf-sim run --world corridor --smoothing shortcut --inflation 0.3 "
+    # global_planner's path is a polyline, TNAPF's cells: smoothing had crashed on the first
+    "tnapf-sim run --world corridor --planners global_planner,tnapf --smoothing shortcut --inflation 0.3 "
     "--planner-option tnapf.heuristic=octile --record out/run.gif --fps 5 --frame-size 320x160 --out out/run",
     "tnapf-sim run --world corridor --map out/run/map.yaml --planners tnapf --out out/run --overwrite",
     "tnapf-sim run --world corridor --gui --out out/gui",
