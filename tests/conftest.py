@@ -21,9 +21,7 @@ def _kernel_cache_is_cold() -> bool:
     for source in package.rglob("*.py"):
         text = source.read_text()
         cached = text.count("@njit(cache=True") - text.count('@njit(cache=True, inline="always")')
-        if cached and not any(
-            (source.parent / "__pycache__").glob(f"{source.stem}.*.nbi")
-        ):
+        if cached and not any((source.parent / "__pycache__").glob(f"{source.stem}.*.nbi")):
             return True
     return False
 

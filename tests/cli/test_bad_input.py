@@ -213,13 +213,13 @@ def test_workers_are_capped_at_the_jobs_and_warned_above_the_cores(capsys):
 
 
 def test_jobs_are_drawn_as_the_runner_needs_them_not_all_first():
-    from tnapf_sim.experiments.table1 import Table1Config, iter_table1_jobs, job_count
+    from tnapf_sim.experiments.table1 import Table1Config, job_count, table1_jobs
     from tnapf_sim.sweep.runner import run_jobs
 
     huge = Table1Config(maps=10**9, seed=3, repeats=1, workers=1)
     assert job_count(huge) == 3 * 20_000_000
-    assert next(iter_table1_jobs(huge)).params["maps"] == [0, 50]  # made one at a time, at once
-    jobs = list(iter_table1_jobs(Table1Config(maps=2, seed=3, repeats=1, ratios=(0.25,)), chunk=1))
+    assert next(table1_jobs(huge)).params["maps"] == [0, 50]  # made one at a time, at once
+    jobs = list(table1_jobs(Table1Config(maps=2, seed=3, repeats=1, ratios=(0.25,)), chunk=1))
     order = []
 
     def lazily():

@@ -46,7 +46,7 @@ def client():
 
 
 def test_the_same_results_inline_and_on_two_workers(client):
-    jobs = table1_jobs(CFG, chunk=2)
+    jobs = list(table1_jobs(CFG, chunk=2))
     inline = run_jobs(jobs)
     dask = run_jobs(jobs, client=client)
     assert inline.counts() == dask.counts() == {"done": 9, "failed": 0, "skipped": 0, "retried": 0}
@@ -60,7 +60,7 @@ def test_the_same_results_inline_and_on_two_workers(client):
 
 
 def test_a_job_that_raises_is_a_failed_record_and_the_others_go_on(client, tmp_path):
-    good = table1_jobs(CFG, chunk=3)[:2]
+    good = list(table1_jobs(CFG, chunk=3))[:2]
     bad = Job("table1", table1_params(to_data(CFG), 7, 0, 1))  # there is no 8th ratio
     store = ResultStore(tmp_path, "table1", {"experiment": "table1"})
     store.open()
@@ -80,7 +80,7 @@ def test_a_job_that_raises_is_a_failed_record_and_the_others_go_on(client, tmp_p
 
 
 def test_a_rerun_runs_only_the_missing_jobs(tmp_path):
-    jobs = table1_jobs(CFG, chunk=2)
+    jobs = list(table1_jobs(CFG, chunk=2))
     store = ResultStore(tmp_path, "table1", {"experiment": "table1", "maps": 6})
     store.open()
     first = run_jobs(jobs, store=store)
@@ -178,7 +178,7 @@ def _run_while_killing(jobs, workers: int, times: int, retries: int):
 
 def test_a_worker_killed_mid_job_has_its_job_retried():
     # jobs of about a second each, so that one is surely running when its worker is killed
-    jobs = table1_jobs(Table1Config(maps=40, seed=5, repeats=3, workers=1), chunk=20)
+    jobs = list(table1_jobs(Table1Config(maps=40, seed=5, repeats=3, workers=1), chunk=20))
     outcome, killed = _run_while_killing(jobs, workers=2, times=1, retries=2)
     assert len(killed) == 1
     # every job the dead worker held (the running one, and any queued behind it) was resubmitted
@@ -188,7 +188,7 @@ def test_a_worker_killed_mid_job_has_its_job_retried():
 
 
 def test_a_job_whose_worker_keeps_dying_is_a_failed_record_after_the_retries():
-    jobs = table1_jobs(Table1Config(maps=20, seed=5, repeats=3, ratios=(0.25,), workers=1), chunk=20)
+    jobs = list(table1_jobs(Table1Config(maps=20, seed=5, repeats=3, ratios=(0.25,), workers=1), chunk=20))
     outcome, killed = _run_while_killing(jobs, workers=1, times=2, retries=1)
     assert len(killed) == 2
     assert outcome.counts() == {"done": 0, "failed": 1, "skipped": 0, "retried": 1}

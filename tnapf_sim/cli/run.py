@@ -20,6 +20,7 @@ from tnapf_sim.cli.common import (
     say,
     worker_count,
 )
+from tnapf_sim.cli.fault_args import fault_setting, load_faults, with_settings
 from tnapf_sim.errors import TnapfError
 
 
@@ -47,61 +48,6 @@ def _planner_option(text: str) -> tuple[str, str, object]:
     return planner.strip(), name, value
 
 
-def _fault_setting(text: str) -> tuple[str, object]:
-    import yaml
-
-    key, eq, raw = text.partition("=")
-    if not eq or not key.strip() or any(not part for part in key.strip().split(".")):
-        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, e.g. lidar.dropout=0.2, got {text!r}")
-    try:
-        value = yaml.safe_load(raw)
-    except yaml.YAMLError:
-        raise argparse.ArgumentTypeError(f"the value of {key.strip()} is not valid YAML: {raw!r}") from None
-    return key.strip(), value
-
-
-def load_faults(path: Path):
-    """A FaultsConfig from a file with a top-level ``faults:`` section (one-line errors naming
-    the file and the key path)."""
-    from tnapf_sim.config_tree import ConfigError, build
-    from tnapf_sim.sim.faults import FaultsConfig
-    from tnapf_sim.yaml_reader import read_data
-
-    data = read_data(path)
-    if not isinstance(data, dict) or set(data) != {"faults"}:
-        if data is None:
-            found = "an empty file"
-        elif isinstance(data, dict):
-            found = "keys " + ", ".join(map(str, data)) if data else "an empty mapping"
-        else:
-            found = f"a {type(data).__name__}"
-        raise ConfigError(f"{path}: expected one top-level key 'faults:', found {found}")
-    try:
-        return build(FaultsConfig, data["faults"] or {}, "faults")
-    except ConfigError as exc:
-        raise ConfigError(f"{path}: {exc}") from None
-
-
-def _with_settings(faults, settings):
-    """``faults`` with each ``--fault KEY=VALUE`` set (checked as a whole afterwards)."""
-    from tnapf_sim.config_tree import ConfigError, build, to_data
-    from tnapf_sim.sim.faults import FaultsConfig
-
-    data = to_data(faults)
-    for key, value in settings:
-        node = data
-        *parents, leaf = key.split(".")
-        for part in parents:
-            if not isinstance(node.get(part), dict):
-                raise ConfigError(f"--fault {key}: faults.{part} is not a section of settings")
-            node = node[part]
-        node[leaf] = value
-    try:
-        return build(FaultsConfig, data, "faults")
-    except ConfigError as exc:
-        raise ConfigError(f"--fault: {exc}") from None
-
-
 DESCRIPTION = """\
 The paper's Table 3 in simulation: map a world with gmapping-lite (or load a ROS map with --map),
 plan with each planner on the 0.1 m cost grid, drive each path with pure pursuit while localising
@@ -113,8 +59,7 @@ files (OUT/trajectories/), all or nothing.
 Exit status: 0 when every drive reached its goal, 1 when one did not, 2 for bad input, 130 when
 interrupted."""
 
-#: What --record writes (viz.video.FORMATS; named here so that a bad name is refused before the
-#: video code is imported).
+#: What --record writes (viz.video.FORMATS, named here to refuse a bad name before any import).
 VIDEO_FORMATS = (".mp4", ".gif")
 
 #: What a run writes into --out (checked before any work, see --overwrite).
@@ -166,7 +111,7 @@ def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentPars
     )
     ap.add_argument(
         "--fault",
-        type=_fault_setting,
+        type=fault_setting,
         action="append",
         default=[],
         metavar="KEY=VALUE",
@@ -288,7 +233,7 @@ def run_config(args):
     sim = replace(cfg.sim, gui=True) if args.gui else cfg.sim
     faults = load_faults(args.faults) if args.faults is not None else cfg.faults
     if args.fault:
-        faults = _with_settings(faults, args.fault)
+        faults = with_settings(faults, args.fault)
     return replace(cfg, **changes, navigation=nav, sim=sim, planner_options=options, faults=faults)
 
 
@@ -367,9 +312,8 @@ def _main(args) -> int:
         if workers > 1 and cfg.sim.gui:
             raise ValueError("--gui shows the drives of this process; use it with --workers 1")
         world = load_world(resolve_world(cfg.world))  # a bad world or map ends here, before any job
-        _check_inflation(
-            cfg, world, "--inflation" if args.inflation is not None else "navigation.inflation_radius"
-        )
+        inflation_from = "--inflation" if args.inflation is not None else "navigation.inflation_radius"
+        _check_inflation(cfg, world, inflation_from)
         from tnapf_sim.sim.faults import check_faults_world
 
         check_faults_world(cfg.faults, world, cfg.sim.robot.base_radius)

@@ -6,6 +6,7 @@ import argparse
 import json
 import os
 import sys
+import time
 from pathlib import Path
 
 from tnapf_sim.atomic import write_files
@@ -129,8 +130,8 @@ def _main(args) -> int:
             format_table,
             job_count,
             records_csv,
+            run_table1,
             summarize,
-            timed_run,
         )
         from tnapf_sim.planning import resolve_options
 
@@ -156,7 +157,9 @@ def _main(args) -> int:
     progress = Progress("table1", unit="map")
     progress.stage(f"{cfg.maps} maps x {len(cfg.ratios)} ratios", total=cfg.maps * len(cfg.ratios))
     try:
-        records, wall = timed_run(cfg, progress.advance)
+        t0 = time.perf_counter()
+        records = run_table1(cfg, progress.advance)
+        wall = time.perf_counter() - t0
         progress.stage("figures")
         summary = summarize(cfg, records)
         summary["wall_time_s"] = wall

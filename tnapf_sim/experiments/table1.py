@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 import statistics
-import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 
@@ -165,7 +164,7 @@ def run_map(cfg: Table1Config, ratio_index: int, map_index: int) -> dict:
 CHUNK = 50
 
 
-def iter_table1_jobs(cfg: Table1Config, chunk: int = CHUNK) -> Iterator:
+def table1_jobs(cfg: Table1Config, chunk: int = CHUNK) -> Iterator:
     """Table 1 as jobs of at most ``chunk`` maps of one ratio, in ratio then map order, made one
     at a time (a billion maps are twenty million jobs: the runner draws them as it needs them)."""
     from tnapf_sim.config_tree import to_data
@@ -177,13 +176,8 @@ def iter_table1_jobs(cfg: Table1Config, chunk: int = CHUNK) -> Iterator:
             yield Job("table1", table1_params(data, ri, first, min(first + chunk, cfg.maps)))
 
 
-def table1_jobs(cfg: Table1Config, chunk: int = CHUNK) -> list:
-    """:func:`iter_table1_jobs` as a list."""
-    return list(iter_table1_jobs(cfg, chunk))
-
-
 def job_count(cfg: Table1Config, chunk: int = CHUNK) -> int:
-    """How many jobs :func:`iter_table1_jobs` makes."""
+    """How many jobs :func:`table1_jobs` makes."""
     return len(cfg.ratios) * -(-cfg.maps // chunk)
 
 
@@ -197,7 +191,7 @@ def run_table1(cfg: Table1Config, progress: Callable[[int], None] | None = None)
             progress(len(record["result"]["records"]))
 
     inline = cfg.workers == 1 or job_count(cfg) == 1
-    outcome = run_jobs(iter_table1_jobs(cfg), workers=cfg.workers, inline=inline, on_record=arrived)
+    outcome = run_jobs(table1_jobs(cfg), workers=cfg.workers, inline=inline, on_record=arrived)
     return [rec for result in outcome.results() for rec in result["records"]]
 
 
@@ -400,9 +394,3 @@ def records_csv(records: Sequence[dict]) -> str:
                 )
             )
     return "\n".join(rows) + "\n"
-
-
-def timed_run(cfg: Table1Config, progress=None) -> tuple[list[dict], float]:
-    t0 = time.perf_counter()
-    recs = run_table1(cfg, progress)
-    return recs, time.perf_counter() - t0
