@@ -13,13 +13,9 @@ import math
 from collections.abc import Mapping
 from typing import Any, TypeVar
 
-from tnapf_sim.errors import TnapfError
+from tnapf_sim.errors import ConfigError as ConfigError  # its home is errors.py; kept importable here
 
 T = TypeVar("T")
-
-
-class ConfigError(TnapfError, ValueError):
-    """A configuration value or key is not valid (the message names its key path)."""
 
 
 def _default(field: dataclasses.Field) -> Any:

@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 
 from tnapf_sim.errors import (
+    MapMismatchError,
     PlanningError,
-    TnapfError,
     UnknownOptionError,
 )
 from tnapf_sim.experiments.table3 import (
@@ -41,10 +41,6 @@ from tnapf_sim.sim.faults import FaultsConfig, check_faults_world
 from tnapf_sim.slam import GmappingConfig
 from tnapf_sim.slam.quality import map_quality
 from tnapf_sim.world import WorldSpec, rasterize_like
-
-
-class MapMismatchError(TnapfError, ValueError):
-    """A loaded map does not cover the world it is used in."""
 
 
 @dataclass

@@ -44,7 +44,7 @@ class PlanStatus(enum.StrEnum):
 
 def status_of_error(exc: PlanningError) -> PlanStatus | None:
     """The status of a request :func:`plan` refused (None for a malformed one)."""
-    goal = str(exc).startswith("goal")
+    goal = getattr(exc, "which", None) == "goal"
     if isinstance(exc, OccupiedCellError):
         return PlanStatus.GOAL_OCCUPIED if goal else PlanStatus.START_OCCUPIED
     if isinstance(exc, OutOfBoundsError):
@@ -287,9 +287,9 @@ def _as_cell(name: str, cell: Any, shape: tuple[int, int], blocked: np.ndarray) 
     except (TypeError, ValueError):
         raise PlanningError(f"{name} must be a (row, col) pair of integers, got {cell!r}") from None
     if not (0 <= r_i < shape[0] and 0 <= c_i < shape[1]):
-        raise OutOfBoundsError(f"{name} cell {(r_i, c_i)} is outside the {shape[0]} x {shape[1]} grid")
+        raise OutOfBoundsError(f"{name} cell {(r_i, c_i)} is outside the {shape[0]} x {shape[1]} grid", name)
     if blocked[r_i, c_i]:
-        raise OccupiedCellError(f"{name} cell {(r_i, c_i)} is occupied (or unknown)")
+        raise OccupiedCellError(f"{name} cell {(r_i, c_i)} is occupied (or unknown)", name)
     return r_i, c_i
 
 

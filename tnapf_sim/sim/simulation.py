@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from tnapf_sim.errors import TnapfError
+from tnapf_sim.errors import StartPoseError, TnapfError
 from tnapf_sim.localization.odometry import WheelOdometry
 from tnapf_sim.sim.builder import build_world, piece_body
 from tnapf_sim.sim.config import OdometryConfig, SimConfig
@@ -38,10 +38,6 @@ def _faulty_odometry(odometry: OdometryConfig, faults: FaultsConfig, separation:
         wheel_noise=odometry.wheel_noise * faults.wheels.encoder_noise_scale,
         wheel_scale_error=(left + f.scale_error - half, right + f.scale_error + half),
     )
-
-
-class StartPoseError(TnapfError, ValueError):
-    """The robot does not fit where it is asked to start."""
 
 
 @dataclass(frozen=True)

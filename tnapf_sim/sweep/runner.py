@@ -26,7 +26,7 @@ from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from tnapf_sim.errors import TnapfError, caused_by_ctrl_c
+from tnapf_sim.errors import JobFailedError, TnapfError, caused_by_ctrl_c
 from tnapf_sim.experiments.campaign import Job, run_job
 from tnapf_sim.sweep.store import ResultStore
 
@@ -63,10 +63,6 @@ class SweepOutcome:
             figure = {"figure": record["figure"]} if "figure" in record else {}
             out.append({**record["result"], **figure})
         return out
-
-
-class JobFailedError(RuntimeError):
-    """A job whose result was needed did not finish."""
 
 
 def execute(job: Job, raise_errors: bool = False, **hooks: Any) -> dict[str, Any]:
