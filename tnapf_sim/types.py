@@ -1,4 +1,5 @@
-"""Plain values handed between stages: poses, twists and laser scans (REP-103 frames, SI units)."""
+"""Plain values handed between stages: poses, twists, laser scans and the robot's footprint
+(REP-103 frames, SI units)."""
 
 from __future__ import annotations
 
@@ -100,3 +101,121 @@ class Scan:
         r = self.ranges[self.valid]
         a = self.angles[self.valid]
         return np.column_stack((r * np.cos(a), r * np.sin(a)))
+
+
+def _sign0(v: float) -> float:
+    return 0.0 if v == 0 else math.copysign(1.0, v)
+
+
+def _segment_distance(ax: float, ay: float, bx: float, by: float) -> float:
+    """Distance from the origin to the segment a-b."""
+    dx, dy = bx - ax, by - ay
+    length_sq = dx * dx + dy * dy
+    t = 0.0 if length_sq == 0 else min(1.0, max(0.0, -(ax * dx + ay * dy) / length_sq))
+    return math.hypot(ax + t * dx, ay + t * dy)
+
+
+def _contains_origin(points: tuple[tuple[float, float], ...]) -> bool:
+    """Whether the origin lies strictly inside the polygon (crossing count)."""
+    inside = False
+    n = len(points)
+    for i in range(n):
+        (x0, y0), (x1, y1) = points[i], points[(i + 1) % n]
+        if (y0 > 0) != (y1 > 0) and x0 - y0 * (x1 - x0) / (y1 - y0) > 0:
+            inside = not inside
+    on_edge = any(_segment_distance(*points[i], *points[(i + 1) % n]) < 1e-12 for i in range(n))
+    return inside and not on_edge
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """The robot's outline in its own frame, named as Nav2's costmap names it.
+
+    Either a circle (``robot_radius``) or a polygon (``footprint``: at least three ``(x, y)``
+    points in the robot frame, around its centre), grown by ``footprint_padding``. The robot's
+    configuration holds its unpadded footprint (the body the collision monitor and figures use);
+    a costmap pads it with its own ``footprint_padding``.
+
+    A circle's padded radius is ``robot_radius + footprint_padding``, the exact disc (Nav2 turns a
+    radius into a 16-gon before padding; we do not approximate). A polygon is padded as Nav2's
+    ``padFootprint`` does, each vertex moved ``footprint_padding`` outwards along x and along y by
+    the sign of its coordinate, and its radii are those of Nav2's ``calculateMinAndMaxDistances``:
+    ``inscribed_radius`` the least distance from the centre to the padded polygon's edges,
+    ``circumscribed_radius`` the greatest distance to its vertices.
+
+    Raises:
+        ValueError: neither or both shapes given, a radius or padding that is not a finite
+            non-negative number, fewer than three points, or a polygon the centre is not inside;
+            the message names the key (``config_tree.build`` turns it into a ConfigError
+            with the key path in front).
+    """
+
+    robot_radius: float | None = None
+    footprint: tuple[tuple[float, float], ...] | None = None
+    footprint_padding: float = 0.0
+
+    def __post_init__(self) -> None:
+        if (self.robot_radius is None) == (self.footprint is None):
+            raise ValueError(
+                "footprint: give either robot_radius or footprint (a polygon), not both or neither"
+            )
+        pad = self.footprint_padding
+        if not _is_number(pad) or pad < 0:
+            raise ValueError(f"footprint_padding must be a non-negative number of metres, got {pad!r}")
+        object.__setattr__(self, "footprint_padding", float(pad))
+        if self.robot_radius is not None:
+            r = self.robot_radius
+            if not _is_number(r) or r <= 0:
+                raise ValueError(f"robot_radius must be a positive number of metres, got {r!r}")
+            object.__setattr__(self, "robot_radius", float(r))
+            return
+        points = self._parse_points(self.footprint)
+        object.__setattr__(self, "footprint", points)
+        if not _contains_origin(self.padded_points()):
+            raise ValueError(f"footprint must enclose the robot's centre (0, 0), got {list(points)}")
+
+    @staticmethod
+    def _parse_points(value) -> tuple[tuple[float, float], ...]:
+        try:
+            points = tuple((float(x), float(y)) for x, y in value)
+        except (TypeError, ValueError):
+            raise ValueError(f"footprint must be a list of (x, y) points in metres, got {value!r}") from None
+        if len(points) < 3 or not all(math.isfinite(v) for p in points for v in p):
+            raise ValueError(f"footprint must list at least three finite (x, y) points, got {value!r}")
+        return points
+
+    @property
+    def is_circle(self) -> bool:
+        return self.robot_radius is not None
+
+    def padded_points(self) -> tuple[tuple[float, float], ...]:
+        """The padded polygon's vertices (a polygon footprint only)."""
+        if self.footprint is None:
+            raise ValueError("a circular footprint has no vertices; use its radii")
+        p = self.footprint_padding
+        return tuple((x + _sign0(x) * p, y + _sign0(y) * p) for x, y in self.footprint)
+
+    @property
+    def inscribed_radius(self) -> float:
+        """Radius (m) of the largest circle about the centre inside the padded footprint."""
+        if self.robot_radius is not None:
+            return self.robot_radius + self.footprint_padding
+        pts = self.padded_points()
+        n = len(pts)
+        # Nav2 takes the vertices too; an edge is never farther than its ends, so they never win
+        return min(_segment_distance(*pts[i], *pts[(i + 1) % n]) for i in range(n))
+
+    @property
+    def circumscribed_radius(self) -> float:
+        """Radius (m) of the smallest circle about the centre holding the padded footprint."""
+        if self.robot_radius is not None:
+            return self.robot_radius + self.footprint_padding
+        return max(math.hypot(x, y) for x, y in self.padded_points())
+
+    def with_padding(self, footprint_padding: float) -> Footprint:
+        """The same outline with another padding (replacing, not adding to, its own)."""
+        return Footprint(self.robot_radius, self.footprint, footprint_padding)

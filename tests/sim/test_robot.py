@@ -68,6 +68,15 @@ def test_urdf_that_disagrees_with_the_kinematics_is_refused():
         Simulation(open_floor(), SimConfig(robot=RobotConfig(urdf="nonexistent.urdf")))
 
 
+def test_urdf_whose_base_disagrees_with_the_footprint_is_refused():
+    with pytest.raises(
+        InputFileError,
+        match=r"kobuki.urdf: the base's collision cylinder is 0.176 m in radius, but robot.base_radius "
+        r"\(the footprint's robot_radius\) is 0.2 m",
+    ):
+        Simulation(open_floor(), SimConfig(robot=RobotConfig(base_radius=0.2)))
+
+
 def test_start_pose_where_the_robot_does_not_fit():
     with pytest.raises(StartPoseError, match=r"does not fit at \(0.1, 1\): nearest obstacle 0.100 m away"):
         Simulation(box_room(), NOISELESS, start=Pose2D(0.1, 1.0))

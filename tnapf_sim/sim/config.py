@@ -8,6 +8,7 @@ from dataclasses import dataclass, field, replace
 from tnapf_sim.config_tree import require_count, require_non_negative, require_positive
 from tnapf_sim.control.limits import VelocityLimits
 from tnapf_sim.defaults import KOBUKI_RADIUS
+from tnapf_sim.types import Footprint
 
 
 @dataclass(frozen=True)
@@ -16,7 +17,9 @@ class RobotConfig:
 
     Attributes:
         urdf: file name in ``robots/`` or a path.
-        wheel_radius, wheel_separation, base_radius: metres (Kobuki: 0.035, 0.230, 0.176).
+        wheel_radius, wheel_separation, base_radius: metres (Kobuki: 0.035, 0.230, 0.176);
+            ``base_radius`` is the base's collision cylinder, checked against the URDF's, and
+            the robot's one footprint (:attr:`footprint`).
         limits: what the base driver lets through (Kobuki driver defaults).
         wheel_torque: most torque a wheel motor applies to reach its speed (N m).
     """
@@ -30,6 +33,12 @@ class RobotConfig:
 
     def __post_init__(self) -> None:
         require_positive("robot", self, "wheel_radius", "wheel_separation", "base_radius", "wheel_torque")
+
+    @property
+    def footprint(self) -> Footprint:
+        """The base's footprint, unpadded (Nav2's robot_radius): what the costmap pads and the
+        collision monitor, the command check and the figures take the robot's size from."""
+        return Footprint(robot_radius=self.base_radius)
 
 
 @dataclass(frozen=True)

@@ -93,8 +93,10 @@ class Robot:
         self.actuate(0.0)
 
     def _check_geometry(self, urdf: Path) -> None:
-        """Refuse a URDF whose wheels differ from the kinematics the commands are computed with."""
+        """Refuse a URDF whose wheels differ from the kinematics the commands are computed with,
+        or whose base differs from the footprint the costmap and the monitor plan for."""
         cid = self.cid
+        self._check_base(urdf)
         ys = [p.getJointInfo(self.body, j, physicsClientId=cid)[14][1] for j in self.wheel_joints]
         separation = abs(ys[0] - ys[1])
         radii = [
@@ -107,6 +109,25 @@ class Robot:
             raise InputFileError(
                 f"{urdf}: wheels are {radii[0]:g} m in radius and {separation:g} m apart, but the robot "
                 f"configuration says {cfg.wheel_radius:g} m and {cfg.wheel_separation:g} m"
+            )
+
+    def _check_base(self, urdf: Path) -> None:
+        cid = self.cid
+        cylinders = [
+            shape[3][1]  # a cylinder's dimensions are (length, radius, 0)
+            for shape in p.getCollisionShapeData(self.body, -1, physicsClientId=cid)
+            if shape[2] == p.GEOM_CYLINDER
+        ]
+        if not cylinders:
+            raise InputFileError(
+                f"{urdf}: the base link has no collision cylinder to check the footprint against"
+            )
+        radius = max(cylinders)
+        want = self.config.base_radius
+        if abs(radius - want) > 1e-6:
+            raise InputFileError(
+                f"{urdf}: the base's collision cylinder is {radius:g} m in radius, but robot.base_radius "
+                f"(the footprint's robot_radius) is {want:g} m"
             )
 
     # -- commands -------------------------------------------------------------------------------
