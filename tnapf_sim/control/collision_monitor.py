@@ -9,13 +9,17 @@ import numpy as np
 
 from tnapf_sim.config_tree import require_count, require_non_negative, require_positive
 from tnapf_sim.defaults import KOBUKI_RADIUS
-from tnapf_sim.types import Scan, Twist2D
+from tnapf_sim.types import Footprint, Scan, Twist2D
 
 
 @dataclass(frozen=True)
 class CollisionMonitorConfig:
-    """Attributes:
-    robot_radius: the base's radius (m); the lidar sits at its centre.
+    """The monitor's zones; the robot's size comes with each call.
+
+    Attributes:
+    robot_radius: the base's radius (m) used when a call is given no ``footprint``; kept for old
+        callers. Pass the robot's footprint (``RobotConfig.footprint``) to the checks instead, so
+        the zones follow the robot being driven; the lidar sits at its centre.
     stop_margin: a return in the robot's way (ahead of it in the direction of travel, within the
         base's width) and closer than robot_radius + stop_margin stops it: Nav2's "stop" polygon,
         here the front half of a disc cut to the robot's width, so a wall beside the robot while
@@ -47,29 +51,51 @@ class CollisionMonitorConfig:
         require_count("monitor", self, "min_points")
 
 
-def _in_way(scan: Scan, command: Twist2D, config: CollisionMonitorConfig, reach: float) -> int:
+def zone_radius(config: CollisionMonitorConfig, footprint: Footprint | float | None = None) -> float:
+    """The radius (m) the zones are drawn around: the footprint's circumscribed radius (its own
+    radius for a disc), a radius given as a number, or else ``config.robot_radius``."""
+    if footprint is None:
+        return config.robot_radius
+    if isinstance(footprint, Footprint):
+        return footprint.circumscribed_radius
+    radius = float(footprint)
+    if not math.isfinite(radius) or radius <= 0:
+        raise ValueError(
+            f"monitor: the robot's radius must be a positive number of metres, got {footprint!r}"
+        )
+    return radius
+
+
+def _in_way(scan: Scan, command: Twist2D, radius: float, reach: float) -> int:
     pts = scan.points()
     if len(pts) == 0:
         return 0
     ahead = pts[:, 0] * math.copysign(1.0, command.v) > 0.0
-    in_width = np.abs(pts[:, 1]) < config.robot_radius
+    in_width = np.abs(pts[:, 1]) < radius
     near = np.hypot(pts[:, 0], pts[:, 1]) < reach
     return int(np.count_nonzero(ahead & in_width & near))
 
 
-def slow_down(scan: Scan, command: Twist2D, config: CollisionMonitorConfig) -> Twist2D:
-    """The command, with its speed capped (curvature kept) when something is in the way ahead."""
+def slow_down(
+    scan: Scan, command: Twist2D, config: CollisionMonitorConfig, footprint: Footprint | float | None = None
+) -> Twist2D:
+    """The command, with its speed capped (curvature kept) when something is in the way ahead;
+    ``footprint`` as in :func:`zone_radius`."""
     if abs(command.v) <= config.slowdown_speed:
         return command
-    if _in_way(scan, command, config, config.robot_radius + config.slowdown_margin) < config.min_points:
+    radius = zone_radius(config, footprint)
+    if _in_way(scan, command, radius, radius + config.slowdown_margin) < config.min_points:
         return command
     scale = config.slowdown_speed / abs(command.v)
     return Twist2D(command.v * scale, command.omega * scale)
 
 
-def must_stop(scan: Scan, command: Twist2D, config: CollisionMonitorConfig) -> bool:
+def must_stop(
+    scan: Scan, command: Twist2D, config: CollisionMonitorConfig, footprint: Footprint | float | None = None
+) -> bool:
     """Whether the command drives towards a return inside the stop zone (turning on the spot never
-    does: the base is a disc)."""
+    does: the base is a disc); ``footprint`` as in :func:`zone_radius`."""
     if abs(command.v) < 1e-6:
         return False
-    return _in_way(scan, command, config, config.robot_radius + config.stop_margin) >= config.min_points
+    radius = zone_radius(config, footprint)
+    return _in_way(scan, command, radius, radius + config.stop_margin) >= config.min_points

@@ -14,7 +14,7 @@ from PIL import Image, ImageDraw, ImageFont
 
 from tnapf_sim.defaults import KOBUKI_RADIUS
 from tnapf_sim.grid.occupancy import OccupancyGrid
-from tnapf_sim.types import Pose2D, Scan
+from tnapf_sim.types import Footprint, Pose2D, Scan
 
 FREE_RGB = (222, 222, 222)
 UNKNOWN_RGB = (140, 140, 140)
@@ -89,7 +89,18 @@ class TopDownPanel:
     planned paths, the driven track, the lidar beams and the true and estimated poses, with a
     header line and, at the bottom, a key to the colours."""
 
-    def __init__(self, grid: OccupancyGrid, costmap: OccupancyGrid | None, size: tuple[int, int]) -> None:
+    def __init__(
+        self,
+        grid: OccupancyGrid,
+        costmap: OccupancyGrid | None,
+        size: tuple[int, int],
+        robot_radius: float | Footprint = KOBUKI_RADIUS,
+    ) -> None:
+        # the robot is drawn at the size of the one being driven: its caller passes its footprint
+        # (a disc of the circumscribed radius) or radius; the Kobuki's by default
+        self.robot_radius = (
+            robot_radius.circumscribed_radius if isinstance(robot_radius, Footprint) else float(robot_radius)
+        )
         self.grid = grid
         self.width, self.height = size
         self._font = _header_font()
@@ -219,7 +230,7 @@ class TopDownPanel:
     def _draw_poses(self, d: ImageDraw.ImageDraw, true_pose: Pose2D | None, estimate: Pose2D | None) -> None:
         # The estimate is a ring and the truth a smaller disc drawn after it: as two rings of the
         # same size, the estimate drawn last hid the truth whenever localisation was good.
-        r = max(KOBUKI_RADIUS * self.scale, 4.0)
+        r = max(self.robot_radius * self.scale, 4.0)
         if estimate is not None:
             cx, cy = self.to_px(estimate.x, estimate.y)
             c, s = math.cos(estimate.yaw), -math.sin(estimate.yaw)
