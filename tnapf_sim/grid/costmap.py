@@ -112,6 +112,29 @@ def inflation_cost(distance_m: np.ndarray, inscribed_radius: float, cost_scaling
     return np.where(d == 0, LETHAL_OBSTACLE, cost).astype(np.uint8)
 
 
+def inflate_lethal(
+    lethal: np.ndarray,
+    resolution: float,
+    inscribed_radius: float,
+    inflation_radius: float,
+    cost_scaling_factor: float,
+) -> np.ndarray:
+    """costmap_2d's inflation of the ``lethal`` cells of a grid of ``resolution`` m cells.
+
+    Lethal cells cost 254; every other cell whose centre lies within ``ceil(inflation_radius /
+    resolution)`` cells of a lethal cell centre gets :func:`inflation_cost` of that centre-to-centre
+    distance (costmap_2d reaches whole cells, then evaluates the decay at the true distance); the
+    rest cost 0. Returns a new uint8 array.
+    """
+    costs = np.full(lethal.shape, FREE_SPACE, np.uint8)
+    if lethal.any():
+        distance = ndimage.distance_transform_edt(~lethal, sampling=resolution)
+        reach = math.ceil(inflation_radius / resolution - 1e-9) * resolution
+        near = distance <= reach + 1e-9
+        costs[near] = inflation_cost(distance[near], inscribed_radius, cost_scaling_factor)
+    return costs
+
+
 def make_cost_grid(
     grid: OccupancyGrid,
     resolution: float = 0.1,
@@ -149,12 +172,7 @@ def make_cost_grid(
         )
     coarse = resample(grid, resolution)
     lethal = coarse.occupied | (coarse.unknown if unknown_is_blocked else False)
-    costs = np.full(coarse.shape, FREE_SPACE, np.uint8)
-    if lethal.any():
-        distance = ndimage.distance_transform_edt(~lethal, sampling=coarse.resolution)
-        reach = math.ceil(inflation_radius / coarse.resolution - 1e-9) * coarse.resolution
-        near = distance <= reach + 1e-9
-        costs[near] = inflation_cost(distance[near], inscribed_radius, cost_scaling_factor)
+    costs = inflate_lethal(lethal, coarse.resolution, inscribed_radius, inflation_radius, cost_scaling_factor)
     if not unknown_is_blocked:
         costs[coarse.unknown] = NO_INFORMATION
     cells = np.where(
