@@ -16,6 +16,7 @@ from tnapf_sim.grid.costmap_2d import Costmap2D
 from tnapf_sim.grid.costmap_config import CostmapConfig
 from tnapf_sim.grid.layers import LayerBase
 from tnapf_sim.grid.obstacle_layer import ObstacleLayer as DriveObstacleLayer
+from tnapf_sim.grid.obstacle_layer import speckle_filter
 from tnapf_sim.grid.occupancy import UNKNOWN, OccupancyGrid
 from tnapf_sim.sim.config import RobotConfig
 from tnapf_sim.types import Footprint, Pose2D, Scan
@@ -211,3 +212,18 @@ def test_settings_are_checked_where_configured_with_one_line_errors():
     with pytest.raises(ConfigError, match="costmap.inscribed_radius: unknown key"):
         build(CostmapConfig, {"inscribed_radius": 0.3}, "costmap")  # derived, never a setting
     assert build(CostmapConfig, {"plugins": ["static_layer"]}, "costmap").plugins == ("static_layer",)
+
+
+def test_the_speckle_filter_is_idempotent_so_a_filtered_scan_may_be_given():
+    r = np.full(360, np.inf)
+    r[100:110] = 1.0
+    r[200] = 2.0  # a lone return
+    r[300:302] = (3.0, 3.05)
+    raw = Scan(0.0, ANGLES, r, np.isfinite(r), 0.15, 12.0)
+    once = speckle_filter(raw, 0.1)
+    twice = speckle_filter(once, 0.1)
+    assert once.valid.sum() == 12 and np.array_equal(once.valid, twice.valid)
+    assert np.array_equal(once.ranges, twice.ranges, equal_nan=True)
+    from tnapf_sim.grid import Costmap2D as Lazy
+
+    assert Lazy is Costmap2D
