@@ -19,7 +19,7 @@ import sys
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.grid.costmap import make_cost_grid
 from tnapf_sim.nav.mapping_run import run_mapping
-from tnapf_sim.nav.navigation import NavConfig
+from tnapf_sim.nav.config import NavConfig
 from tnapf_sim.planning import plan
 from tnapf_sim.world import load_world, resolve_world
 

@@ -12,15 +12,19 @@ from tests.conftest import ROOT
 
 PACKAGE = ROOT / "tnapf_sim"
 
-#: Every package and top-level module, by layer; a module may import its own layer and those below.
+#: Every package and top-level module, by rank, bottom to top; a module may import its own rank
+#: and those below (the design guide's layers: nav, sweep and experiments each a rank of its own).
 LAYERS = [
-    ("values", {"", "types", "errors", "yaml_reader", "config_tree", "defaults", "atomic", "resources"}),
-    ("grid", {"grid", "world"}),
-    ("algorithms", {"planning", "slam", "control", "localization"}),
-    ("simulator", {"sim"}),
-    ("orchestration", {"nav", "experiments", "sweep"}),
-    ("faces", {"cli", "envs", "viz", "logs", "run", "table1", "mapping", "movingai", "report"}),
-]
+    ("values", {"", "types", "errors", "yaml_reader", "config_tree", "defaults", "atomic", "resources",
+                "plugins", "stats"}),
+    ("grid, world, control", {"grid", "world", "control"}),
+    ("algorithms and simulator", {"planning", "localization", "slam", "sim"}),
+    ("navigation", {"nav"}),
+    ("sweep engine", {"sweep"}),
+    ("experiments", {"experiments"}),
+    ("logs and figures", {"logs", "viz"}),
+    ("faces", {"cli", "envs", "run", "table1", "mapping", "movingai", "report"}),
+]  # fmt: skip
 RANK = {unit: rank for rank, (_, units) in enumerate(LAYERS) for unit in units}
 #: Third-party packages only one part of the package may import.
 CONFINED = {
@@ -48,15 +52,34 @@ def source_unit(path) -> str:
     return rel.parts[0] if len(rel.parts) > 1 else ("" if rel.stem == "__init__" else rel.stem)
 
 
+def _runtime_nodes(tree):
+    """Every node of ``tree`` but those under ``if TYPE_CHECKING:`` (imports for type checkers
+    only, never run)."""
+    todo = [tree]
+    while todo:
+        node = todo.pop()
+        yield node
+        for child in ast.iter_child_nodes(node):
+            if (
+                isinstance(child, ast.If)
+                and getattr(child.test, "id", getattr(child.test, "attr", "")) == "TYPE_CHECKING"
+            ):
+                todo.extend(child.orelse)
+                continue
+            todo.append(child)
+
+
 def imports(path):
+    """Every module name ``path`` imports, at the top or inside functions; ``from a import b``
+    gives ``a`` and ``a.b`` (b may be a module)."""
     tree = ast.parse(path.read_text())
-    for node in ast.walk(tree):
+    for node in _runtime_nodes(tree):
         if isinstance(node, ast.Import):
             yield from (a.name for a in node.names)
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
             yield node.module
-            if node.module == "tnapf_sim":  # from tnapf_sim import envs: a submodule
-                yield from (f"tnapf_sim.{a.name}" for a in node.names)
+            if node.module.split(".")[0] == "tnapf_sim":
+                yield from (f"{node.module}.{a.name}" for a in node.names)
 
 
 def test_every_package_and_top_level_module_has_a_layer():
@@ -82,10 +105,76 @@ def test_imports_run_down_the_layers_only(path):
                 )
 
 
+def module_name(path) -> str:
+    return ".".join(path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
+
+
+MODULES = {module_name(p): p for p in SOURCES}
+
+
+def internal_imports(path) -> set[str]:
+    """The package's modules ``path`` imports, anywhere in it (inside functions too): a name
+    that is a package's attribute rather than a module counts as the package."""
+    out = set()
+    for name in imports(path):
+        while name and name not in MODULES:
+            name = name.rpartition(".")[0]
+        if name.startswith("tnapf_sim") and name != module_name(path):
+            out.add(name)
+    return out
+
+
+def find_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The import cycles of ``graph`` (module -> modules it imports): its strongly connected
+    components of more than one module, by Tarjan's algorithm."""
+    index, low, stack, on_stack, cycles = {}, {}, [], set(), []
+
+    def visit(v):  # recursion depth is bounded by the module count (about 150)
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                cycles.append(sorted(component))
+
+    for v in graph:
+        if v not in index:
+            visit(v)
+    return cycles
+
+
+def test_the_cycle_check_finds_cycles_and_only_cycles(tmp_path):
+    assert find_cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert find_cycles({"a": {"b"}, "b": set(), "c": {"a", "b"}}) == []
+    # an import inside a function is an import
+    path = tmp_path / "m.py"
+    path.write_text("def f():\n    from tnapf_sim.nav import pipeline\n")
+    assert "tnapf_sim.nav.pipeline" in set(imports(path))
+
+
+def test_no_module_imports_itself_through_others():
+    graph = {m: internal_imports(p) for m, p in MODULES.items()}
+    cycles = find_cycles(graph)
+    assert not cycles, f"import cycles: {cycles}"
+
+
 LOWER = [
     ".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
     for p in SOURCES
-    if RANK[source_unit(p)] <= RANK["planning"]
+    if RANK[source_unit(p)] <= RANK["planning"] and source_unit(p) != "sim"
 ]
 
 BLOCKER = """

@@ -9,7 +9,7 @@ import pytest
 
 from tnapf_sim.config_tree import build
 from tnapf_sim.experiments.table3 import without_wall_clock
-from tnapf_sim.nav.navigation import NavConfig
+from tnapf_sim.nav.config import NavConfig
 from tnapf_sim.nav.pipeline import run_navigation
 from tnapf_sim.sim.faults import FaultsConfig
 from tnapf_sim.world import load_world, rasterize, resolve_world

@@ -7,7 +7,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from tnapf_sim.nav.metrics import CostmapMetrics, MapMetrics, PlannerMetrics, RunMetrics
-from tnapf_sim.nav.navigation import DriveOutcome
+from tnapf_sim.nav.outcome import DriveOutcome
 
 GOLDEN = Path(__file__).parents[1] / "golden" / "corridor_seed0.json"
 

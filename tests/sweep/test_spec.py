@@ -7,7 +7,7 @@ import textwrap
 import pytest
 
 from tnapf_sim.errors import InputFileError
-from tnapf_sim.sweep.spec import load_spec
+from tnapf_sim.experiments.spec import load_spec
 
 
 def write(tmp_path, text: str):

@@ -14,7 +14,7 @@ from tnapf_sim.cli.sweep import add_cluster_options, execute, open_study, report
 from tnapf_sim.errors import TnapfError
 
 if TYPE_CHECKING:
-    from tnapf_sim.sweep.spec import SweepSpec
+    from tnapf_sim.experiments.spec import SweepSpec
 
 DESCRIPTION = """\
 A fault campaign: every fault axis of the spec (default: the shipped robustness campaign)
@@ -84,8 +84,8 @@ def load_campaign(
     Raises:
         TnapfError: one line: an unknown name, a bad narrowing, or nothing left to run.
     """
+    from tnapf_sim.experiments.spec import parse_spec
     from tnapf_sim.resources import resolve_campaign
-    from tnapf_sim.sweep.spec import parse_spec
     from tnapf_sim.yaml_reader import Node, load_yaml
 
     path = resolve_campaign("robustness" if path is None else path)
@@ -158,7 +158,8 @@ def _main(args) -> int:
         return finished
     summary, outcome = finished
     from tnapf_sim.atomic import write_files
-    from tnapf_sim.experiments.campaign import campaign_results, format_campaign, job_rows
+    from tnapf_sim.experiments.campaign import campaign_results, format_campaign
+    from tnapf_sim.sweep.jobs import job_rows
     from tnapf_sim.viz.figures import fault_campaign
 
     records = outcome.records

@@ -182,7 +182,7 @@ def _map_input(args) -> int:
     import numpy as np
 
     from tnapf_sim.grid.rosmap import map_files
-    from tnapf_sim.logs.stretches import read_recording
+    from tnapf_sim.logs.recordings import read_recording
     from tnapf_sim.logs.tum import tum_text
     from tnapf_sim.slam import GmappingConfig, MapExtent
     from tnapf_sim.slam.recorded import map_recording

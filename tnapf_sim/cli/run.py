@@ -142,7 +142,8 @@ def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentPars
         "--workers",
         type=int,
         default=1,
-        help="run the seeds on an embedded Dask cluster of this many processes (1: in this process)",
+        help="run the seeds after the first on an embedded Dask cluster of this many processes (1: in "
+        "this process); the first seed always runs here",
     )
     ap.add_argument("--gui", action="store_true", default=None, help="show the PyBullet window")
     ap.add_argument(
@@ -208,7 +209,7 @@ def run_config(args):
     """The run's configuration tree: --config (or the defaults) with the flags given on top."""
     from dataclasses import replace
 
-    from tnapf_sim.nav.run_config import RunConfig, load_run_config
+    from tnapf_sim.experiments.run_config import RunConfig, load_run_config
 
     cfg = load_run_config(args.config) if args.config is not None else RunConfig()
     changes = {
@@ -237,51 +238,35 @@ def run_config(args):
     return replace(cfg, **changes, navigation=nav, sim=sim, planner_options=options, faults=faults)
 
 
-def _run_seeds(cfg, workers: int, recorder, progress, log=None) -> list[dict]:
-    """Every seed's run as a job of the sweep runner: in this process with one worker (the first
-    seed then feeds the video), on an embedded Dask cluster with more. Each result holds the
-    run's metrics; the first also the arrays of its figures. The jobs are made as the runner
-    asks for them, so a run of many seeds starts at once."""
-    from tnapf_sim.config_tree import to_data
-    from tnapf_sim.experiments.campaign import Job, navigation_params
+def _other_seeds(cfg, workers: int) -> list[dict]:
+    """The metrics of every seed after the first, as jobs of the sweep runner (plain data): in
+    this process with one worker, on an embedded Dask cluster with more. The jobs are made as
+    the runner asks for them, so a run of many seeds starts at once."""
+    from tnapf_sim.experiments.navigation import config_params
+    from tnapf_sim.sweep.jobs import Job
     from tnapf_sim.sweep.runner import run_jobs
 
-    data = to_data(cfg)
-    own = {"world", "seed", "seeds", "planners", "planner_options", "faults"}
-    config = {k: v for k, v in data.items() if k not in own}
-    faults = data["faults"] if cfg.faults.any else None  # as a sweep's job has them
-
-    def job(seed: int) -> Job:
-        return Job(
-            "navigation",
-            navigation_params(cfg.world, seed, cfg.planners, cfg.planner_options, config, faults),
-        )
-
-    first = job(cfg.seed).key
-    inline = workers == 1
-
-    def hooks(j: Job) -> dict:
-        own_hooks = {"progress": progress} if inline else {}
-        if j.key == first:
-            own_hooks.update(figure=True, recorder=recorder, log=log)
-        return own_hooks
-
     def arrived(record, _outcome):
-        if cfg.seeds == 1 or record["status"] != "done":
+        if record["status"] != "done":
             return
         seed = record["params"]["seed"]
         say("run", f"seed {seed} ({seed - cfg.seed + 1} of {cfg.seeds}): " + ", ".join(
             f"{n} {'reached' if (p.get('drive') or {}).get('reached_goal') else 'FAILED'}"
             for n, p in record["result"]["metrics"]["planners"].items()))  # fmt: skip
 
-    jobs = (job(cfg.seed + k) for k in range(cfg.seeds))
-    outcome = run_jobs(
-        jobs, workers=workers, inline=inline, hooks=hooks, on_record=arrived, raise_errors=True
-    )
+    jobs = (Job("navigation", config_params(cfg, cfg.seed + k)) for k in range(1, cfg.seeds))
+    outcome = run_jobs(jobs, workers=workers, inline=workers == 1, on_record=arrived, raise_errors=True)
     failed = [r for r in outcome.records.values() if r["status"] != "done"]
     if failed:
         raise TnapfError(f"seed {failed[0]['params']['seed']}: {failed[0]['error']}")
-    return outcome.results()
+    return [r["metrics"] for r in outcome.results()]
+
+
+def _announce_first(cfg, table: dict) -> None:
+    if cfg.seeds > 1:
+        say("run", f"seed {cfg.seed} (1 of {cfg.seeds}): " + ", ".join(
+            f"{n} {'reached' if (p.get('drive') or {}).get('reached_goal') else 'FAILED'}"
+            for n, p in table["planners"].items()))  # fmt: skip
 
 
 def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.run") -> int:
@@ -301,26 +286,19 @@ def _main(args) -> int:
         if args.log is not None:
             check_out_file(args.log, "--log", args.overwrite, (".mcap",))
         from tnapf_sim.config_tree import to_data
+        from tnapf_sim.experiments.navigation import prepare, run_table3
         from tnapf_sim.experiments.table3 import format_run, format_summary, summarize_runs
+        from tnapf_sim.nav.observers import observing
         from tnapf_sim.world import load_world, resolve_world
 
         cfg = run_config(args)
-        workers = worker_count("run", args.workers, cfg.seeds)
-        for flag, value in (("--record", args.record), ("--log", args.log)):
-            if workers > 1 and value is not None:
-                raise ValueError(f"{flag} watches the run live in this process; use it with --workers 1")
-        if workers > 1 and cfg.sim.gui:
-            raise ValueError("--gui shows the drives of this process; use it with --workers 1")
-        world = load_world(resolve_world(cfg.world))  # a bad world or map ends here, before any job
+        # the first seed runs in this process (--record, --log and --gui watch it); the workers
+        # take the others
+        workers = worker_count("run", args.workers, max(1, cfg.seeds - 1))
+        world = load_world(resolve_world(cfg.world))  # loaded once: a bad world ends here
         inflation_from = "--inflation" if args.inflation is not None else "navigation.inflation_radius"
         _check_inflation(cfg, world, inflation_from)
-        from tnapf_sim.sim.faults import check_faults_world
-
-        check_faults_world(cfg.faults, world, cfg.sim.robot.base_radius)
-        if cfg.map is not None:
-            from tnapf_sim.grid.rosmap import load_map
-
-            load_map(cfg.map)
+        request = prepare(cfg, world)  # every setting checked (faults, map, planners) before any work
         if args.record is not None:
             from tnapf_sim.viz.recorder import RunRecorder
 
@@ -330,10 +308,12 @@ def _main(args) -> int:
 
             log = McapRunLog(args.log, cfg.sim.scan_steps / cfg.sim.physics_hz)
         progress = Progress("run")
-        results = _run_seeds(cfg, workers, recorder, progress, log)
-        runs = [r["metrics"] for r in results]
-        figure = results[0]["figure"]
-        metrics = dict(runs[0])
+        # the first seed runs here, typed in and out: it feeds the video, the log and the figures
+        first = run_table3(request, cfg.planner_options, observing(progress, recorder, log))
+        progress.close()
+        _announce_first(cfg, first.table)
+        runs = [first.table, *(_other_seeds(cfg, workers) if cfg.seeds > 1 else [])]
+        metrics = dict(first.table)
         metrics["config"] = to_data(cfg)  # the whole tree: --config metrics.json repeats this run
         text = format_run(metrics)
         if cfg.seeds > 1:
@@ -343,10 +323,10 @@ def _main(args) -> int:
         from tnapf_sim.viz.figures import map_with_paths
 
         png = map_with_paths(
-            figure["grid"],
-            figure["costmap"],
-            figure["paths"],
-            {name: d.trajectory for name, d in figure["drives"].items()},
+            first.grid,
+            first.costmap,
+            first.paths,
+            {name: d.trajectory for name, d in first.drives.items()},
             (world.start.x, world.start.y),
             (world.goal.x, world.goal.y),
             title=f"{world.name}, seed {cfg.seed}: planned (solid) and driven (dotted)",
@@ -358,8 +338,8 @@ def _main(args) -> int:
         }
         from tnapf_sim.logs.tum import trajectory_files
 
-        mp = figure["mapping"]
-        files.update(trajectory_files(args.out / "trajectories", mapping=mp, drives=figure["drives"]))
+        mp = first.mapping
+        files.update(trajectory_files(args.out / "trajectories", mapping=mp, drives=first.drives))
         if mp is not None:
             from tnapf_sim.grid.rosmap import map_files
             from tnapf_sim.viz.figures import mapping_result

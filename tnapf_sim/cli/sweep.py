@@ -125,7 +125,7 @@ class _JobProgress:
 
 
 def _report(folder: Path) -> int:
-    from tnapf_sim.experiments.campaign import format_summary_table
+    from tnapf_sim.sweep.jobs import format_summary_table
 
     path = folder / "summary.json"
     try:
@@ -208,7 +208,7 @@ def _main(args) -> int:
             return _report(args.report)
         if args.spec is None or args.out is None:
             raise TnapfError("a SPEC and --out DIR are required (or --report DIR)")
-        from tnapf_sim.sweep.spec import load_spec
+        from tnapf_sim.experiments.spec import load_spec
 
         spec, store = open_study(args, lambda: load_spec(args.spec))
     except (TnapfError, ValueError) as exc:
@@ -218,7 +218,7 @@ def _main(args) -> int:
     if isinstance(finished, int):
         return finished
     summary, outcome = finished
-    from tnapf_sim.experiments.campaign import format_summary_table
+    from tnapf_sim.sweep.jobs import format_summary_table
 
     print(format_summary_table(spec.experiment, summary["groups"]))
     jobs = summary["jobs"]

@@ -125,14 +125,8 @@ def _main(args) -> int:
     try:
         from dataclasses import replace
 
-        from tnapf_sim.experiments.table1 import (
-            Table1Config,
-            format_table,
-            job_count,
-            records_csv,
-            run_table1,
-            summarize,
-        )
+        from tnapf_sim.experiments.table1 import Table1Config, job_count, run_table1, summarize
+        from tnapf_sim.experiments.table1_report import format_table, records_csv
         from tnapf_sim.planning import resolve_options
 
         tnapf_options = dict(args.tnapf_option or [])

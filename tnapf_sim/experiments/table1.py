@@ -13,10 +13,11 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from tnapf_sim.experiments.stats import mean_ci
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.grid.random_maps import GENERATORS, random_map
 from tnapf_sim.planning import plan
+from tnapf_sim.stats import mean_ci
+from tnapf_sim.sweep.jobs import Job, canonical_json, register_kind
 
 #: The paper's Table 1 rows, by obstacle ratio: (map, planner, search time s, length cm, nodes).
 PAPER_ROWS = {
@@ -164,11 +165,64 @@ def run_map(cfg: Table1Config, ratio_index: int, map_index: int) -> dict:
 CHUNK = 50
 
 
+def table1_params(cfg_data: dict, ratio_index: int, first: int, stop: int) -> dict:
+    """A chunk of Table 1: maps ``first`` to ``stop - 1`` of one ratio (``cfg_data`` is a
+    Table1Config as data, its worker count left out: it does not change a figure)."""
+    data = {k: v for k, v in cfg_data.items() if k != "workers"}
+    return {"table1": data, "ratio_index": int(ratio_index), "maps": [int(first), int(stop)]}
+
+
+class Table1Kind:
+    """A chunk of Table 1's maps of one ratio, every planner on each: ``{"records": [...]}`` as
+    Table 1's CSV has them."""
+
+    name = "table1"
+    coordinates = ("ratio", "variant", "planner")
+    summarised = ("path_length_cm", "search_time_s", "nodes_searched", "nodes_paper")
+    success = "success"
+    figures = (
+        ("path_length_cm", "path_cm", 1.0), ("nodes_paper", "nodes_paper", 1.0),
+        ("search_time_s", "search_us", 1e6),
+    )  # fmt: skip
+
+    def run(self, params: dict) -> dict:
+        from tnapf_sim.config_tree import build
+
+        cfg = build(Table1Config, params["table1"], "table1")
+        first, stop = params["maps"]
+        return {"records": [run_map(cfg, params["ratio_index"], m) for m in range(first, stop)]}
+
+    def rows(self, params: dict, result: dict) -> list[dict]:
+        from tnapf_sim.config_tree import build
+
+        variant = canonical_json(params["table1"].get("tnapf_options", {}))
+        extra = params["table1"].get("tnapf_options", {})
+        rows = []
+        for record in result["records"]:
+            for label, (name, options) in runs(build(Table1Config, params["table1"], "table1")).items():
+                rec = record[label]
+                rows.append({
+                    "ratio": record["ratio"], "map": record["map"], "variant": variant, "planner": label,
+                    "options": canonical_json({**options, **extra} if name == "tnapf" else options),
+                    "success": rec["success"], "path_length_cm": rec["length_cm"],
+                    "nodes_searched": rec["nodes_searched"], "nodes_expanded": rec["nodes_expanded"],
+                    "nodes_paper": rec["nodes_paper"], "search_time_s": rec["search_time_s"],
+                })  # fmt: skip
+        return rows
+
+    def failed_rows(self, params: dict) -> list[dict]:
+        return [
+            {"ratio": None, "map": None, "variant": None, "planner": None, "options": None, "success": False}
+        ]
+
+
+TABLE1 = register_kind(Table1Kind())
+
+
 def table1_jobs(cfg: Table1Config, chunk: int = CHUNK) -> Iterator:
     """Table 1 as jobs of at most ``chunk`` maps of one ratio, in ratio then map order, made one
     at a time (a billion maps are twenty million jobs: the runner draws them as it needs them)."""
     from tnapf_sim.config_tree import to_data
-    from tnapf_sim.experiments.campaign import Job, table1_params
 
     data = to_data(cfg)
     for ri in range(len(cfg.ratios)):
@@ -301,96 +355,3 @@ def _paper_summary(rows: Iterable[tuple]) -> dict:
     out["optimization_pct"] = {k: float(np.mean(v)) for k, v in eff.items()}
     out["maps"] = maps
     return out
-
-
-def format_table(summary: dict) -> str:
-    """The paper's Table 1 layout, ours beside theirs, per obstacle ratio."""
-    lines = [
-        "optimization effect = how much lower TNAPF's figure is than the Manhattan A*'s, in % of the "
-        "A*'s (positive: TNAPF lower; the paper's convention)"
-    ]
-    head = (
-        f"{'obstacle ratio / planner':<28}{'search time (ms)':>20}{'path length (cm)':>20}"
-        f"{'nodes (paper count)':>22}{'nodes (cells)':>18}{'gap to optimum %':>18}"
-    )
-    lines.append(head)
-    lines.append("-" * len(head))
-
-    def fmt(ci, scale=1.0, digits=2):
-        if not ci or not ci.get("n"):
-            return "-"  # nothing to compare: no run (or no pair of runs) succeeded
-        return f"{ci['mean'] * scale:.{digits}f} ± {ci['ci'] * scale:.{digits}f}"
-
-    names = {
-        "astar_manhattan": "A* (Manhattan, paper's)",
-        "astar_octile": "A* (octile, optimal)",
-        "global_planner": "ROS global_planner",
-        "tnapf": "TNAPF (proposed)",
-    }
-    for entry in summary["ratios"]:
-        lines.append(f"ratio {entry['ratio']:.2f}  ({entry['maps']} maps)")
-        extra = {label: label for label in entry["planners"] if label not in names}
-        for label, name in {**names, **extra}.items():
-            p = entry["planners"].get(label)
-            if p is None:
-                continue
-            lines.append(
-                f"  {name:<26}{fmt(p['search_time_s'], 1e3, 4):>20}{fmt(p['length_cm']):>20}"
-                f"{fmt(p['nodes_paper'], 1, 1):>22}{fmt(p['nodes_searched'], 1, 1):>18}"
-                f"{fmt(p['gap_to_optimal_pct']):>18}"
-            )
-        o = entry["optimization_pct"]
-        lines.append(
-            f"  {'optimization effect % (ours)':<26}{fmt(o['time_pct']):>20}{fmt(o['length_pct']):>20}"
-            f"{fmt(o['nodes_paper_pct'], 1, 1):>22}{fmt(o['nodes_pct'], 1, 1):>18}"
-        )
-        if "paper" in entry:
-            pp = entry["paper"]
-            for planner, name in (("astar", "A* (paper)"), ("tnapf", "proposed (paper)")):
-                r = pp[planner]
-                lines.append(
-                    f"  {name:<26}{r['search_time_s'] * 1e3:>20.1f}{r['length_cm']:>20.2f}"
-                    f"{r['nodes_searched']:>22.1f}"
-                )
-            po = pp["optimization_pct"]
-            lines.append(
-                f"  {'optimization effect % (paper)':<26}{po['time_pct']:>20.2f}{po['length_pct']:>20.2f}"
-                f"{po['nodes_pct']:>22.1f}"
-            )
-        lines.append(
-            f"  TNAPF shorter than Manhattan A* on {entry['tnapf_shorter_than_astar_pct']:.1f}% of maps, "
-            f"at least {PAPER_MIN_SHORTENING_PCT} % shorter (the paper's smallest) on "
-            f"{entry['tnapf_shorter_by_paper_min_pct']:.1f}%"
-        )
-    pa = summary["paper_averages"]
-    lines.append(
-        f"the paper's stated average effects (%): time {pa['time_pct']:.2f}, length {pa['length_pct']:.2f}, "
-        f"nodes {pa['nodes_pct']:.2f}"
-    )
-    lines.append(
-        "times in ms: the paper's of its MATLAB code, ours of the compiled search, so compare the % only; "
-        "the paper's node counts are evaluations with repeats, as our paper count"
-    )
-    return "\n".join(lines)
-
-
-def records_csv(records: Sequence[dict]) -> str:
-    cols = ["success", "length_cm", "nodes_searched", "nodes_expanded", "nodes_paper", "search_time_s"]
-    header = ["ratio", "map", "draws", "obstacles", "planner", *cols]
-    rows = [",".join(header)]
-    for r in records:
-        for label in (k for k, v in r.items() if isinstance(v, dict) and "success" in v):
-            rows.append(
-                ",".join(
-                    str(x)
-                    for x in [
-                        r["ratio"],
-                        r["map"],
-                        r["draws"],
-                        r["obstacles"],
-                        label,
-                        *(r[label][c] for c in cols),
-                    ]
-                )
-            )
-    return "\n".join(rows) + "\n"

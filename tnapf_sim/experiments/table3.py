@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from tnapf_sim.experiments.stats import mean_ci
+from tnapf_sim.stats import mean_ci
 
 #: Table 3's rows: the paper's A* (ROS global_planner on the cost grid), the paper's planner on
 #: the same grid (lethal and inscribed cells blocked, as a replacement of global_planner's
@@ -14,8 +14,9 @@ from tnapf_sim.experiments.stats import mean_ci
 DEFAULT_PLANNERS = ("global_planner", "tnapf", "astar")
 #: Options a Table 3 row runs with unless told otherwise: the reference A* is the optimal one.
 ROW_OPTIONS = {"astar": {"heuristic": "octile"}}
-#: The row the paper's planner is compared against, as in the paper.
+#: The row the paper's planner is compared against, as in the paper, and the paper's planner.
 BASELINE = "global_planner"
+PROPOSED = "tnapf"
 
 #: The paper's Table 3 (TurtleBot 2 in its 5.5 x 6 m corridor, ROS global_planner, 0.1 m grid).
 PAPER_TABLE3 = {

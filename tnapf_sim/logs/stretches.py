@@ -25,7 +25,6 @@ import bisect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 from tnapf_sim.slam.recorded import Recording
 
@@ -135,29 +134,3 @@ def intervals(cuts: Sequence[tuple[int, str]], scan_seqs: Sequence[int]) -> list
 def _count_after(sorted_values: Sequence[int], lo: int, hi: int) -> int:
     """How many values lie in (lo, hi): a scan that opens a stretch is no scan between cuts."""
     return bisect.bisect_left(sorted_values, hi) - bisect.bisect_right(sorted_values, lo)
-
-
-def read_recording(
-    path: str | Path,
-    scan_topic: str = "/scan",
-    odom_topic: str | None = None,
-    odom_frame: str = "odom",
-    max_range: float | None = None,
-) -> RecordedInput:
-    """A CARMEN log (one stretch) or a ROS 2 recording (cut into stretches), by its name: a folder,
-    ``.mcap`` or ``.db3`` is ROS 2, anything else CARMEN.
-
-    Raises:
-        InputFileError: as the reader raises it (see ``logs.bag``, ``logs.carmen``).
-    """
-    from tnapf_sim.logs.bag import read_bag_stretches
-    from tnapf_sim.logs.carmen import NOMINAL_HZ, carmen_recording
-
-    path = Path(path)
-    if path.is_dir() or path.suffix in (".mcap", ".db3"):
-        stretches = read_bag_stretches(path, scan_topic, odom_topic, odom_frame, max_range)
-        return RecordedInput(str(path), stretches)
-    recording, retimed = carmen_recording(path, max_range)
-    span = (recording.scans[0].time, recording.scans[-1].time)
-    stretch = Stretch(recording, "the recording starts", span)
-    return RecordedInput(str(path), [stretch], retimed, NOMINAL_HZ if retimed else None)

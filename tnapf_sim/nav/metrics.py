@@ -81,7 +81,7 @@ class PlannerMetrics:
 
     planner: str
     options: dict[str, Any]
-    overrides: dict[str, Any]
+    overrides: dict[str, Any] = field(default_factory=dict)  # what the experiment changed from its defaults
     success: bool = False
     status: str = "invalid_request"
     reason: str = ""
@@ -103,11 +103,7 @@ class PlannerMetrics:
 
 @dataclass
 class RunMetrics:
-    """Every figure of one run (one world, one seed), Table 3's rows among them.
-
-    ``optimization_pct`` is the paper's "optimization effect" of TNAPF against its baseline row
-    (None when either row is not run); ``paper`` is the paper's own Table 3, for reference.
-    """
+    """Every figure of one run (one world, one seed): the map, the costmap and a row per planner."""
 
     world: str
     seed: int
@@ -115,11 +111,6 @@ class RunMetrics:
     costmap: CostmapMetrics
     smoothing: str
     planners: dict[str, PlannerMetrics] = field(default_factory=dict)
-    optimization_pct: dict[str, float | None] | None = None
-    paper: dict[str, Any] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
-        data = _record_json(self)
-        if data["optimization_pct"] is None:  # metrics.json has no such key then
-            del data["optimization_pct"]
-        return data
+        return _record_json(self)

@@ -1,9 +1,16 @@
-"""What a run tells those who watch it (a video recorder, a progress bar): protocols, so that any
-object with these methods will do and none of them can change what the run does."""
+"""What a run tells those who watch it: one :class:`RunObserver` interface for a video recorder, a
+run log, a progress bar or a user's own probe, and :class:`CompositeObserver` to have several.
+
+An observer only looks: a run's figures are the same with or without one (the golden corridor
+test checks it with a recorder and a log attached). Every method has a do-nothing default, so an
+observer subclasses :class:`RunObserver` and overrides what it watches. The run never closes an
+observer; whoever made it does.
+"""
 
 from __future__ import annotations
 
-from typing import Any, Protocol
+from collections.abc import Iterable
+from typing import Any
 
 import numpy as np
 
@@ -11,48 +18,81 @@ from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.types import Pose2D, Scan, Twist2D
 
 
-class DriveObserver(Protocol):
-    """Called after every control step of a drive; it only looks."""
+class RunObserver:
+    """The events of a navigation run, in the order they come (every one optional)."""
 
-    def __call__(
-        self, sim: Any, true_pose: Pose2D, estimate: Pose2D, scan: Scan, command: Twist2D
-    ) -> None: ...
+    def stage(self, text: str, total: float | None = None) -> None:
+        """A stage begins ("mapping corridor", "driving tnapf's path"); ``total`` its simulated
+        length in seconds when known."""
 
+    def tick(self, seconds: float) -> None:
+        """How far the current stage's simulated time has got."""
 
-class RunRecorder(Protocol):
-    """Follows each drive of a run (``viz.RunRecorder`` writes a video)."""
+    def on_mapping_step(self, step: Any) -> None:
+        """A control step of the mapping drive (a ``sim.SimStep``)."""
+
+    def on_mapping_scan(self, record: Any) -> None:
+        """A scan of the mapping drive (a ``sim.ScanRecord``), as gmapping-lite takes it."""
+
+    def end_mapping(self, mapping: Any) -> None:
+        """The mapping drive is over (a ``nav.mapping_run.MappingResult``)."""
+
+    def begin_planning(self, grid: OccupancyGrid, cost_grid: Any) -> None:
+        """The map the planners run on and the cost grid made from it."""
 
     def begin_drive(
-        self,
-        planner: str,
-        grid: OccupancyGrid,
-        costmap: OccupancyGrid,
-        waypoints: np.ndarray,
+        self, planner: str, grid: OccupancyGrid, costmap: OccupancyGrid, waypoints: np.ndarray,
         details: dict[str, Any],
-    ) -> None: ...
+    ) -> None:  # fmt: skip
+        """A drive begins along ``waypoints`` (world x, y), planned by ``planner``."""
 
-    def on_step(
-        self, sim: Any, true_pose: Pose2D, estimate: Pose2D, scan: Scan, command: Twist2D
-    ) -> None: ...
+    def on_step(self, sim: Any, true_pose: Pose2D, estimate: Pose2D, scan: Scan, command: Twist2D) -> None:
+        """A control step of a drive: ground truth, the localiser's estimate, the newest scan as the
+        sensor gave it, and the command the wheels executed."""
 
+    def on_replan(self, planner: str, waypoints: np.ndarray) -> None:
+        """The drive planned again from where the robot is; ``waypoints`` is the new path."""
 
-class RunProgress(Protocol):
-    """Told each stage of a run and how far its simulated time has got (``cli.common.Progress``)."""
-
-    def stage(self, text: str, total: float | None = None) -> None: ...
-
-    def tick(self, position: float) -> None: ...
-
-    def close(self) -> None: ...
+    def end_drive(self, planner: str, outcome: Any) -> None:
+        """A drive ended (a ``nav.outcome.DriveOutcome``)."""
 
 
-class RunLog(RunRecorder, Protocol):
-    """Follows the whole run, mapping drive and planning included (``logs.McapRunLog``)."""
+_EVENTS = (
+    "stage", "tick", "on_mapping_step", "on_mapping_scan", "end_mapping", "begin_planning",
+    "begin_drive", "on_step", "on_replan", "end_drive",
+)  # fmt: skip
 
-    def on_mapping_step(self, step: Any) -> None: ...
 
-    def on_mapping_scan(self, record: Any) -> None: ...
+class CompositeObserver(RunObserver):
+    """Several observers as one: each event goes to each, in the order given."""
 
-    def end_mapping(self, mapping: Any) -> None: ...
+    def __init__(self, observers: Iterable[RunObserver | None]) -> None:
+        self.observers = tuple(o for o in observers if o is not None)
+        for event in _EVENTS:
+            # bound once, to the observers that override it: a control step costs nothing extra
+            # for observers that do not watch steps
+            calls = tuple(getattr(o, event) for o in self.observers if _watches(o, event))
+            setattr(self, event, _fan_out(calls))
 
-    def begin_planning(self, grid: OccupancyGrid, cost_grid: Any) -> None: ...
+
+def _watches(observer: object, event: str) -> bool:
+    """Whether ``observer`` has its own ``event`` method: a subclass's override, or any method of
+    that name on an object that does not subclass RunObserver (duck typing works too)."""
+    impl = getattr(type(observer), event, None)
+    return impl is not None and impl is not getattr(RunObserver, event)
+
+
+def _fan_out(calls: tuple):
+    def call(*args: Any, **kwargs: Any) -> None:
+        for one in calls:
+            one(*args, **kwargs)
+
+    return call
+
+
+def observing(*observers: RunObserver | None) -> RunObserver:
+    """One observer for any number (None ones left out): a do-nothing one for none."""
+    present = [o for o in observers if o is not None]
+    if len(present) == 1 and isinstance(present[0], RunObserver):
+        return present[0]
+    return CompositeObserver(present)

@@ -1,13 +1,14 @@
-"""The whole navigation experiment of the paper's Table 3: map, costmap, plan, localise, drive, measure.
+"""One navigation run, end to end: map, costmap, plan, localise, drive, measure.
 
-:func:`run_navigation` reads as its steps: check the planners' options, build (or check) the map,
-make the cost grid, then for each planner plan a row (:func:`_plan_row`) and drive it
-(:func:`_drive_row`).
+:func:`run_navigation` takes a checked :class:`NavigationRequest` (explicit planners and their
+options) and reads as its steps: build (or take) the map, make the cost grid, then for each
+planner plan a row (:func:`_plan_row`) and drive it (:func:`_drive_row`). It knows no paper:
+the experiments (``tnapf_sim.experiments``) choose the planners, their options and what is
+compared with what.
 """
 
 from __future__ import annotations
 
-import difflib
 import statistics
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -15,24 +16,17 @@ from typing import Any
 
 import numpy as np
 
-from tnapf_sim.errors import (
-    MapMismatchError,
-    PlanningError,
-    UnknownOptionError,
-)
-from tnapf_sim.experiments.table3 import (
-    BASELINE,
-    DEFAULT_PLANNERS,
-    PAPER_TABLE3,
-    ROW_OPTIONS,
-    optimization_pct,
-)
+from tnapf_sim.errors import MapMismatchError, PlanningError, UnknownOptionError
 from tnapf_sim.grid.costmap import CostGrid, cells_to_waypoints, make_cost_grid
 from tnapf_sim.grid.occupancy import OccupancyGrid
+from tnapf_sim.nav.behaviors import BEHAVIORS
+from tnapf_sim.nav.config import NavConfig
+from tnapf_sim.nav.controllers import CONTROLLERS, GOAL_CHECKERS
+from tnapf_sim.nav.drive import DriveRequest, drive
 from tnapf_sim.nav.mapping_run import MappingResult, run_mapping
 from tnapf_sim.nav.metrics import CostmapMetrics, MapMetrics, PlannerMetrics, RunMetrics
-from tnapf_sim.nav.navigation import DriveOutcome, NavConfig, drive
-from tnapf_sim.nav.observers import RunLog, RunProgress, RunRecorder
+from tnapf_sim.nav.observers import RunObserver
+from tnapf_sim.nav.outcome import DriveOutcome
 from tnapf_sim.planning import plan, resolve_options
 from tnapf_sim.planning.base import status_of_error
 from tnapf_sim.planning.smoothing import smooth
@@ -43,11 +37,62 @@ from tnapf_sim.slam.quality import map_quality
 from tnapf_sim.world import WorldSpec, rasterize_like
 
 
+@dataclass(frozen=True, eq=False)
+class NavigationRequest:
+    """One navigation run, whole: the world, the planners with the options each runs with (in
+    the order they run), the seed, and the configuration of every part.
+
+    It is checked when made, before anything runs: every planner name and option, the faults
+    against the world, and a given map against the world's start and goal.
+
+    Attributes:
+        world: the world to map and drive in.
+        planners: planner name -> its options (over the planner's defaults), one row each.
+        seed: every random draw of the run follows from it.
+        grid: a map to plan on instead of mapping (``map_source`` names where it came from).
+        navigation / sim / slam: the costmap, controller and drive; the simulator, robot and
+            sensors; gmapping-lite.
+        faults: sensor, wheel and odometry faults and the events of each drive.
+
+    Raises:
+        UnknownPlannerError / UnknownOptionError: a planner or option that is not valid.
+        MapMismatchError: a given map does not cover the world's start and goal.
+        ConfigError: a fault event the world cannot hold (an unknown door, a kidnap into a wall).
+    """
+
+    world: WorldSpec
+    planners: Mapping[str, Mapping[str, Any]]
+    seed: int = 0
+    grid: OccupancyGrid | None = None
+    map_source: str = ""
+    navigation: NavConfig = field(default_factory=NavConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+    slam: GmappingConfig = field(default_factory=GmappingConfig)
+    faults: FaultsConfig = field(default_factory=FaultsConfig)
+
+    def __post_init__(self) -> None:
+        if not self.planners:
+            raise UnknownOptionError("a navigation run needs at least one planner")
+        object.__setattr__(self, "planners", {name: dict(opts) for name, opts in self.planners.items()})
+        for name, options in self.planners.items():
+            resolve_options(name, options)
+        # the plugins by name, so that a misspelt one ends here and not in the first drive
+        nav = self.navigation
+        CONTROLLERS.get(nav.controller_plugin)
+        GOAL_CHECKERS.get(nav.goal_checker_plugin)
+        for name in nav.behaviors.sequence:
+            BEHAVIORS.get(name)
+        check_faults_world(self.faults, self.world, self.sim.robot.base_radius)
+        if self.grid is not None:
+            _check_map_fits(self.grid, self.world, self.map_source or "map")
+
+
 @dataclass
 class NavigationRun:
-    """One run's figures (``metrics``; ``metrics.to_json()`` is metrics.json) and the arrays
-    behind them, for figures and videos."""
+    """One run's figures (``metrics``; ``metrics.to_json()`` is what metrics.json is built on) and
+    the arrays behind them, for figures and videos."""
 
+    request: NavigationRequest
     metrics: RunMetrics
     grid: OccupancyGrid
     costmap: OccupancyGrid
@@ -55,6 +100,10 @@ class NavigationRun:
     drives: dict[str, DriveOutcome] = field(default_factory=dict)
     mapping: MappingResult | None = None  # when the map was built in this run
     cost_grid: CostGrid | None = None  # the costmap_2d-style grid the planners ran on
+
+    @property
+    def world(self) -> WorldSpec:
+        return self.request.world
 
 
 def _check_map_fits(grid: OccupancyGrid, world: WorldSpec, source: str) -> None:
@@ -84,55 +133,22 @@ def plan_and_time(costmap: OccupancyGrid, start, goal, planner: str, repeats: in
     return result, statistics.median(times)
 
 
-def run_navigation(
-    world: WorldSpec,
-    planners: tuple[str, ...] = DEFAULT_PLANNERS,
-    seed: int = 0,
-    grid: OccupancyGrid | None = None,
-    map_source: str = "",
-    config: NavConfig | None = None,
-    sim_config: SimConfig | None = None,
-    slam_config: GmappingConfig | None = None,
-    recorder: RunRecorder | None = None,
-    planner_options: Mapping[str, Mapping[str, Any]] | None = None,
-    progress: RunProgress | None = None,
-    log: RunLog | None = None,
-    faults: FaultsConfig | None = None,
-) -> NavigationRun:
-    """Map (unless ``grid`` is given), then plan and drive with each planner.
-
-    ``log``, if given, follows the whole run (the mapping drive, the maps planned on, each drive),
-    as ``logs.McapRunLog`` does; like ``recorder`` and ``progress`` it only looks.
-
-    ``faults`` (see :mod:`tnapf_sim.sim.faults`): sensor, wheel and odometry faults act from
-    mapping on; events are played in each drive, from its start.
-
-    ``progress``, if given, is told each stage (``progress.stage(text)``) and the simulated time
-    within it (``progress.tick(seconds)``); it only looks, like ``recorder``.
-
-    ``planner_options`` maps a planner name to options that override its defaults (the paper's
-    settings, and :data:`ROW_OPTIONS`), e.g. ``{"tnapf": {"heuristic": "octile"}}``; each
-    planner's entry records what it ran with (``options``) and what was overridden
-    (``overrides``).
-
-    Raises:
-        UnknownPlannerError: a planner name is not registered.
-        UnknownOptionError: an option is not the planner's, or its value is not valid.
-        MapMismatchError: a given map does not cover the world's start and goal.
-        ConfigError: a fault event the world cannot hold (an unknown door, a kidnap into a wall).
-    """
-    config = config or NavConfig()
-    sim_config = sim_config or SimConfig()
-    faults = faults or FaultsConfig()
-    check_faults_world(faults, world, sim_config.robot.base_radius)
-    overrides = _checked_overrides(planners, planner_options or {})
+def run_navigation(request: NavigationRequest, observer: RunObserver | None = None) -> NavigationRun:
+    """Map (unless the request gives a map), make the cost grid, then plan and drive with each
+    planner in turn. ``observer`` (see :mod:`tnapf_sim.nav.observers`) is told every stage; it
+    only looks. Sensor, wheel and odometry faults act from mapping on; events are played in
+    each drive, from its start."""
+    watch = observer or RunObserver()
+    config = request.navigation
+    world = request.world
     mapping = None
+    grid = request.grid
     if grid is None:
-        mapping = _build_map(world, seed, sim_config, slam_config, progress, log, faults)
+        mapping = _build_map(request, watch)
         grid = mapping.grid
         map_metrics = _built_map_metrics(mapping)
     else:
-        map_metrics = _given_map_metrics(grid, world, map_source)
+        map_metrics = _given_map_metrics(grid, world, request.map_source)
     cost_grid = make_cost_grid(
         grid,
         config.planning_resolution,
@@ -141,11 +157,10 @@ def run_navigation(
         cost_scaling_factor=config.cost_scaling_factor,
         unknown_is_blocked=config.unknown_is_blocked,
     )
-    if log is not None:
-        log.begin_planning(grid, cost_grid)
+    watch.begin_planning(grid, cost_grid)
     metrics = RunMetrics(
         world=world.name,
-        seed=seed,
+        seed=request.seed,
         map=map_metrics,
         costmap=CostmapMetrics(
             resolution=cost_grid.grid.resolution,
@@ -156,66 +171,32 @@ def run_navigation(
             shape=cost_grid.grid.shape,
         ),
         smoothing=config.smoothing,
-        paper=PAPER_TABLE3,
     )
-    run = NavigationRun(metrics, grid, cost_grid.grid, mapping=mapping, cost_grid=cost_grid)
-    for name in planners:
-        options = {**ROW_OPTIONS.get(name, {}), **overrides.get(name, {})}
-        entry = PlannerMetrics(planner=name, options=options, overrides=overrides.get(name, {}))
+    run = NavigationRun(request, metrics, grid, cost_grid.grid, mapping=mapping, cost_grid=cost_grid)
+    for name, options in request.planners.items():
+        entry = PlannerMetrics(planner=name, options=dict(options), overrides={})
         metrics.planners[name] = entry
-        if progress is not None:
-            progress.stage(f"planning with {name}")
+        watch.stage(f"planning with {name}")
         result = _plan_row(entry, cost_grid, world, config.planning_repeats)
         if result is None or not result.success:
             continue
-        watchers = [w for w in (recorder, log) if w is not None]
-        _drive_row(run, entry, result, world, config, sim_config, seed, watchers, progress, faults)
-    if BASELINE in metrics.planners and "tnapf" in metrics.planners:
-        metrics.optimization_pct = optimization_pct(
-            metrics.planners[BASELINE].to_json(), metrics.planners["tnapf"].to_json()
-        )
-    if progress is not None:
-        progress.close()
+        _drive_row(run, entry, result, watch)
     return run
 
 
-def _checked_overrides(
-    planners: tuple[str, ...], planner_options: Mapping[str, Mapping[str, Any]]
-) -> dict[str, dict[str, Any]]:
-    """The per-planner overrides, checked before anything runs: unknown names and bad options
-    raise here, before mapping, with the closest valid name."""
-    overrides = {name: dict(opts) for name, opts in planner_options.items()}
-    for name in overrides:
-        if name not in planners:
-            hint = difflib.get_close_matches(name, planners, n=1)
-            extra = f"; did you mean {hint[0]!r}?" if hint else ""
-            raise UnknownOptionError(
-                f"options given for planner {name!r}, which is not run "
-                f"(planners: {', '.join(planners)}){extra}"
-            )
-    for name in planners:
-        resolve_options(name, {**ROW_OPTIONS.get(name, {}), **overrides.get(name, {})})
-    return overrides
+def _build_map(request: NavigationRequest, watch: RunObserver) -> MappingResult:
+    world = request.world
+    watch.stage(f"mapping {world.name} (seed {request.seed})")
 
-
-def _build_map(world, seed, sim_config, slam_config, progress, log, faults) -> MappingResult:
-    looks = []
-    if progress is not None:
-        progress.stage(f"mapping {world.name} (seed {seed})")
-        looks.append(lambda step: progress.tick(step.time))
-    if log is not None:
-        looks.append(log.on_mapping_step)
-
-    def on_step(step, _looks=tuple(looks)):
-        for look in _looks:
-            look(step)
+    def on_step(step) -> None:
+        watch.tick(step.time)
+        watch.on_mapping_step(step)
 
     mapping = run_mapping(
-        world, seed=seed, sim_config=sim_config, slam_config=slam_config, on_step=on_step if looks else None,
-        on_scan=log.on_mapping_scan if log is not None else None, faults=faults,
+        world, seed=request.seed, sim_config=request.sim, slam_config=request.slam, on_step=on_step,
+        on_scan=watch.on_mapping_scan, faults=request.faults,
     )  # fmt: skip
-    if log is not None:
-        log.end_mapping(mapping)
+    watch.end_mapping(mapping)
     return mapping
 
 
@@ -271,8 +252,11 @@ def _plan_row(entry: PlannerMetrics, cost_grid: CostGrid, world: WorldSpec, repe
     return result
 
 
-def _drive_row(run, entry, result, world, config, sim_config, seed, watchers, progress, faults) -> None:
+def _drive_row(run: NavigationRun, entry: PlannerMetrics, result, watch: RunObserver) -> None:
     """Smooth the row's path into waypoints and drive it; the drive goes into ``entry`` and ``run``."""
+    request = run.request
+    config = request.navigation
+    world = request.world
     costmap = run.costmap
     cells = smooth(result.points(), costmap.blocked(config.unknown_is_blocked), config.smoothing)
     waypoints = cells_to_waypoints(costmap, cells, world.start, world.goal)
@@ -280,32 +264,17 @@ def _drive_row(run, entry, result, world, config, sim_config, seed, watchers, pr
     entry.smoothed_length_cm = 100.0 * float(
         np.sum(np.hypot(*np.diff(costmap.cells_to_world(cells), axis=0).T))
     )
-    observers = []
-    for watcher in watchers:  # the video recorder, the run log
-        watcher.begin_drive(entry.planner, run.grid, costmap, waypoints, dict(result.details))
-        observers.append(watcher.on_step)
-    if progress is not None:
-        progress.stage(f"driving {entry.planner}'s path", total=config.max_drive_time)
-        observers.append(lambda sim, *_: progress.tick(sim.time))
-
-    def observer(*step, _observers=tuple(observers)):
-        for look in _observers:
-            look(*step)
-
+    watch.begin_drive(entry.planner, run.grid, costmap, waypoints, dict(result.details))
+    watch.stage(f"driving {entry.planner}'s path", total=config.max_drive_time)
     outcome = drive(
-        world,
-        run.grid,
-        costmap,
-        waypoints,
-        entry.planner,
-        entry.options,
-        config,
-        sim_config,
-        seed,
-        observer if observers else None,
-        run.cost_grid.costs,
-        faults,
-    )
+        DriveRequest(
+            world=world, grid=run.grid, cost_grid=run.cost_grid, waypoints=waypoints,
+            planner=entry.planner, planner_options=entry.options, config=config, sim_config=request.sim,
+            seed=request.seed, faults=request.faults,
+        ),
+        watch,
+    )  # fmt: skip
+    watch.end_drive(entry.planner, outcome)
     entry.drive = outcome
     run.paths[entry.planner] = waypoints
     run.drives[entry.planner] = outcome

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import tnapf_sim.slam._kernels as K
 from tnapf_sim.grid.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
-from tnapf_sim.slam import _kernels as K
 from tnapf_sim.slam.config import GmappingConfig
 from tnapf_sim.types import Pose2D, Scan
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from tnapf_sim.errors import JobFailedError, TnapfError, caused_by_ctrl_c
-from tnapf_sim.experiments.campaign import Job, run_job
+from tnapf_sim.sweep.jobs import Job, JobKind, job_kind, run_job
 from tnapf_sim.sweep.store import ResultStore
 
 
@@ -65,13 +65,16 @@ class SweepOutcome:
         return out
 
 
-def execute(job: Job, raise_errors: bool = False, **hooks: Any) -> dict[str, Any]:
+def execute(
+    job: Job, raise_errors: bool = False, kind: JobKind | None = None, **hooks: Any
+) -> dict[str, Any]:
     """Run one job and return its record; an exception becomes a failed record with its text
-    (or, with ``raise_errors``, goes on up)."""
+    (or, with ``raise_errors``, goes on up). ``kind`` is the job's kind, sent along to a worker
+    (whose registry may not hold it yet); by default the registry's."""
     t0 = time.perf_counter()
     record: dict[str, Any] = {"key": job.key, "kind": job.kind, "params": job.params}
     try:
-        result = run_job(job, **hooks)
+        result = run_job(job, kind, **hooks)
     except Exception as exc:
         if raise_errors or caused_by_ctrl_c(exc):
             raise
@@ -85,13 +88,13 @@ def execute(job: Job, raise_errors: bool = False, **hooks: Any) -> dict[str, Any
     return record
 
 
-def execute_on_worker(job: Job, **hooks: Any) -> dict[str, Any]:
+def execute_on_worker(job: Job, kind: JobKind | None = None, **hooks: Any) -> dict[str, Any]:
     """:func:`execute` on a Dask worker: one compiled thread per worker process, as the worker
     has one task thread (numba's parallel loops give the same results on any thread count)."""
     import numba
 
     numba.set_num_threads(1)
-    return execute(job, **hooks)
+    return execute(job, kind=kind, **hooks)
 
 
 def _ignore_ctrl_c() -> None:
@@ -160,8 +163,8 @@ def run_jobs(
         retries: how many times a job whose worker died is submitted again.
         store: where records are written as they arrive and earlier ones are found.
         on_record: called with each record as it arrives (finished, failed or skipped).
-        hooks: keyword arguments for a job's function, per job key or as a function of the job;
-            ``recorder`` and ``progress`` only work inline, ``figure`` anywhere.
+        hooks: keyword arguments for a job kind's ``run``, per job key or as a function of the
+            job; plain values only, as they may be sent to a worker.
         raise_errors: inline, let a job's exception end the call (a command that runs a few
             jobs of its own reports the error as it is); on a cluster failures stay records.
     """
@@ -227,7 +230,7 @@ def _connect(workers: int, scheduler: str | None):
         try:
             return Client(scheduler, timeout="10s"), None
         except (OSError, TimeoutError, ValueError) as exc:
-            raise TnapfError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+            raise TnapfError(f"cannot connect to the Dask scheduler at {scheduler} ({exc})") from None
     cluster = local_cluster(workers)
     client = Client(cluster)
     # Ctrl-C in a terminal reaches the whole process group: the embedded workers leave the
@@ -252,8 +255,15 @@ def _run_on_dask(pending, workers, scheduler, client, retries, hooks_of, arrive,
         flow = as_completed()
 
         def submit(job: Job, attempt: int) -> None:
+            # the kind object travels with the job: unpickling it imports the module that
+            # defines it on the worker, whatever that worker has imported so far
             future = client.submit(
-                execute_on_worker, job, key=f"{job.key}-{attempt}", pure=False, **hooks_of(job)
+                execute_on_worker,
+                job,
+                job_kind(job.kind),
+                key=f"{job.key}-{attempt}",
+                pure=False,
+                **hooks_of(job),
             )
             futures[future] = (job, attempt)
             flow.add(future)

@@ -17,7 +17,7 @@ import yaml
 
 from tnapf_sim.atomic import write_files
 from tnapf_sim.errors import TnapfError
-from tnapf_sim.experiments.campaign import Job, canonical_json, job_rows, summarize_rows
+from tnapf_sim.sweep.jobs import Job, canonical_json, job_rows, summarize_rows
 
 PRODUCES = ("spec.yaml", "results.parquet", "summary.json", "jobs")
 
@@ -48,7 +48,7 @@ class ResultStore:
                 raise TnapfError(f"{spec_file}: cannot read the earlier study's spec: {exc}") from None
             if canonical_json(earlier) != canonical_json(self.spec_data):
                 raise TnapfError(
-                    f"--out {self.out} holds a study of another spec ({spec_file}); choose another --out "
+                    f"{self.out} holds a study of another spec ({spec_file}); choose another folder "
                     "to start a new study, or rerun that spec to complete it"
                 )
         else:

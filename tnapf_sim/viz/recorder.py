@@ -31,7 +31,8 @@ def render_frame(
 
 
 class RunRecorder:
-    """Pass to ``run_navigation(recorder=...)``; call :meth:`close` when the run is done."""
+    """A run observer (``nav.observers.RunObserver``) that writes each drive into a video: pass
+    it to ``run_navigation(request, observer)``; call :meth:`close` when the run is done."""
 
     def __init__(self, path, fps: int = 10, size: FrameSize | None = None, control_hz: int = 20) -> None:
         if not isinstance(fps, int) or fps < 1 or control_hz % fps:
@@ -56,6 +57,10 @@ class RunRecorder:
         self._track = []
         self._planner = planner
         self._count = 0
+
+    def on_replan(self, planner: str, waypoints: np.ndarray) -> None:
+        # the frames show the path being followed now, not the first one
+        self._paths = {planner: np.asarray(waypoints)}
 
     def on_step(self, sim, true_pose, estimate, scan, command) -> None:
         self._track.append((true_pose.x, true_pose.y))

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from tnapf_sim.config_tree import ConfigError, build
 from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
-from tnapf_sim.nav.navigation import NavConfig
+from tnapf_sim.nav.config import NavConfig
 from tnapf_sim.sim import SimConfig
 from tnapf_sim.sim.faults import FaultsConfig
 from tnapf_sim.slam import GmappingConfig

@@ -9,7 +9,7 @@ import pytest
 
 from tnapf_sim.config_tree import ConfigError, build, to_data
 from tnapf_sim.experiments.table3 import without_wall_clock
-from tnapf_sim.nav.run_config import RunConfig, load_run_config
+from tnapf_sim.experiments.run_config import RunConfig, load_run_config
 
 
 def test_the_tree_goes_to_data_and_back_unchanged():

@@ -37,7 +37,10 @@ from typing import Any
 
 from tnapf_sim.config_tree import ConfigError, build
 from tnapf_sim.errors import InputFileError
-from tnapf_sim.experiments.campaign import Job, navigation_config, navigation_params, table1_params
+from tnapf_sim.experiments.navigation import navigation_config, navigation_params
+from tnapf_sim.experiments.table1 import Table1Config, table1_params
+from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
+from tnapf_sim.sweep.jobs import Job
 from tnapf_sim.yaml_reader import Node, load_yaml
 
 NAVIGATION_KEYS = ("experiment", "worlds", "planners", "seeds", "planner_options", "config", "faults")
@@ -100,8 +103,6 @@ def _names(node: Node) -> list[str]:
 
 
 def _navigation(root: dict[str, Node], source: str, faults_sets: list | None = None) -> list[Job]:
-    from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
-
     worlds = _names(root["worlds"]) if "worlds" in root else ["corridor"]
     planners = _names(root["planners"]) if "planners" in root else list(DEFAULT_PLANNERS)
     start, count = 0, 1
@@ -165,7 +166,6 @@ def _check_navigation(jobs: list[Job], root: dict[str, Node], source: str) -> No
 
 def _table1(root: dict[str, Node], source: str) -> list[Job]:
     from tnapf_sim.config_tree import to_data
-    from tnapf_sim.experiments.table1 import Table1Config
     from tnapf_sim.planning import resolve_options
 
     data: dict[str, Any] = {}

@@ -1,0 +1,212 @@
+"""Navigation runs as the experiments run them, and as the sweep engine's ``navigation`` job kind.
+
+A :class:`~tnapf_sim.experiments.run_config.RunConfig` (what ``tnapf-sim run`` reads) becomes a
+checked :class:`~tnapf_sim.nav.pipeline.NavigationRequest` with Table 3's rows (:func:`prepare`:
+the world loaded and every setting checked, once); :func:`run_table3` runs it and adds what the
+paper compares: the rows' overrides, TNAPF's "optimization effect" against its baseline and the
+paper's own figures, in the form metrics.json has them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from tnapf_sim.errors import UnknownOptionError, suggest
+from tnapf_sim.experiments.run_config import RunConfig
+from tnapf_sim.experiments.table3 import BASELINE, PAPER_TABLE3, PROPOSED, ROW_OPTIONS, optimization_pct
+from tnapf_sim.nav.observers import RunObserver
+from tnapf_sim.nav.pipeline import NavigationRequest, NavigationRun, run_navigation
+from tnapf_sim.sweep.jobs import canonical_json, register_kind
+from tnapf_sim.world import WorldSpec
+
+
+@dataclass
+class Table3Run(NavigationRun):
+    """A navigation run with Table 3's comparison: ``table`` is what metrics.json holds."""
+
+    table: dict[str, Any] = field(default_factory=dict)
+
+
+def planner_rows(planners: Sequence[str], overrides: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Each row's options: its Table 3 defaults (:data:`ROW_OPTIONS`) under the user's overrides.
+
+    Raises:
+        UnknownOptionError: overrides for a planner that is not run (with the closest name).
+    """
+    for name in overrides:
+        if name not in planners:
+            raise UnknownOptionError(
+                f"options given for planner {name!r}, which is not run "
+                f"(planners: {', '.join(planners)}){suggest(name, planners)}"
+            )
+    return {name: {**ROW_OPTIONS.get(name, {}), **overrides.get(name, {})} for name in planners}
+
+
+def prepare(cfg: RunConfig, world: WorldSpec | None = None) -> NavigationRequest:
+    """The checked request of one seed's run (``cfg.seed``); ``world`` when it is loaded already."""
+    from tnapf_sim.world import load_world, resolve_world
+
+    if world is None:
+        world = load_world(resolve_world(cfg.world))
+    grid = None
+    if cfg.map is not None:
+        from tnapf_sim.grid.rosmap import load_map
+
+        grid = load_map(cfg.map)
+    return NavigationRequest(
+        world=world, planners=planner_rows(cfg.planners, cfg.planner_options), seed=cfg.seed, grid=grid,
+        map_source=str(cfg.map or ""), navigation=cfg.navigation, sim=cfg.sim, slam=cfg.slam,
+        faults=cfg.faults,
+    )  # fmt: skip
+
+
+def run_table3(
+    request: NavigationRequest,
+    overrides: dict[str, dict[str, Any]] | None = None,
+    observer: RunObserver | None = None,
+) -> Table3Run:
+    """Run ``request`` and lay it out as Table 3: each row's ``overrides`` (what differs from the
+    paper's settings), the optimization effect of TNAPF against the baseline row when both ran,
+    and the paper's figures."""
+    run = run_navigation(request, observer)
+    for name, entry in run.metrics.planners.items():
+        entry.overrides = dict((overrides or {}).get(name, {}))
+    table = run.metrics.to_json()
+    rows = table["planners"]
+    if BASELINE in rows and PROPOSED in rows:
+        table["optimization_pct"] = optimization_pct(rows[BASELINE], rows[PROPOSED])
+    table["paper"] = PAPER_TABLE3
+    return Table3Run(**vars(run), table=table)
+
+
+def run_config(
+    cfg: RunConfig, world: WorldSpec | None = None, observer: RunObserver | None = None
+) -> Table3Run:
+    """One seed's Table 3 run of ``cfg`` (typed in, typed out)."""
+    return run_table3(prepare(cfg, world), cfg.planner_options, observer)
+
+
+# -- the sweep engine's navigation jobs -------------------------------------------------------------
+
+
+def navigation_params(
+    world: str,
+    seed: int,
+    planners: Sequence[str],
+    planner_options: dict[str, dict[str, Any]],
+    config: dict[str, Any],
+    faults: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """The parameters of a navigation job; ``config`` is run-configuration data other than the
+    world, seed, planners and their options (``navigation``, ``sim``, ``slam``, ``map``)."""
+    return {
+        "world": world,
+        "seed": int(seed),
+        "planners": list(planners),
+        "planner_options": {k: dict(v) for k, v in planner_options.items()},
+        "config": dict(config),
+        "faults": dict(faults or {}),
+    }
+
+
+def navigation_config(params: dict[str, Any]) -> RunConfig:
+    """The RunConfig a navigation job runs with (checked: bad keys raise ConfigError)."""
+    from tnapf_sim.config_tree import build
+
+    data = {
+        **params["config"],
+        "world": params["world"],
+        "seed": params["seed"],
+        "seeds": 1,
+        "planners": params["planners"],
+        "planner_options": params["planner_options"],
+    }
+    if params.get("faults"):
+        if "faults" in params["config"]:
+            raise ValueError("faults are set both in the job's config and its own faults key")
+        data["faults"] = params["faults"]
+    return build(RunConfig, data, "config")
+
+
+def config_params(cfg: RunConfig, seed: int) -> dict[str, Any]:
+    """The job parameters of ``cfg``'s run with ``seed`` (the inverse of :func:`navigation_config`)."""
+    from tnapf_sim.config_tree import to_data
+
+    data = to_data(cfg)
+    own = {"world", "seed", "seeds", "planners", "planner_options", "faults"}
+    config = {k: v for k, v in data.items() if k not in own}
+    faults = data["faults"] if cfg.faults.any else None  # as a sweep's job has them
+    return navigation_params(cfg.world, seed, cfg.planners, cfg.planner_options, config, faults)
+
+
+#: The per-planner figures of a navigation row, as metrics.json names them.
+NAVIGATION_FIGURES = (
+    "success", "status", "reason", "path_length_cm", "smoothed_length_cm", "planning_time_s",
+    "nodes_searched", "nodes_expanded", "nodes_paper", "waypoints",
+)  # fmt: skip
+NAVIGATION_DRIVE_FIGURES = (
+    "reached_goal", "collisions", "final_position_error_m", "mean_localization_error_m",
+    "max_localization_error_m", "cross_track_rmse_m", "driven_length_cm", "time_to_goal_s",
+    "min_clearance_m", "recoveries", "replans",
+)  # fmt: skip
+
+
+class NavigationKind:
+    """One navigation run (one world, one seed, every planner): ``{"metrics", "config"}``."""
+
+    name = "navigation"
+    coordinates = ("world", "variant", "faults", "planner")
+    summarised = (
+        "path_length_cm", "planning_time_s", "nodes_searched", "nodes_paper", "final_position_error_m",
+        "mean_localization_error_m", "time_to_goal_s", "collisions",
+    )  # fmt: skip
+    success = "reached_goal"
+    figures = (
+        ("path_length_cm", "path_cm", 1.0), ("nodes_paper", "nodes_paper", 1.0),
+        ("final_position_error_m", "final_err_m", 1.0),
+    )  # fmt: skip
+
+    def run(self, params: dict[str, Any]) -> dict[str, Any]:
+        from tnapf_sim.config_tree import to_data
+
+        cfg = navigation_config(params)
+        return {"metrics": run_config(cfg).table, "config": to_data(cfg)}
+
+    def _base(self, params: dict[str, Any], name: str) -> dict[str, Any]:
+        campaign = params.get("campaign") or {}
+        return {
+            "world": params["world"],
+            "seed": params["seed"],
+            "variant": canonical_json(params["planner_options"]),
+            "faults": canonical_json(params.get("faults", {})),
+            "planner": name,
+            "options": canonical_json(params["planner_options"].get(name, {})),
+            "fault": campaign.get("fault"),
+            "severity": campaign.get("severity"),
+        }
+
+    def rows(self, params: dict[str, Any], result: dict[str, Any]) -> list[dict[str, Any]]:
+        metrics = result["metrics"]
+        rows = []
+        for name, entry in metrics["planners"].items():
+            drive = entry.get("drive") or {}
+            row = self._base(params, name)
+            row.update({k: entry.get(k) for k in NAVIGATION_FIGURES})
+            row.update({k: drive.get(k) for k in NAVIGATION_DRIVE_FIGURES})
+            if not drive:
+                row["reached_goal"] = False
+            row["drive_status"] = drive.get("status")
+            row["end_time_s"] = drive.get("end_time_s")
+            row["relocalizations"] = drive.get("relocalizations")
+            row["map_f1"] = metrics["map"].get("f1")
+            row["map_ate_m"] = metrics["map"].get("ate_m")
+            rows.append(row)
+        return rows
+
+    def failed_rows(self, params: dict[str, Any]) -> list[dict[str, Any]]:
+        return [{**self._base(params, name), "reached_goal": False} for name in params["planners"]]
+
+
+NAVIGATION = register_kind(NavigationKind())

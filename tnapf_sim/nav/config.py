@@ -1,0 +1,168 @@
+"""The configuration of everything between the map and the wheels, in Nav2's shape: the costmap,
+the planner server's smoothing and timing, the controller (chosen by name), the goal checker, the
+behaviours of the recovery sequence (chosen by name, with Nav2's parameter names) and the drive's
+safety settings. Each section is checked where it is configured: one line naming the key."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from tnapf_sim.config_tree import require_count, require_positive
+from tnapf_sim.control.collision_monitor import CollisionMonitorConfig
+from tnapf_sim.control.goal_checker import GoalChecker
+from tnapf_sim.control.pure_pursuit import PurePursuitConfig
+from tnapf_sim.defaults import INFLATION_RADIUS, PLANNING_RESOLUTION
+from tnapf_sim.localization.map_matcher import MatcherConfig
+
+#: Nav2's default recovery sequence (navigate_to_pose_w_replanning_and_recovery.xml): clear the
+#: costmap, spin, wait, back up; tried in turn each time no path is left.
+DEFAULT_SEQUENCE = ("clear_costmap", "spin", "wait", "back_up")
+
+
+@dataclass(frozen=True)
+class SpinConfig:
+    """Nav2's Spin behaviour: turn ``spin_dist`` (rad; the default tree's 1.57) on the spot at
+    ``rotational_vel`` (rad/s), given up after twice the time that takes plus one second."""
+
+    spin_dist: float = math.pi / 2
+    rotational_vel: float = 0.6
+
+    def __post_init__(self) -> None:
+        require_positive("navigation.behaviors.spin", self, "spin_dist", "rotational_vel")
+
+
+@dataclass(frozen=True)
+class BackUpConfig:
+    """Nav2's BackUp behaviour: reverse ``backup_dist`` (m) at ``backup_speed`` (m/s), stopped
+    early by the collision monitor looking behind. Also what the robot does when the monitor or
+    the command check stops it."""
+
+    backup_dist: float = 0.15
+    backup_speed: float = 0.1
+
+    def __post_init__(self) -> None:
+        require_positive("navigation.behaviors.back_up", self, "backup_dist", "backup_speed")
+
+
+@dataclass(frozen=True)
+class WaitConfig:
+    """Nav2's Wait behaviour: stand ``wait_duration`` seconds (the default tree's 5)."""
+
+    wait_duration: float = 5.0
+
+    def __post_init__(self) -> None:
+        require_positive("navigation.behaviors.wait", self, "wait_duration")
+
+
+@dataclass(frozen=True)
+class BehaviorsConfig:
+    """The recovery sequence and its behaviours.
+
+    Attributes:
+        sequence: behaviour names tried in turn (round robin) each time no path is left; any
+            registered behaviour (``nav.behaviors.BEHAVIORS``, entry-point group
+            ``tnapf_sim.behaviors``).
+        number_of_retries: behaviours a drive may use in all, back-ups after a stop included
+            (the RecoveryNode's number_of_retries in Nav2's default tree, 6).
+        spin / back_up / wait: the built-in behaviours' parameters.
+        params: parameters of behaviours from other packages, by name (passed to their factory).
+    """
+
+    sequence: tuple[str, ...] = DEFAULT_SEQUENCE
+    number_of_retries: int = 6
+    spin: SpinConfig = field(default_factory=SpinConfig)
+    back_up: BackUpConfig = field(default_factory=BackUpConfig)
+    wait: WaitConfig = field(default_factory=WaitConfig)
+    params: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        require_count("navigation.behaviors", self, "number_of_retries", minimum=0)
+        if not self.sequence:
+            raise ValueError("navigation.behaviors.sequence must name at least one behaviour")
+
+
+@dataclass(frozen=True)
+class NavConfig:
+    """Everything between the map and the wheels.
+
+    Attributes:
+        planning_resolution: planning grid cell (m); the paper's Figure 16 uses 0.1.
+        inflation_radius: obstacles grow by this (m): the Kobuki's 0.176 m radius plus a margin.
+            It is the cost grid's inscribed radius: cells this near an obstacle cost 253, so a
+            binary planner (which blocks 253 and 254) sees exactly the obstacles grown by it.
+        cost_inflation_radius: how far costmap_2d-style inflation costs reach (m; costmap_2d's
+            default 0.55).
+        cost_scaling_factor: the decay of those costs (1/m; costmap_2d's default 10).
+        unknown_is_blocked: plan only through cells the map knows to be free.
+        smoothing: "none" or "shortcut" (line-of-sight pruning), applied to every planner alike.
+        planning_repeats: timed calls per planner after one warm-up; the median is reported.
+        max_drive_time: simulated seconds a drive may take before it is given up.
+        controller_plugin: the controller, by registered name (``nav.controllers.CONTROLLERS``,
+            entry-point group ``tnapf_sim.controllers``); ``controller`` holds the parameters of
+            the built-in regulated pure pursuit, ``controller_params`` those of another plugin.
+        goal_checker_plugin / goal: the goal checker by name (``nav.controllers.GOAL_CHECKERS``),
+            and the built-in one's tolerances.
+        behaviors: the recovery sequence and its behaviours; ``matcher``: the localiser.
+        track_unmapped: keep an obstacle layer of what the scans show beyond the map, and replan
+            when it blocks the path (off: the map alone, as before faults existed).
+        obstacle_range / raytrace_range: how far scans mark and clear (m; Nav2's 2.5 and 3.0).
+        explained_distance: a return this close (m) to a mapped obstacle is the map's.
+        speckle_distance: the collision monitor and the obstacle layer keep a return only if a
+            neighbouring beam's return is this close (m) to it (laser_filters' speckle filter),
+            so that lone false returns neither stop the robot nor block the planner.
+        monitor_mark_reach: when the collision monitor stops the robot, returns this near (m)
+            are marked whether the map explains them or not.
+        collision_margin / collision_horizon: each command is projected this long (s; Nav2's
+            max_allowed_time_to_collision_up_to_carrot, 1.0) and must keep this far (m) beyond
+            the base's radius from the map's obstacles (see ``nav.navigator.Navigator``).
+        stale_scan_limit: a drive whose newest scan has been older than the monitor's
+            source_timeout for this long (s) ends "sensor_stale".
+        relocalize_attempts / relocalize_spin_speed: when the localiser is lost, this many scans
+            are tried against the whole map while the robot turns on the spot this fast.
+        monitor: the collision monitor's zones; the robot's radius in it is taken from the
+            simulated robot (``SimConfig.robot.base_radius``) when a drive starts.
+    """
+
+    planning_resolution: float = PLANNING_RESOLUTION
+    inflation_radius: float = INFLATION_RADIUS
+    cost_inflation_radius: float = 0.55
+    cost_scaling_factor: float = 10.0
+    unknown_is_blocked: bool = True
+    smoothing: str = "none"
+    planning_repeats: int = 5
+    max_drive_time: float = 120.0
+    controller_plugin: str = "regulated_pure_pursuit"
+    controller: PurePursuitConfig = field(default_factory=PurePursuitConfig)
+    controller_params: dict = field(default_factory=dict)
+    goal_checker_plugin: str = "simple_goal_checker"
+    goal: GoalChecker = field(default_factory=GoalChecker)
+    behaviors: BehaviorsConfig = field(default_factory=BehaviorsConfig)
+    track_unmapped: bool = True
+    obstacle_range: float = 2.5
+    raytrace_range: float = 3.0
+    explained_distance: float = 0.15
+    speckle_distance: float = 0.1
+    monitor_mark_reach: float = 1.5
+    collision_margin: float = 0.02
+    collision_horizon: float = 1.0
+    relocalize_attempts: int = 20
+    stale_scan_limit: float = 5.0
+    relocalize_spin_speed: float = 0.4
+    matcher: MatcherConfig = field(default_factory=MatcherConfig)
+    monitor: CollisionMonitorConfig = field(default_factory=CollisionMonitorConfig)
+
+    def __post_init__(self) -> None:
+        from tnapf_sim.planning.smoothing import SMOOTHING
+
+        if self.smoothing not in SMOOTHING:
+            raise ValueError(
+                f"navigation.smoothing must be one of {', '.join(SMOOTHING)}, got {self.smoothing!r}"
+            )
+        require_positive(
+            "navigation", self, "planning_resolution", "inflation_radius", "cost_inflation_radius",
+            "cost_scaling_factor", "max_drive_time", "obstacle_range", "raytrace_range",
+            "explained_distance", "speckle_distance", "monitor_mark_reach", "relocalize_spin_speed",
+            "collision_margin", "collision_horizon", "stale_scan_limit",
+        )  # fmt: skip
+        require_count("navigation", self, "planning_repeats", "relocalize_attempts")

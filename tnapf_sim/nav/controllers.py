@@ -1,0 +1,113 @@
+"""Controllers and goal checkers by name, as Nav2's controller server loads its plugins.
+
+:data:`CONTROLLERS` holds controller factories, ``factory(config, dt)`` with the drive's
+:class:`~tnapf_sim.nav.config.NavConfig` and the control period; the built-in
+``regulated_pure_pursuit`` (also ``pure_pursuit``) reads ``config.controller``, a controller of
+another package ``config.controller_params``. :data:`GOAL_CHECKERS` likewise, ``factory(config)``.
+Both find parts of other installed packages through their entry-point groups
+(``tnapf_sim.controllers``, ``tnapf_sim.goal_checkers``); see docs/plugins.md.
+
+Every command a controller gives goes through the same checks in the navigator: projected along
+its arc it must keep clear of the map (else the controller is asked again with ``attempt`` one
+higher, up to :data:`COMMAND_ATTEMPTS` tries, then the robot backs up), then the collision
+monitor's slowdown and stop zones.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from tnapf_sim.control.goal_checker import GoalChecker
+from tnapf_sim.control.pure_pursuit import RegulatedPurePursuit
+from tnapf_sim.nav.config import NavConfig
+from tnapf_sim.plugins import Registry
+from tnapf_sim.types import Pose2D, Twist2D
+
+#: How many commands the navigator asks for in one control step when the projected ones do not
+#: keep clear (regulated pure pursuit halves its lookahead each time, following the path more
+#: tightly past a corner).
+COMMAND_ATTEMPTS = 3
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """A path follower (Nav2's controller plugin)."""
+
+    #: distance (m) to the point the last command aims at (pure pursuit's carrot); the command
+    #: check projects a command no further than this (``math.inf``: the check's own horizon)
+    carrot_distance: float
+
+    def set_path(self, waypoints: np.ndarray) -> None:
+        """A new path to follow (world x, y; the robot is at its start)."""
+        ...
+
+    def compute_command(self, pose: Pose2D, velocity: Twist2D, attempt: int = 0) -> Twist2D:
+        """The velocity command at ``pose`` moving at ``velocity``. ``attempt`` > 0: the previous
+        command of this control step was refused by the command check; follow more tightly if
+        the controller can (the call must not change its state differently from attempt 0)."""
+        ...
+
+
+class RegulatedPurePursuitController:
+    """Nav2's regulated pure pursuit (``control.pure_pursuit``) as a controller plugin."""
+
+    def __init__(self, config: NavConfig, dt: float) -> None:
+        self.config = config.controller
+        self.follower = RegulatedPurePursuit(config.controller, dt=dt)
+        self._turn_rate = 0.0
+
+    @property
+    def carrot_distance(self) -> float:
+        return self.follower.last_carrot_distance
+
+    def set_path(self, waypoints: np.ndarray) -> None:
+        self.follower.set_path(waypoints)
+
+    def compute_command(self, pose: Pose2D, velocity: Twist2D, attempt: int = 0) -> Twist2D:
+        if attempt == 0:
+            self._turn_rate = self.follower.turn_rate
+        # every try starts from the same turn-rate ramp
+        self.follower.turn_rate = self._turn_rate
+        lookahead = None if attempt == 0 else self.config.lookahead_dist / 2**attempt
+        return self.follower.compute_command(pose, velocity, lookahead)
+
+
+ControllerFactory = Any  # (NavConfig, float) -> Controller
+CONTROLLERS: Registry[ControllerFactory] = Registry("controller", "tnapf_sim.controllers", check=callable)
+CONTROLLERS.register("regulated_pure_pursuit", RegulatedPurePursuitController, aliases=("pure_pursuit",))
+
+
+class GoalCheckerPlugin(Protocol):
+    def position_reached(self, pose: Pose2D, goal: Pose2D) -> bool: ...
+
+    def reached(self, pose: Pose2D, goal: Pose2D) -> bool: ...
+
+
+def _simple_goal_checker(config: NavConfig) -> GoalChecker:
+    return config.goal
+
+
+GOAL_CHECKERS: Registry[Any] = Registry("goal checker", "tnapf_sim.goal_checkers", check=callable)
+GOAL_CHECKERS.register("simple_goal_checker", _simple_goal_checker)
+
+
+def make_controller(config: NavConfig, dt: float) -> Controller:
+    """The configured controller plugin, made for one drive."""
+    from tnapf_sim.errors import PluginError
+
+    controller = CONTROLLERS.get(config.controller_plugin)(config, dt)
+    if not isinstance(controller, Controller):
+        raise PluginError(
+            f"controller {config.controller_plugin!r} made {controller!r}, which lacks set_path(), "
+            "compute_command() or carrot_distance"
+        )
+    return controller
+
+
+def projection_horizon(controller: Controller, command: Twist2D, limit: float) -> float:
+    """How long (s) to project ``command``: to the controller's carrot, at most ``limit``."""
+    carrot = controller.carrot_distance
+    return limit if not math.isfinite(carrot) else min(limit, carrot / abs(command.v))
