@@ -13,8 +13,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from tnapf_sim.experiments.navigation import run_world
 from tnapf_sim.logs.mcap_log import McapRunLog
-from tnapf_sim.nav.pipeline import run_navigation
 from tnapf_sim.sim import SimConfig
 from tnapf_sim.world import load_world, resolve_world
 
@@ -23,7 +23,7 @@ def timed(world, log_path: Path | None) -> float:
     sim = SimConfig()
     log = McapRunLog(log_path, sim.scan_steps / sim.physics_hz) if log_path is not None else None
     t0 = time.perf_counter()
-    run_navigation(world, seed=0, log=log)
+    run_world(world, seed=0, observer=log)
     if log is not None:
         log.close()
     return time.perf_counter() - t0

@@ -17,8 +17,9 @@ import resource
 import statistics
 import time
 
-from tnapf_sim.experiments.campaign import Job, navigation_params
+from tnapf_sim.experiments.navigation import navigation_params
 from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
+from tnapf_sim.sweep.jobs import Job
 from tnapf_sim.sweep.runner import execute, local_cluster, run_jobs
 
 

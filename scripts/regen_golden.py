@@ -14,17 +14,17 @@ import sys
 from pathlib import Path
 
 from tnapf_sim.atomic import write_files
+from tnapf_sim.experiments.navigation import run_world
 from tnapf_sim.experiments.table3 import without_wall_clock
-from tnapf_sim.nav.pipeline import run_navigation
 from tnapf_sim.world import load_world, resolve_world
 
 GOLDEN = Path(__file__).resolve().parent.parent / "tests" / "golden" / "corridor_seed0.json"
 
 
 def main() -> int:
-    run = run_navigation(load_world(resolve_world("corridor")), seed=0)
+    run = run_world(load_world(resolve_world("corridor")), seed=0)
     # wall-clock figures are left out: they measure the machine, not the code
-    metrics = without_wall_clock(json.loads(json.dumps(run.metrics.to_json())))
+    metrics = without_wall_clock(json.loads(json.dumps(run.table)))
     write_files({GOLDEN: json.dumps(metrics, indent=2, sort_keys=True) + "\n"})
     print(f"wrote {GOLDEN}")
     return 0

@@ -17,10 +17,11 @@ import statistics
 import sys
 
 from tnapf_sim.errors import TnapfError
-from tnapf_sim.grid.costmap import make_cost_grid
-from tnapf_sim.nav.mapping_run import run_mapping
+from tnapf_sim.grid.costmap_2d import Costmap2D
 from tnapf_sim.nav.config import NavConfig
+from tnapf_sim.nav.mapping_run import run_mapping
 from tnapf_sim.planning import plan
+from tnapf_sim.sim import SimConfig
 from tnapf_sim.world import load_world, resolve_world
 
 
@@ -61,14 +62,7 @@ def main() -> int:
         problems = []
         for seed in range(args.seeds):
             grid = run_mapping(world, seed=seed).grid
-            costmap = make_cost_grid(
-                grid,
-                nav.planning_resolution,
-                inscribed_radius=nav.inflation_radius,
-                inflation_radius=nav.cost_inflation_radius,
-                cost_scaling_factor=nav.cost_scaling_factor,
-                unknown_is_blocked=nav.unknown_is_blocked,
-            )
+            costmap = Costmap2D(grid, SimConfig().robot.footprint, nav.costmap).cost_grid()
             start = costmap.grid.world_to_cell(world.start.x, world.start.y)
             goal = costmap.grid.world_to_cell(world.goal.x, world.goal.y)
             problems.append((costmap, start, goal))
@@ -86,8 +80,8 @@ def main() -> int:
         optimum, _ = mean_cm("astar", heuristic="octile")
         ros, ros_nodes = mean_cm("global_planner")
         print(
-            f"{world.name}: {args.seeds} seed(s), planning grid {nav.planning_resolution} m, "
-            f"inflation {nav.inflation_radius} m"
+            f"{world.name}: {args.seeds} seed(s), planning grid {nav.costmap.resolution} m, "
+            f"inscribed radius {costmap.inscribed_radius} m"
         )
         print(f"  optimum (octile A*)     {optimum:8.1f} cm")
         print(f"  global_planner (Table 3) {ros:7.1f} cm  {ros_nodes:6.1f} nodes searched")

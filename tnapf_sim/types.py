@@ -164,14 +164,18 @@ class Footprint:
                 "footprint: give either robot_radius or footprint (a polygon), not both or neither"
             )
         pad = self.footprint_padding
-        if not _is_number(pad) or pad < 0:
-            raise ValueError(f"footprint_padding must be a non-negative number of metres, got {pad!r}")
+        # a negative padding shrinks what the planners see below the robot (a study of how the
+        # drive's own checks cope); it may not shrink the footprint to nothing
+        if not _is_number(pad):
+            raise ValueError(f"footprint_padding must be a number of metres, got {pad!r}")
         object.__setattr__(self, "footprint_padding", float(pad))
         if self.robot_radius is not None:
             r = self.robot_radius
             if not _is_number(r) or r <= 0:
                 raise ValueError(f"robot_radius must be a positive number of metres, got {r!r}")
             object.__setattr__(self, "robot_radius", float(r))
+            if r + pad <= 0:
+                raise ValueError(f"footprint_padding {pad:g} m leaves nothing of the {r:g} m robot_radius")
             return
         points = self._parse_points(self.footprint)
         object.__setattr__(self, "footprint", points)

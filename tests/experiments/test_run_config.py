@@ -8,8 +8,8 @@ import sys
 import pytest
 
 from tnapf_sim.config_tree import ConfigError, build, to_data
-from tnapf_sim.experiments.table3 import without_wall_clock
 from tnapf_sim.experiments.run_config import RunConfig, load_run_config
+from tnapf_sim.experiments.table3 import without_wall_clock
 
 
 def test_the_tree_goes_to_data_and_back_unchanged():
@@ -28,14 +28,20 @@ def test_the_tree_goes_to_data_and_back_unchanged():
         "slam",
         "faults",
     }
-    assert data["navigation"]["inflation_radius"] == 0.25 and data["sim"]["robot"]["base_radius"] == 0.176
+    costmap = data["navigation"]["costmap"]
+    assert costmap["footprint_padding"] == 0.074 and costmap["inflation_radius"] == 0.55
+    assert data["sim"]["robot"]["base_radius"] == 0.176
 
 
 @pytest.mark.parametrize(
     "text, message",
     [
-        ("navigation: {inflation_radus: 0.3}", "config.navigation.inflation_radus: unknown key"),
-        ("navigation: {inflation_radus: 0.3}", "did you mean 'inflation_radius'?"),
+        (
+            "navigation: {costmap: {inflation_radus: 0.3}}",
+            "config.navigation.costmap.inflation_radus: unknown key",
+        ),
+        ("navigation: {costmap: {inflation_radus: 0.3}}", "did you mean 'inflation_radius'?"),
+        ("navigation: {controller_plugin: 3}", "config.navigation.controller_plugin: expected text, got 3"),
         ("sim: {lidar: {beams: 3.5}}", "config.sim.lidar.beams: expected an integer, got 3.5"),
         ("seeds: 0", "config: seeds must be at least 1, got 0"),
         (
@@ -58,12 +64,15 @@ def test_a_run_repeated_from_its_own_metrics_gives_the_same_metrics(tmp_path):
     cmd = [sys.executable, "-m", "tnapf_sim.cli", "run"]
     done = subprocess.run(
         [*cmd, "--planners", "astar", "--seed", "3", "--planner-option", "astar.heuristic=octile",
-         "--inflation", "0.26", "--out", str(first)],
+         "--footprint-padding", "0.084", "--out", str(first)],
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     metrics = json.loads((first / "metrics.json").read_text())
-    assert metrics["config"]["seed"] == 3 and metrics["config"]["navigation"]["inflation_radius"] == 0.26
+    assert (
+        metrics["config"]["seed"] == 3
+        and metrics["config"]["navigation"]["costmap"]["footprint_padding"] == 0.084
+    )
     assert metrics["config"]["planner_options"] == {"astar": {"heuristic": "octile"}}
     done = subprocess.run(
         [*cmd, "--config", str(first / "metrics.json"), "--out", str(again)],

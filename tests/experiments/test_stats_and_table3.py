@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from tnapf_sim.stats import mean_ci
 from tnapf_sim.experiments.table3 import format_summary, optimization_pct, summarize_runs, without_wall_clock
+from tnapf_sim.stats import mean_ci
 
 
 def test_mean_ci_is_scipys_t_interval():

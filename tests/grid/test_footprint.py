@@ -60,8 +60,9 @@ def test_the_robots_footprint_and_the_default_padding_keep_the_inscribed_radius_
         ({"robot_radius": True}, "robot_radius must be a positive number"),
         (
             {"robot_radius": 0.2, "footprint_padding": float("inf")},
-            "footprint_padding must be a non-negative",
+            "footprint_padding must be a number of metres",
         ),
+        ({"robot_radius": 0.2, "footprint_padding": -0.2}, "footprint_padding -0.2 m leaves nothing"),
         ({"footprint": [(0.1, 0.1), (0.2, 0.2)]}, "footprint must list at least three finite"),
         ({"footprint": [(0.1, 0.1, 0.0)]}, "footprint must be a list of \\(x, y\\) points"),
         ({"footprint": [(0.1, 0.1), (0.3, 0.1), (0.3, 0.3)]}, "footprint must enclose the robot's centre"),

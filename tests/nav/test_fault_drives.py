@@ -8,9 +8,10 @@ import json
 import pytest
 
 from tnapf_sim.config_tree import build
+from tnapf_sim.experiments.navigation import run_world
 from tnapf_sim.experiments.table3 import without_wall_clock
+from tnapf_sim.grid.costmap_config import CostmapConfig
 from tnapf_sim.nav.config import NavConfig
-from tnapf_sim.nav.pipeline import run_navigation
 from tnapf_sim.sim.faults import FaultsConfig
 from tnapf_sim.world import load_world, rasterize, resolve_world
 
@@ -26,7 +27,7 @@ def corridor():
 
 def drives(corridor, fault_data, planners=PLANNERS, seed=0, config=None):
     world, grid = corridor
-    run = run_navigation(
+    run = run_world(
         world, planners, seed=seed, grid=grid, map_source="truth",
         config=config or NavConfig(planning_repeats=1), faults=build(FaultsConfig, fault_data, "faults"),
     )  # fmt: skip
@@ -49,7 +50,7 @@ def test_with_both_doors_closed_every_drive_ends_goal_unreachable_within_60_s(co
     for name, d in outcome.items():
         assert d.status.value == "goal_unreachable" and d.collisions == 0, name
         assert d.end_time_s < 60.0, (name, d.end_time_s)
-        assert d.recoveries == NavConfig().max_recoveries == sum(d.recovery_counts.values())
+        assert d.recoveries == NavConfig().behaviors.number_of_retries == sum(d.recovery_counts.values())
         assert all(d.recovery_counts[k] >= 1 for k in ("clear_costmap", "spin", "wait", "back_up"))
 
 
@@ -112,7 +113,7 @@ def test_the_same_seed_and_faults_give_the_same_figures(corridor):
     }
     a, _ = drives(corridor, data, ("tnapf",), seed=4)
     b, _ = drives(corridor, data, ("tnapf",), seed=4)
-    as_data = [without_wall_clock(json.loads(json.dumps(r.metrics.to_json()))) for r in (a, b)]
+    as_data = [without_wall_clock(json.loads(json.dumps(r.table))) for r in (a, b)]
     assert as_data[0] == as_data[1]
 
 
@@ -130,11 +131,11 @@ def test_the_recovery_limit_holds_when_the_command_check_backs_the_robot_up():
     # back-ups are recoveries too: the drive ends blocked after max_recoveries of them, not at
     # the time limit after dozens (47, before they were counted against the limit).
     world = load_world(resolve_world("warehouse"))
-    config = NavConfig(planning_repeats=1, inflation_radius=0.05)
-    run = run_navigation(
-        world, ("tnapf",), seed=0, grid=rasterize(world, 0.05), map_source="truth", config=config
-    )
+    # the planners see the robot as a 5 cm disc (a negative padding): only the drive's own
+    # command check and back-ups stand between it and the walls
+    config = NavConfig(planning_repeats=1, costmap=CostmapConfig(footprint_padding=0.05 - 0.176))
+    run = run_world(world, ("tnapf",), seed=0, grid=rasterize(world, 0.05), map_source="truth", config=config)
     d = run.metrics.planners["tnapf"].drive
     assert d.status.value == "blocked" and d.collisions == 0, d.reason
-    assert d.recoveries == sum(d.recovery_counts.values()) == config.max_recoveries
+    assert d.recoveries == sum(d.recovery_counts.values()) == config.behaviors.number_of_retries
     assert d.end_time_s < config.max_drive_time / 2

@@ -19,11 +19,11 @@ def _names(cls) -> set[str]:
 def test_the_golden_file_has_exactly_the_records_fields_apart_from_wall_clock():
     golden = json.loads(GOLDEN.read_text())
     wall = {"planning_time_s", "mapping_wall_time_s"}
-    assert set(golden) == _names(RunMetrics)
+    assert set(golden) == _names(RunMetrics) | {"optimization_pct", "paper"}  # Table 3's own
     assert set(golden["map"]) == _names(MapMetrics) - wall
     assert set(golden["costmap"]) == _names(CostmapMetrics)
     arrays = {"trajectory", "estimates", "times", "true_poses", "estimate_poses"}  # not in metrics.json
-    drive_json = _names(DriveOutcome) - arrays | {"status"}
+    drive_json = _names(DriveOutcome) - arrays | {"reached_goal", "reason"}
     for entry in golden["planners"].values():
         assert set(entry) == _names(PlannerMetrics) - wall
         assert set(entry["drive"]) == drive_json
@@ -41,10 +41,8 @@ def test_a_row_that_did_not_run_is_null_where_it_has_no_figure_and_json_clean():
         planner="astar", options={"heuristic": "octile"}, overrides={}, status="goal_occupied", reason="r"
     )
     data = json.loads(json.dumps(run.to_json()))
-    assert "optimization_pct" not in data  # no baseline row, no effect
+    assert "optimization_pct" not in data and "paper" not in data  # the navigation core knows no paper
     assert data["costmap"]["shape"] == [4, 5]
     row = data["planners"]["astar"]
     assert row["success"] is False and row["drive"] is None and row["path_length_cm"] is None
     assert row["status"] == "goal_occupied" and row["options"] == {"heuristic": "octile"}
-    run.optimization_pct = {"length": 1.5}
-    assert run.to_json()["optimization_pct"] == {"length": 1.5}

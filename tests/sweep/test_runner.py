@@ -13,8 +13,8 @@ import pyarrow.parquet as pq
 import pytest
 
 from tnapf_sim.config_tree import to_data
-from tnapf_sim.experiments.campaign import WALL_CLOCK_COLUMNS, Job, table1_params
-from tnapf_sim.experiments.table1 import Table1Config, table1_jobs
+from tnapf_sim.experiments.table1 import Table1Config, table1_jobs, table1_params
+from tnapf_sim.sweep.jobs import WALL_CLOCK_COLUMNS, Job
 from tnapf_sim.sweep.runner import local_cluster, run_jobs
 from tnapf_sim.sweep.store import ResultStore
 

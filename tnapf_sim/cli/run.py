@@ -136,7 +136,18 @@ def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentPars
         help="applied to every planner (default: none)",
     )
     ap.add_argument(
-        "--inflation", type=float, default=None, help="inscribed (inflation) radius in metres (default: 0.25)"
+        "--footprint-padding",
+        type=float,
+        default=None,
+        help="the costmap's footprint_padding in metres: the robot's footprint (radius 0.176) grows by it "
+        "into the inscribed radius, the obstacles as the planners see them grown (default: 0.074, so 0.25)",
+    )
+    ap.add_argument(
+        "--inflation",
+        type=float,
+        default=None,
+        help="the costmap's inflation_radius in metres, Nav2's meaning: how far inflation costs reach "
+        "(default: 0.55; at least the inscribed radius)",
     )
     ap.add_argument(
         "--workers",
@@ -182,27 +193,37 @@ def _check_numbers(args) -> None:
         raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
     if args.inflation is not None and not (math.isfinite(args.inflation) and args.inflation > 0):
         raise ValueError(f"--inflation must be a positive number of metres, got {args.inflation:g}")
+    if args.footprint_padding is not None and not math.isfinite(args.footprint_padding):
+        raise ValueError(f"--footprint-padding must be a number of metres, got {args.footprint_padding:g}")
     if args.workers < 1:
         raise ValueError(f"--workers must be at least 1, got {args.workers}")
     if args.fps < 1:
         raise ValueError(f"--fps must be at least 1, got {args.fps}")
 
 
-def _check_inflation(cfg, world, flag: str) -> None:
-    """An inflation radius that cannot give a drivable plan ends here, before mapping; one below
-    the robot's radius, which lets paths pass where the base does not fit, is said once."""
-    radius = cfg.navigation.inflation_radius
+def _check_inflation(cfg, world, flags: str) -> None:
+    """A costmap that cannot give a drivable plan ends here, before mapping (``flags`` names where
+    its settings came from); an inscribed radius below the robot's, which lets paths pass where
+    the base does not fit, is said once."""
+    from tnapf_sim.errors import ConfigError
+
+    footprint = cfg.sim.robot.footprint
+    try:
+        padded = cfg.navigation.costmap.padded(footprint)
+    except (ConfigError, ValueError) as exc:
+        raise ValueError(f"{flags}: {exc}") from None
+    radius = padded.inscribed_radius
     room = min(world.clearance(world.start.x, world.start.y), world.clearance(world.goal.x, world.goal.y))
     if radius >= room:
         raise ValueError(
-            f"{flag} {radius:g} m: the world's start or goal is only {room:.2f} m from an obstacle, "
-            "so it would lie inside the inflated obstacles; use less than that"
+            f"{flags}: the inscribed radius {radius:g} m reaches the world's start or goal, only "
+            f"{room:.2f} m from an obstacle, so it would lie inside the inflated obstacles; pad less"
         )
-    robot = cfg.sim.robot.base_radius
+    robot = footprint.inscribed_radius
     if radius < robot:
-        say("run", f"warning: {flag} {radius:g} m is less than the robot's radius ({robot:g} m): "
-                   "paths may pass where the base does not fit, and only the drive's command check "
-                   "and recoveries stand in the way")  # fmt: skip
+        say("run", f"warning: {flags}: the inscribed radius {radius:g} m is less than the robot's "
+                   f"radius ({robot:g} m): paths may pass where the base does not fit, and only the "
+                   "drive's command check and recoveries stand in the way")  # fmt: skip
 
 
 def run_config(args):
@@ -226,8 +247,12 @@ def run_config(args):
     nav = cfg.navigation
     if args.smoothing is not None:
         nav = replace(nav, smoothing=args.smoothing)
+    costmap = nav.costmap
+    if args.footprint_padding is not None:
+        costmap = replace(costmap, footprint_padding=args.footprint_padding)
     if args.inflation is not None:
-        nav = replace(nav, inflation_radius=args.inflation)
+        costmap = replace(costmap, inflation_radius=args.inflation)
+    nav = replace(nav, costmap=costmap)
     options = {name: dict(opts) for name, opts in cfg.planner_options.items()}
     for planner, name, value in args.planner_option:
         options.setdefault(planner, {})[name] = value
@@ -238,35 +263,16 @@ def run_config(args):
     return replace(cfg, **changes, navigation=nav, sim=sim, planner_options=options, faults=faults)
 
 
-def _other_seeds(cfg, workers: int) -> list[dict]:
-    """The metrics of every seed after the first, as jobs of the sweep runner (plain data): in
-    this process with one worker, on an embedded Dask cluster with more. The jobs are made as
-    the runner asks for them, so a run of many seeds starts at once."""
-    from tnapf_sim.experiments.navigation import config_params
-    from tnapf_sim.sweep.jobs import Job
-    from tnapf_sim.sweep.runner import run_jobs
+def _said(cfg):
+    """One line per finished seed (when a run has several): which drives reached their goals."""
 
-    def arrived(record, _outcome):
-        if record["status"] != "done":
-            return
-        seed = record["params"]["seed"]
-        say("run", f"seed {seed} ({seed - cfg.seed + 1} of {cfg.seeds}): " + ", ".join(
-            f"{n} {'reached' if (p.get('drive') or {}).get('reached_goal') else 'FAILED'}"
-            for n, p in record["result"]["metrics"]["planners"].items()))  # fmt: skip
+    def say_seed(seed: int, table: dict) -> None:
+        if cfg.seeds > 1:
+            say("run", f"seed {seed} ({seed - cfg.seed + 1} of {cfg.seeds}): " + ", ".join(
+                f"{n} {'reached' if (p.get('drive') or {}).get('reached_goal') else 'FAILED'}"
+                for n, p in table["planners"].items()))  # fmt: skip
 
-    jobs = (Job("navigation", config_params(cfg, cfg.seed + k)) for k in range(1, cfg.seeds))
-    outcome = run_jobs(jobs, workers=workers, inline=workers == 1, on_record=arrived, raise_errors=True)
-    failed = [r for r in outcome.records.values() if r["status"] != "done"]
-    if failed:
-        raise TnapfError(f"seed {failed[0]['params']['seed']}: {failed[0]['error']}")
-    return [r["metrics"] for r in outcome.results()]
-
-
-def _announce_first(cfg, table: dict) -> None:
-    if cfg.seeds > 1:
-        say("run", f"seed {cfg.seed} (1 of {cfg.seeds}): " + ", ".join(
-            f"{n} {'reached' if (p.get('drive') or {}).get('reached_goal') else 'FAILED'}"
-            for n, p in table["planners"].items()))  # fmt: skip
+    return say_seed
 
 
 def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.run") -> int:
@@ -286,7 +292,7 @@ def _main(args) -> int:
         if args.log is not None:
             check_out_file(args.log, "--log", args.overwrite, (".mcap",))
         from tnapf_sim.config_tree import to_data
-        from tnapf_sim.experiments.navigation import prepare, run_table3
+        from tnapf_sim.experiments.navigation import other_seeds, prepare, run_table3
         from tnapf_sim.experiments.table3 import format_run, format_summary, summarize_runs
         from tnapf_sim.nav.observers import observing
         from tnapf_sim.world import load_world, resolve_world
@@ -296,13 +302,20 @@ def _main(args) -> int:
         # take the others
         workers = worker_count("run", args.workers, max(1, cfg.seeds - 1))
         world = load_world(resolve_world(cfg.world))  # loaded once: a bad world ends here
-        inflation_from = "--inflation" if args.inflation is not None else "navigation.inflation_radius"
-        _check_inflation(cfg, world, inflation_from)
+        flags = (("--footprint-padding", args.footprint_padding), ("--inflation", args.inflation))
+        given = [flag for flag, value in flags if value is not None]
+        _check_inflation(cfg, world, " and ".join(given) or "navigation.costmap")
         request = prepare(cfg, world)  # every setting checked (faults, map, planners) before any work
         if args.record is not None:
             from tnapf_sim.viz.recorder import RunRecorder
 
-            recorder = RunRecorder(args.record, args.fps, _frame_size(args.frame_size), cfg.sim.control_hz)
+            recorder = RunRecorder(
+                args.record,
+                args.fps,
+                _frame_size(args.frame_size),
+                cfg.sim.control_hz,
+                cfg.sim.robot.footprint,
+            )
         if args.log is not None:
             from tnapf_sim.logs.mcap_log import McapRunLog
 
@@ -311,8 +324,9 @@ def _main(args) -> int:
         # the first seed runs here, typed in and out: it feeds the video, the log and the figures
         first = run_table3(request, cfg.planner_options, observing(progress, recorder, log))
         progress.close()
-        _announce_first(cfg, first.table)
-        runs = [first.table, *(_other_seeds(cfg, workers) if cfg.seeds > 1 else [])]
+        said = _said(cfg)
+        said(cfg.seed, first.table)
+        runs = [first.table, *other_seeds(cfg, workers, said)]
         metrics = dict(first.table)
         metrics["config"] = to_data(cfg)  # the whole tree: --config metrics.json repeats this run
         text = format_run(metrics)

@@ -1,7 +1,9 @@
 """A classical reference policy for ``tnapf_sim/Nav-v0``: plan once, then pure pursuit on odometry.
 
-It plans with any registered planner on the world's ground-truth raster inflated by the robot's
-radius plus a margin (the navigation pipeline plans on a built map instead), localises by
+It plans with any registered planner on the same layered costmap as the navigation pipeline
+(``grid.costmap_2d.Costmap2D``: the robot's footprint from the env's robot configuration, padded
+as ``costmap`` says), built on the world's ground-truth raster (the pipeline builds it on a
+map made by gmapping-lite instead), localises by
 matching each new scan to that raster from the odometry the env reports in ``info`` (as AMCL
 would on a given map), and follows the path with the regulated pure-pursuit controller. It never
 reads the ground-truth pose. Odometry alone drifted 0.3 m on TNAPF's longer corridor path, more
@@ -13,8 +15,9 @@ from __future__ import annotations
 import numpy as np
 
 from tnapf_sim.control.pure_pursuit import RegulatedPurePursuit
-from tnapf_sim.defaults import INFLATION_RADIUS, PLANNING_RESOLUTION
-from tnapf_sim.grid.costmap import cells_to_waypoints, make_costmap
+from tnapf_sim.grid.costmap import cells_to_waypoints
+from tnapf_sim.grid.costmap_2d import Costmap2D
+from tnapf_sim.grid.costmap_config import CostmapConfig
 from tnapf_sim.localization.map_matcher import MapLocalizer
 from tnapf_sim.planning import plan
 from tnapf_sim.types import Pose2D, Scan, Twist2D
@@ -22,10 +25,10 @@ from tnapf_sim.types import Pose2D, Scan, Twist2D
 
 class ClassicalPolicy:
     def __init__(
-        self, planner: str = "astar", inflation_radius: float = INFLATION_RADIUS, **planner_options
+        self, planner: str = "astar", costmap: CostmapConfig | None = None, **planner_options
     ) -> None:
         self.planner = planner
-        self.inflation_radius = inflation_radius
+        self.costmap_config = costmap or CostmapConfig()
         self.options = planner_options
         self.controller = RegulatedPurePursuit()
         self.plan_result = None
@@ -35,11 +38,13 @@ class ClassicalPolicy:
     def reset(self, env, info: dict) -> None:
         """Plan from the reported start to the env's goal; raises if there is no path."""
         base = env.unwrapped
-        costmap = make_costmap(base.truth, PLANNING_RESOLUTION, self.inflation_radius)
+        layered = Costmap2D(base.truth, base.sim_config.robot.footprint, self.costmap_config)
+        cost_grid = layered.cost_grid()
+        costmap = cost_grid.grid
         start = Pose2D(*info["odom_pose"])
         s = costmap.world_to_cell(start.x, start.y)
         g = costmap.world_to_cell(base.goal.x, base.goal.y)
-        self.plan_result = plan(costmap, s, g, planner=self.planner, **self.options)
+        self.plan_result = plan(cost_grid, s, g, planner=self.planner, **self.options)
         if not self.plan_result.success:
             raise RuntimeError(f"{self.planner} found no path: {self.plan_result.reason}")
         self.controller.set_path(cells_to_waypoints(costmap, self.plan_result.path, start, base.goal))

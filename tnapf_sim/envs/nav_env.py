@@ -283,7 +283,9 @@ class NavEnv(gym.Env):
         from tnapf_sim.viz.recorder import render_frame
 
         if self._renderer is None:
-            self._renderer = TopDownPanel(self.truth, None, FrameSize().panel)
+            self._renderer = TopDownPanel(
+                self.truth, None, FrameSize().panel, robot_radius=self.sim_config.robot.footprint
+            )
         text = f"t={self.sim.time:5.1f} s  v={self._twist.v:4.2f} m/s  goal {self._distance:4.2f} m"
         goal_marker = {"goal": np.array([[self.goal.x, self.goal.y], [self.goal.x, self.goal.y]])}
         track = np.array(self._track)

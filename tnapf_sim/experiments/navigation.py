@@ -9,16 +9,27 @@ paper's own figures, in the form metrics.json has them.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 from tnapf_sim.errors import UnknownOptionError, suggest
 from tnapf_sim.experiments.run_config import RunConfig
-from tnapf_sim.experiments.table3 import BASELINE, PAPER_TABLE3, PROPOSED, ROW_OPTIONS, optimization_pct
+from tnapf_sim.experiments.table3 import (
+    BASELINE,
+    DEFAULT_PLANNERS,
+    PAPER_TABLE3,
+    PROPOSED,
+    ROW_OPTIONS,
+    optimization_pct,
+)
+from tnapf_sim.nav.config import NavConfig
 from tnapf_sim.nav.observers import RunObserver
 from tnapf_sim.nav.pipeline import NavigationRequest, NavigationRun, run_navigation
-from tnapf_sim.sweep.jobs import canonical_json, register_kind
+from tnapf_sim.sim import SimConfig
+from tnapf_sim.sim.faults import FaultsConfig
+from tnapf_sim.slam import GmappingConfig
+from tnapf_sim.sweep.jobs import Job, canonical_json, register_kind
 from tnapf_sim.world import WorldSpec
 
 
@@ -86,6 +97,32 @@ def run_config(
 ) -> Table3Run:
     """One seed's Table 3 run of ``cfg`` (typed in, typed out)."""
     return run_table3(prepare(cfg, world), cfg.planner_options, observer)
+
+
+def other_seeds(
+    cfg: RunConfig, workers: int = 1, on_seed: Callable[[int, dict], None] | None = None
+) -> list[dict[str, Any]]:
+    """The metrics of every seed of ``cfg`` after the first, as jobs of the sweep engine (plain
+    data): in this process with one worker, on an embedded Dask cluster with more; ``on_seed``
+    is told each seed's metrics as they arrive. The jobs are made as the engine asks for them,
+    so a run of many seeds starts at once.
+
+    Raises:
+        JobFailedError: a seed's run failed (its seed and error text).
+    """
+    from tnapf_sim.errors import JobFailedError
+    from tnapf_sim.sweep.runner import run_jobs
+
+    def arrived(record, _outcome):
+        if record["status"] == "done" and on_seed is not None:
+            on_seed(record["params"]["seed"], record["result"]["metrics"])
+
+    jobs = (Job("navigation", config_params(cfg, cfg.seed + k)) for k in range(1, cfg.seeds))
+    outcome = run_jobs(jobs, workers=workers, inline=workers == 1, on_record=arrived, raise_errors=True)
+    failed = [r for r in outcome.records.values() if r["status"] != "done"]
+    if failed:
+        raise JobFailedError(f"seed {failed[0]['params']['seed']}: {failed[0]['error']}")
+    return [r["metrics"] for r in outcome.results()]
 
 
 # -- the sweep engine's navigation jobs -------------------------------------------------------------
@@ -210,3 +247,27 @@ class NavigationKind:
 
 
 NAVIGATION = register_kind(NavigationKind())
+
+
+def run_world(
+    world: WorldSpec,
+    planners: Sequence[str] = DEFAULT_PLANNERS,
+    seed: int = 0,
+    grid=None,
+    map_source: str = "",
+    config: NavConfig | None = None,
+    sim_config: SimConfig | None = None,
+    slam_config: GmappingConfig | None = None,
+    planner_options: dict[str, dict[str, Any]] | None = None,
+    faults: FaultsConfig | None = None,
+    observer: RunObserver | None = None,
+) -> Table3Run:
+    """Table 3 in ``world``, as a script or a test calls it: the rows ``planners`` with their Table
+    3 defaults under ``planner_options``, mapped unless ``grid`` is given."""
+    overrides = {k: dict(v) for k, v in (planner_options or {}).items()}
+    request = NavigationRequest(
+        world=world, planners=planner_rows(tuple(planners), overrides), seed=seed, grid=grid,
+        map_source=map_source, navigation=config or NavConfig(), sim=sim_config or SimConfig(),
+        slam=slam_config or GmappingConfig(), faults=faults or FaultsConfig(),
+    )  # fmt: skip
+    return run_table3(request, overrides, observer)

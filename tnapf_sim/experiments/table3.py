@@ -168,7 +168,9 @@ def format_run(metrics: dict) -> str:
     lines.append(f"map: {m['source']} at {m['resolution']:g} m, {f1}{ate}")
     c = metrics["costmap"]
     lines.append(
-        f"planning grid {c['resolution']:g} m, inflation {c['inflation_radius_m']:g} m, "
+        f"planning grid {c['resolution']:g} m, inscribed radius {c['inscribed_radius_m']:g} m (robot "
+        f"{c['robot_radius_m']:g} + padding {c['footprint_padding_m']:g}), inflation "
+        f"{c['inflation_radius_m']:g} m, "
         f"smoothing {metrics['smoothing']}; times are medians of repeated calls after a warm-up"
     )
     changed = {name: p["overrides"] for name, p in metrics["planners"].items() if p.get("overrides")}

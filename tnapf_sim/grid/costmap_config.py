@@ -29,7 +29,9 @@ class CostmapConfig:
         resolution: costmap cell (m); the paper's planning cell, 0.1. The static map is
             resampled to it (a whole multiple of the map's own cell).
         footprint_padding: the footprint grows by this (m; Nav2's footprint_padding). The
-            default is the margin the planning grid always had: 0.176 m + 0.074 m = 0.25 m.
+            default is the margin the planning grid always had: 0.176 m + 0.074 m = 0.25 m. A
+            negative padding plans as if the robot were smaller (the drive's command check and
+            collision monitor still guard the real one); the padded footprint must keep some size.
         inflation_radius: how far inflation costs reach from a lethal cell (m; Nav2's meaning,
             costmap_2d's default 0.55). Must be at least the inscribed radius.
         cost_scaling_factor: the decay of inflation costs beyond the inscribed radius (1/m;
@@ -69,7 +71,6 @@ class CostmapConfig:
         require_non_negative(
             "costmap",
             self,
-            "footprint_padding",
             "inflation_radius",
             "cost_scaling_factor",
             "speckle_distance",

@@ -12,7 +12,7 @@ from tnapf_sim.config_tree import require_count, require_positive
 from tnapf_sim.control.collision_monitor import CollisionMonitorConfig
 from tnapf_sim.control.goal_checker import GoalChecker
 from tnapf_sim.control.pure_pursuit import PurePursuitConfig
-from tnapf_sim.defaults import INFLATION_RADIUS, PLANNING_RESOLUTION
+from tnapf_sim.grid.costmap_config import CostmapConfig
 from tnapf_sim.localization.map_matcher import MatcherConfig
 
 #: Nav2's default recovery sequence (navigate_to_pose_w_replanning_and_recovery.xml): clear the
@@ -87,14 +87,13 @@ class NavConfig:
     """Everything between the map and the wheels.
 
     Attributes:
-        planning_resolution: planning grid cell (m); the paper's Figure 16 uses 0.1.
-        inflation_radius: obstacles grow by this (m): the Kobuki's 0.176 m radius plus a margin.
-            It is the cost grid's inscribed radius: cells this near an obstacle cost 253, so a
-            binary planner (which blocks 253 and 254) sees exactly the obstacles grown by it.
-        cost_inflation_radius: how far costmap_2d-style inflation costs reach (m; costmap_2d's
-            default 0.55).
-        cost_scaling_factor: the decay of those costs (1/m; costmap_2d's default 10).
-        unknown_is_blocked: plan only through cells the map knows to be free.
+        costmap: the planning costmap, with Nav2's names (``grid.costmap_config.CostmapConfig``):
+            its cell (the paper's 0.1 m), ``footprint_padding`` (the robot's footprint, from the
+            robot's configuration, grows by it into the inscribed radius: cells this near an
+            obstacle cost 253, so a binary planner, which blocks 253 and 254, sees exactly the
+            obstacles grown by it), ``inflation_radius`` and ``cost_scaling_factor`` (how far
+            and how fast costmap_2d's inflation costs decay), ``unknown_is_blocked``, and the
+            obstacle layer's ranges, explained distance and speckle filter.
         smoothing: "none" or "shortcut" (line-of-sight pruning), applied to every planner alike.
         planning_repeats: timed calls per planner after one warm-up; the median is reported.
         max_drive_time: simulated seconds a drive may take before it is given up.
@@ -106,11 +105,8 @@ class NavConfig:
         behaviors: the recovery sequence and its behaviours; ``matcher``: the localiser.
         track_unmapped: keep an obstacle layer of what the scans show beyond the map, and replan
             when it blocks the path (off: the map alone, as before faults existed).
-        obstacle_range / raytrace_range: how far scans mark and clear (m; Nav2's 2.5 and 3.0).
-        explained_distance: a return this close (m) to a mapped obstacle is the map's.
-        speckle_distance: the collision monitor and the obstacle layer keep a return only if a
-            neighbouring beam's return is this close (m) to it (laser_filters' speckle filter),
-            so that lone false returns neither stop the robot nor block the planner.
+            The collision monitor sees the scans through the costmap's speckle filter too, so
+            that lone false returns neither stop the robot nor block the planner.
         monitor_mark_reach: when the collision monitor stops the robot, returns this near (m)
             are marked whether the map explains them or not.
         collision_margin / collision_horizon: each command is projected this long (s; Nav2's
@@ -124,11 +120,7 @@ class NavConfig:
             simulated robot (``SimConfig.robot.base_radius``) when a drive starts.
     """
 
-    planning_resolution: float = PLANNING_RESOLUTION
-    inflation_radius: float = INFLATION_RADIUS
-    cost_inflation_radius: float = 0.55
-    cost_scaling_factor: float = 10.0
-    unknown_is_blocked: bool = True
+    costmap: CostmapConfig = field(default_factory=CostmapConfig)
     smoothing: str = "none"
     planning_repeats: int = 5
     max_drive_time: float = 120.0
@@ -139,10 +131,6 @@ class NavConfig:
     goal: GoalChecker = field(default_factory=GoalChecker)
     behaviors: BehaviorsConfig = field(default_factory=BehaviorsConfig)
     track_unmapped: bool = True
-    obstacle_range: float = 2.5
-    raytrace_range: float = 3.0
-    explained_distance: float = 0.15
-    speckle_distance: float = 0.1
     monitor_mark_reach: float = 1.5
     collision_margin: float = 0.02
     collision_horizon: float = 1.0
@@ -160,9 +148,7 @@ class NavConfig:
                 f"navigation.smoothing must be one of {', '.join(SMOOTHING)}, got {self.smoothing!r}"
             )
         require_positive(
-            "navigation", self, "planning_resolution", "inflation_radius", "cost_inflation_radius",
-            "cost_scaling_factor", "max_drive_time", "obstacle_range", "raytrace_range",
-            "explained_distance", "speckle_distance", "monitor_mark_reach", "relocalize_spin_speed",
+            "navigation", self, "max_drive_time", "monitor_mark_reach", "relocalize_spin_speed",
             "collision_margin", "collision_horizon", "stale_scan_limit",
         )  # fmt: skip
         require_count("navigation", self, "planning_repeats", "relocalize_attempts")

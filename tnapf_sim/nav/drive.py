@@ -9,7 +9,8 @@ from typing import Any
 import numpy as np
 
 from tnapf_sim.errors import PlanningError
-from tnapf_sim.grid.costmap import LETHAL_OBSTACLE, CostGrid, cells_to_waypoints, nearest_free_cell
+from tnapf_sim.grid.costmap import CostGrid, cells_to_waypoints, nearest_free_cell
+from tnapf_sim.grid.costmap_2d import Costmap2D
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.localization.map_matcher import MapLocalizer
 from tnapf_sim.nav.config import NavConfig
@@ -36,10 +37,10 @@ class DriveRequest:
     """One drive: from the world's start along ``waypoints`` to its goal.
 
     Attributes:
-        world: where it drives; ``grid`` the map the localiser matches scans against.
-        cost_grid: the planning costmap (its binary view is what the planners searched); a
-            replan of a cost-aware planner sees its costs too, what the robot found added as
-            lethal cells.
+        world: where it drives; ``grid`` the map: the localiser matches scans against it, and the
+            drive's costmap (``config.costmap`` with the robot's footprint) is built on it, with
+            an obstacle layer of the drive's own; a replan sees its costs, what the robot found
+            lethal.
         planner / planner_options: what replans.
         faults: played in the simulator from the drive's start; boxes and slip patches given
             ``on_path`` are put that far along ``waypoints``.
@@ -47,7 +48,6 @@ class DriveRequest:
 
     world: WorldSpec
     grid: OccupancyGrid
-    cost_grid: CostGrid
     waypoints: np.ndarray
     planner: str
     planner_options: dict[str, Any] = field(default_factory=dict)
@@ -63,12 +63,14 @@ def drive(request: DriveRequest, observer: RunObserver | None = None) -> DriveOu
     with or without one."""
     watch = observer or RunObserver()
     world, config, sim_config = request.world, request.config, request.sim_config
-    costmap = request.cost_grid.grid
     faults = place_on_path(request.faults, request.waypoints)
     localizer = MapLocalizer(request.grid, config.matcher)
+    costmap = Costmap2D(
+        request.grid, sim_config.robot.footprint, config.costmap, explained=localizer.distance_to_map
+    )
 
-    def replan(estimate: Pose2D, blocked: np.ndarray) -> np.ndarray | None:
-        return _replan(request, estimate, blocked)
+    def replan(estimate: Pose2D) -> np.ndarray | None:
+        return _replan(request, estimate, costmap.cost_grid(blocked_as_lethal=True))
 
     navigator = Navigator(
         world.goal, costmap, request.waypoints, config, localizer, replan, sim_config.control_hz,
@@ -119,25 +121,21 @@ def _come_to_rest(sim: Simulation, control_hz: int) -> list[tuple[float, float]]
     return track
 
 
-def _replan(request: DriveRequest, estimate: Pose2D, blocked: np.ndarray) -> np.ndarray | None:
-    """A new path from the estimated pose on the costmap with ``blocked`` cells lethal; None
-    when there is none."""
-    costmap = request.cost_grid.grid
+def _replan(request: DriveRequest, estimate: Pose2D, cost_grid: CostGrid) -> np.ndarray | None:
+    """A new path from the estimated pose on ``cost_grid`` (the drive's costmap with every blocked
+    cell lethal); None when there is none."""
+    grid = cost_grid.grid
+    blocked = grid.blocked()
     goal = request.world.goal
-    start = nearest_free_cell(
-        blocked, costmap.world_to_cell(estimate.x, estimate.y), REPLAN_START_SEARCH_CELLS
-    )
-    goal_cell = costmap.world_to_cell(goal.x, goal.y)
+    start = nearest_free_cell(blocked, grid.world_to_cell(estimate.x, estimate.y), REPLAN_START_SEARCH_CELLS)
     if start is None:
         return None
-    grid = OccupancyGrid.from_blocked(blocked, costmap.resolution, costmap.origin)
-    costs = request.cost_grid.costs
-    grid = CostGrid(np.where(blocked, LETHAL_OBSTACLE, costs).astype(np.uint8), grid)
     try:
-        result = plan(grid, start, goal_cell, planner=request.planner, **request.planner_options)
+        result = plan(cost_grid, start, grid.world_to_cell(goal.x, goal.y), planner=request.planner,
+                      **request.planner_options)  # fmt: skip
     except PlanningError:  # what the robot saw covers the goal cell (or it left the grid)
         return None
     if not result.success:
         return None
     cells = smooth(result.points(), blocked, request.config.smoothing)
-    return cells_to_waypoints(costmap, cells, estimate, goal)
+    return cells_to_waypoints(grid, cells, estimate, goal)

@@ -57,11 +57,15 @@ class MapMetrics:
 
 @dataclass(frozen=True)
 class CostmapMetrics:
-    """The grid the planners ran on (``shape`` is rows, columns)."""
+    """The costmap the planners ran on, in Nav2's terms (``shape`` is rows, columns): the robot's
+    radius (its footprint's circumscribed one), the padding, the inscribed radius they give (the
+    obstacles as the binary planners see them grown), and how far inflation costs reach."""
 
     resolution: float
+    robot_radius_m: float
+    footprint_padding_m: float
+    inscribed_radius_m: float
     inflation_radius_m: float
-    cost_inflation_radius_m: float
     cost_scaling_factor: float
     unknown_is_blocked: bool
     shape: tuple[int, int]

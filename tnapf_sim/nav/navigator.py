@@ -30,7 +30,8 @@ import numpy as np
 from tnapf_sim.control.collision_monitor import must_stop, slow_down
 from tnapf_sim.control.goal_checker import RotateToGoal
 from tnapf_sim.control.pure_pursuit import projected_positions
-from tnapf_sim.grid.obstacle_layer import ObstacleLayer, speckle_filter
+from tnapf_sim.grid.costmap_2d import Costmap2D
+from tnapf_sim.grid.obstacle_layer import speckle_filter
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.behaviors import Behavior, make_behavior
 from tnapf_sim.nav.config import NavConfig
@@ -84,19 +85,22 @@ class FollowedPath:
         return bool(np.any(blocked[self.rows[k:], self.cols[k:]] & self.inside[k:]))
 
 
-#: ``replan(estimate, blocked)``: new waypoints from the estimate to the goal, or None.
-Replanner = Callable[[Pose2D, np.ndarray], "np.ndarray | None"]
+#: ``replan(estimate)``: new waypoints from the estimate to the goal on the costmap as it is
+#: now, or None.
+Replanner = Callable[[Pose2D], "np.ndarray | None"]
 
 
 class Navigator:
     """What to command at each control step (see the module docstring)."""
 
     def __init__(
-        self, goal: Pose2D, costmap: OccupancyGrid, waypoints: np.ndarray, config: NavConfig,
+        self, goal: Pose2D, costmap: Costmap2D, waypoints: np.ndarray, config: NavConfig,
         localizer, replan: Replanner, control_hz: int, robot_radius: float,
     ) -> None:  # fmt: skip
         self.goal = goal
-        self.costmap = costmap
+        self.layers = costmap  # the drive's own layered costmap: its obstacle layer is this drive's
+        self.costmap = costmap.grid
+        self.obstacles = costmap.layer("obstacle_layer")
         self.config = config
         self.localizer = localizer
         self.replanner = replan
@@ -108,11 +112,6 @@ class Navigator:
         self.goal_checker = GOAL_CHECKERS.get(config.goal_checker_plugin)(config)
         self.rotate = RotateToGoal()
         self.planned = np.asarray(waypoints, dtype=float)
-        static = costmap.blocked(config.unknown_is_blocked)
-        self.layer = ObstacleLayer(
-            costmap, static, config.inflation_radius, localizer.distance_to_map,
-            config.obstacle_range, config.raytrace_range, config.explained_distance,
-        )  # fmt: skip
         self.on_replan: Callable[[np.ndarray], None] | None = None
         self._set_path(waypoints)
         self.status = DriveStatus.TIMEOUT  # until the drive ends otherwise
@@ -134,17 +133,17 @@ class Navigator:
 
     @property
     def blocked(self) -> np.ndarray:
-        return self.layer.blocked
+        return self.layers.blocked
 
     def clear_costmap(self) -> None:
-        self.layer.clear()
+        self.layers.clear()
 
     def _set_path(self, waypoints) -> None:
         self.controller.set_path(waypoints)
         self.path = FollowedPath(self.costmap, waypoints)
         # what was blocked when the path was made: only cells blocked since count against it
         # (global_planner's polyline may clip the corner of a cell its planner saw blocked)
-        self.blocked_at_plan = self.layer.blocked.copy()
+        self.blocked_at_plan = self.layers.blocked.copy()
 
     def observe(self, record, estimate) -> None:
         """A scan arrived and the localiser has taken it: the obstacle layer takes it too, at the
@@ -154,10 +153,11 @@ class Navigator:
         self.last_record = record
         # the monitor and the costmap see the scan through the speckle filter, as ROS's
         # laser_filters chain feeds them; the localiser has matched the raw scan already
-        self.last_scan = speckle_filter(record.scan, self.config.speckle_distance)
+        speckle = self.config.costmap.speckle_distance
+        self.last_scan = speckle_filter(record.scan, speckle) if speckle > 0 else record.scan
         self.scans_seen += 1
         if self.config.track_unmapped and self.localizer.rejected_in_a_row == 0:
-            self.layer_changed |= self.layer.update(self.last_scan, estimate)
+            self.layer_changed |= self.layers.update(self.last_scan, estimate)
 
     def command(self, estimate, velocity, time) -> Twist2D | None:
         if self.localizer.lost and self.state is not NavigatorState.RELOCALIZE:
@@ -207,7 +207,7 @@ class Navigator:
             return command
         # what stopped the robot goes into the obstacle layer whether the map explains it or
         # not (a mapped wall closer than planned), so the replan does not lead back into it
-        self.layer.force_marks(self.last_scan, estimate, self.config.monitor_mark_reach)
+        self.obstacles.force_marks(self.last_scan, estimate, self.config.monitor_mark_reach)
         return self._back_up(estimate)
 
     def _back_up(self, estimate) -> Twist2D | None:
@@ -245,11 +245,11 @@ class Navigator:
         base = self.robot_radius + self.config.collision_margin
         mapped = self.localizer.distance_to_map(xs, ys) - base - self.localizer.grid.resolution / math.sqrt(2)
         reach = base + self.costmap.resolution / math.sqrt(2)
-        marked = self.layer.distance_to_marks(xs, ys, reach) - reach
+        marked = self.obstacles.distance_to_marks(xs, ys, reach) - reach
         return np.minimum(mapped, marked)
 
     def _replan(self, estimate) -> bool:
-        new = self.replanner(estimate, self.blocked)
+        new = self.replanner(estimate)
         self.replans += 1
         if new is None:
             return False
@@ -300,7 +300,7 @@ class Navigator:
             found = self.localizer.relocalize(record.scan, record.odom_pose, self.robot_radius)
             if found is not None:
                 self.state = NavigatorState.FOLLOW
-                self.layer.clear()  # marks made before the robot knew it was lost are misplaced
+                self.layers.clear()  # marks made before the robot knew it was lost are misplaced
                 if self._replan(found):
                     return Twist2D()
                 return self._start_recovery(found)

@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from tnapf_sim.errors import MapMismatchError, PlanningError, UnknownOptionError
-from tnapf_sim.grid.costmap import CostGrid, cells_to_waypoints, make_cost_grid
+from tnapf_sim.grid.costmap import CostGrid, cells_to_waypoints
+from tnapf_sim.grid.costmap_2d import Costmap2D
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.behaviors import BEHAVIORS
 from tnapf_sim.nav.config import NavConfig
@@ -83,6 +84,7 @@ class NavigationRequest:
         for name in nav.behaviors.sequence:
             BEHAVIORS.get(name)
         check_faults_world(self.faults, self.world, self.sim.robot.base_radius)
+        self.navigation.costmap.padded(self.sim.robot.footprint)  # inflation_radius >= inscribed
         if self.grid is not None:
             _check_map_fits(self.grid, self.world, self.map_source or "map")
 
@@ -149,14 +151,8 @@ def run_navigation(request: NavigationRequest, observer: RunObserver | None = No
         map_metrics = _built_map_metrics(mapping)
     else:
         map_metrics = _given_map_metrics(grid, world, request.map_source)
-    cost_grid = make_cost_grid(
-        grid,
-        config.planning_resolution,
-        inscribed_radius=config.inflation_radius,
-        inflation_radius=max(config.cost_inflation_radius, config.inflation_radius),
-        cost_scaling_factor=config.cost_scaling_factor,
-        unknown_is_blocked=config.unknown_is_blocked,
-    )
+    costmap = Costmap2D(grid, request.sim.robot.footprint, config.costmap)
+    cost_grid = costmap.cost_grid()
     watch.begin_planning(grid, cost_grid)
     metrics = RunMetrics(
         world=world.name,
@@ -164,10 +160,12 @@ def run_navigation(request: NavigationRequest, observer: RunObserver | None = No
         map=map_metrics,
         costmap=CostmapMetrics(
             resolution=cost_grid.grid.resolution,
-            inflation_radius_m=config.inflation_radius,
-            cost_inflation_radius_m=cost_grid.inflation_radius,
-            cost_scaling_factor=cost_grid.cost_scaling_factor,
-            unknown_is_blocked=config.unknown_is_blocked,
+            robot_radius_m=request.sim.robot.footprint.circumscribed_radius,
+            footprint_padding_m=config.costmap.footprint_padding,
+            inscribed_radius_m=costmap.inscribed_radius,
+            inflation_radius_m=config.costmap.inflation_radius,
+            cost_scaling_factor=config.costmap.cost_scaling_factor,
+            unknown_is_blocked=config.costmap.unknown_is_blocked,
             shape=cost_grid.grid.shape,
         ),
         smoothing=config.smoothing,
@@ -258,7 +256,7 @@ def _drive_row(run: NavigationRun, entry: PlannerMetrics, result, watch: RunObse
     config = request.navigation
     world = request.world
     costmap = run.costmap
-    cells = smooth(result.points(), costmap.blocked(config.unknown_is_blocked), config.smoothing)
+    cells = smooth(result.points(), costmap.blocked(config.costmap.unknown_is_blocked), config.smoothing)
     waypoints = cells_to_waypoints(costmap, cells, world.start, world.goal)
     entry.waypoints = len(waypoints)
     entry.smoothed_length_cm = 100.0 * float(
@@ -268,7 +266,7 @@ def _drive_row(run: NavigationRun, entry: PlannerMetrics, result, watch: RunObse
     watch.stage(f"driving {entry.planner}'s path", total=config.max_drive_time)
     outcome = drive(
         DriveRequest(
-            world=world, grid=run.grid, cost_grid=run.cost_grid, waypoints=waypoints,
+            world=world, grid=run.grid, waypoints=waypoints,
             planner=entry.planner, planner_options=entry.options, config=config, sim_config=request.sim,
             seed=request.seed, faults=request.faults,
         ),

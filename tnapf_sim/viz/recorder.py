@@ -34,10 +34,13 @@ class RunRecorder:
     """A run observer (``nav.observers.RunObserver``) that writes each drive into a video: pass
     it to ``run_navigation(request, observer)``; call :meth:`close` when the run is done."""
 
-    def __init__(self, path, fps: int = 10, size: FrameSize | None = None, control_hz: int = 20) -> None:
+    def __init__(
+        self, path, fps: int = 10, size: FrameSize | None = None, control_hz: int = 20, footprint=None
+    ) -> None:
         if not isinstance(fps, int) or fps < 1 or control_hz % fps:
             raise ValueError(f"--fps must be a whole divisor of the {control_hz} Hz control rate, got {fps}")
         self.size = size or FrameSize()
+        self.footprint = footprint  # the robot drawn (its Footprint); None: the Kobuki's
         self.every = control_hz // fps
         self.writer = VideoWriter(path, fps)
         self._panel: TopDownPanel | None = None
@@ -47,7 +50,8 @@ class RunRecorder:
         self._count = 0
 
     def begin_drive(self, planner: str, grid, costmap, waypoints: np.ndarray, details: dict) -> None:
-        self._panel = TopDownPanel(grid, costmap, self.size.panel)
+        extra = {} if self.footprint is None else {"robot_radius": self.footprint}
+        self._panel = TopDownPanel(grid, costmap, self.size.panel, **extra)
         # switching area first: the virtual obstacles, opaque, go over it and show whole
         for key, rgb, label, alpha in OVERLAYS:
             mask = details.get(key)
