@@ -8,12 +8,13 @@ a dataclass's own checks (``__post_init__``) report with the key path in front.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 from collections.abc import Mapping
 from typing import Any, TypeVar
 
-from tnapf_sim.errors import ConfigError as ConfigError  # its home is errors.py; kept importable here
+# ConfigError's home is errors.py; it stays importable from here
+from tnapf_sim.errors import ConfigError as ConfigError
+from tnapf_sim.errors import suggest
 
 T = TypeVar("T")
 
@@ -74,8 +75,7 @@ def build(cls: type[T], data: Mapping[str, Any], where: str = "config") -> T:
     kwargs = {}
     for key, value in data.items():
         if key not in fields:
-            hint = difflib.get_close_matches(str(key), list(fields), n=1)
-            extra = f"; did you mean {hint[0]!r}?" if hint else ""
+            extra = suggest(key, fields)
             raise ConfigError(f"{where}.{key}: unknown key (valid: {', '.join(fields)}){extra}")
         default = _default(fields[key])
         kwargs[key] = value if default is dataclasses.MISSING else _value(default, value, f"{where}.{key}")
@@ -136,3 +136,81 @@ def require_fraction(section: str, obj: Any, *names: str) -> None:
         value = getattr(obj, name)
         if not _is_number(value) or not 0.0 <= value <= 1.0:
             raise ValueError(f"{section}.{name} must be a number in [0, 1], got {value!r}")
+
+
+# -- settings written one at a time (command lines, sweep specs) -----------------------------------
+
+_WORDS = {"true": True, "false": False, "none": None, "null": None}
+
+
+def parse_value(raw: str) -> Any:
+    """A value as written on a command line: an integer, a number, true/false, none (or null), a
+    YAML list or mapping (``[0.2, 0.2]``, ``{at_s: 4, close: door_west}``), else the text itself.
+
+    Raises:
+        ValueError: a list or mapping that is not valid YAML.
+    """
+    text = raw.strip()
+    for parse in (int, float):
+        try:
+            return parse(text)
+        except ValueError:
+            pass
+    if text.lower() in _WORDS:
+        return _WORDS[text.lower()]
+    if text[:1] in "[{":
+        import yaml
+
+        try:
+            return yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise ValueError(f"not a valid YAML list or mapping: {text!r}") from None
+    return text
+
+
+def parse_setting(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` (the key dotted, e.g. ``lidar.dropout=0.2``): the key and its value (see
+    :func:`parse_value`). Only the syntax is checked here; the configuration checks the rest.
+
+    Raises:
+        ValueError: no ``=``, an empty key or key part, an empty value, or a bad list.
+    """
+    key, eq, raw = text.partition("=")
+    key = key.strip()
+    if not eq or not key or any(not part for part in key.split(".")) or not raw.strip():
+        raise ValueError(f"expected KEY=VALUE, got {text!r}")
+    try:
+        return key, parse_value(raw)
+    except ValueError as exc:
+        raise ValueError(f"the value of {key}: {exc}") from None
+
+
+def set_dotted(data: Any, key: str, value: Any, where: str = "") -> Any:
+    """A copy of ``data`` (nested mappings and lists) with the dotted ``key`` set to ``value``;
+    a number indexes a list, a missing mapping on the way is made.
+
+    Raises:
+        ConfigError: the path runs through a value, or indexes past a list (named from ``where``).
+    """
+    import copy
+
+    data = copy.deepcopy(data) if data is not None else {}
+    parts = key.split(".")
+    here = data
+    for k, part in enumerate(parts):
+        at = ".".join([where, *parts[:k]] if where else parts[:k]) or "the settings"
+        if isinstance(here, list):
+            if not part.isdigit() or int(part) >= len(here):
+                raise ConfigError(f"{key}: {part!r} does not index the list at {at}")
+            step: Any = int(part)
+        elif isinstance(here, dict):
+            step = part
+        else:
+            raise ConfigError(f"{key}: {at} is a value, not a section of settings")
+        if k == len(parts) - 1:
+            here[step] = value
+        else:
+            if isinstance(here, dict) and step not in here:
+                here[step] = {}
+            here = here[step]
+    return data

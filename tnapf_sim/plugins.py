@@ -60,6 +60,11 @@ class Registry(Generic[T]):
                 ) from None
             self.register(point.name, part)
 
+    def reload_entry_points(self) -> None:
+        """Look at the installed packages' entry points again on the next unknown name (after a
+        package was installed while this process runs)."""
+        self._loaded = False
+
     def canonical(self, name: str) -> str:
         """The name ``name`` is registered under (an alias gives the name it stands for)."""
         return self._aliases.get(name, name)

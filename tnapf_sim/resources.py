@@ -44,9 +44,8 @@ def resolve_campaign(name_or_path: str | Path) -> Path:
         InputFileError: one line: the path is not a file, or the name is none of the shipped ones
             (listing them, with the closest as a "did you mean").
     """
-    import difflib
 
-    from tnapf_sim.errors import InputFileError
+    from tnapf_sim.errors import InputFileError, suggest
 
     text = str(name_or_path)
     candidate = Path(text)
@@ -63,8 +62,7 @@ def resolve_campaign(name_or_path: str | Path) -> Path:
     stem = candidate.stem if candidate.suffix in (".yaml", ".yml") else text
     if stem in names:
         return data_dir("campaigns") / f"{stem}.yaml"
-    close = difflib.get_close_matches(stem, names, n=1)
-    hint = f"; did you mean {close[0]!r}?" if close else ""
+    hint = suggest(stem, names)
     raise InputFileError(
         f"unknown campaign {text!r}: not a file, nor a shipped campaign ({', '.join(names)}){hint}"
     )

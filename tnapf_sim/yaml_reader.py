@@ -8,7 +8,6 @@ expected and what was found; unknown keys suggest the closest valid one.
 
 from __future__ import annotations
 
-import difflib
 import json
 import math
 from collections.abc import Iterable, Sequence
@@ -17,7 +16,7 @@ from typing import Any
 
 import yaml
 
-from tnapf_sim.errors import InputFileError
+from tnapf_sim.errors import InputFileError, suggest
 
 
 def read_data(path: str | Path) -> Any:
@@ -110,8 +109,7 @@ class Node:
             if not isinstance(key, str):
                 raise self.error(f"keys must be strings, got {_describe(key)}")
             if key not in allowed:
-                close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.5)
-                hint = f"; did you mean {close[0]!r}?" if close else f"; valid keys: {', '.join(allowed)}"
+                hint = suggest(key, allowed, cutoff=0.5) or f"; valid keys: {', '.join(allowed)}"
                 raise self._child(value, key).error(f"unknown key {key!r}{hint}")
             out[key] = self._child(value, key)
         for key in required:
@@ -167,8 +165,7 @@ class Node:
         if not isinstance(self.value, str):
             raise self.expected("a string")
         if choices is not None and self.value not in choices:
-            close = difflib.get_close_matches(self.value, list(choices), n=1, cutoff=0.5)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
+            hint = suggest(self.value, choices, cutoff=0.5)
             raise self.error(f"expected one of {', '.join(choices)}, got {self.value!r}{hint}")
         return self.value
 

@@ -6,9 +6,10 @@ dispatcher calls with its own name in the usage lines.
 
 from __future__ import annotations
 
-import difflib
 import importlib
 import sys
+
+from tnapf_sim.errors import suggest
 
 #: Subcommand -> (module whose main() it runs, one-line summary).
 SUBCOMMANDS = {
@@ -71,8 +72,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     name, rest = argv[0], argv[1:]
     if name not in SUBCOMMANDS:
-        hint = difflib.get_close_matches(name, list(SUBCOMMANDS), n=1)
-        extra = f"; did you mean {hint[0]!r}?" if hint else ""
+        extra = suggest(name, SUBCOMMANDS)
         print(
             f"tnapf-sim: error: unknown command {name!r} (commands: {', '.join(SUBCOMMANDS)}){extra}",
             file=sys.stderr,

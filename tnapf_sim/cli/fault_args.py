@@ -7,17 +7,14 @@ from pathlib import Path
 
 
 def fault_setting(text: str) -> tuple[str, object]:
-    """One ``--fault KEY=VALUE``: the dotted key and its YAML value (argparse's type)."""
-    import yaml
+    """One ``--fault KEY=VALUE``: the dotted key and its value (argparse's type; see
+    ``config_tree.parse_setting``)."""
+    from tnapf_sim.config_tree import parse_setting
 
-    key, eq, raw = text.partition("=")
-    if not eq or not key.strip() or any(not part for part in key.strip().split(".")):
-        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, e.g. lidar.dropout=0.2, got {text!r}")
     try:
-        value = yaml.safe_load(raw)
-    except yaml.YAMLError:
-        raise argparse.ArgumentTypeError(f"the value of {key.strip()} is not valid YAML: {raw!r}") from None
-    return key.strip(), value
+        return parse_setting(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"{exc} (e.g. lidar.dropout=0.2)") from None
 
 
 def load_faults(path: Path):
@@ -44,18 +41,15 @@ def load_faults(path: Path):
 
 def with_settings(faults, settings):
     """``faults`` with each ``--fault KEY=VALUE`` set (checked as a whole afterwards)."""
-    from tnapf_sim.config_tree import ConfigError, build, to_data
+    from tnapf_sim.config_tree import ConfigError, build, set_dotted, to_data
     from tnapf_sim.sim.faults import FaultsConfig
 
     data = to_data(faults)
     for key, value in settings:
-        node = data
-        *parents, leaf = key.split(".")
-        for part in parents:
-            if not isinstance(node.get(part), dict):
-                raise ConfigError(f"--fault {key}: faults.{part} is not a section of settings")
-            node = node[part]
-        node[leaf] = value
+        try:
+            data = set_dotted(data, key, value, "faults")
+        except ConfigError as exc:
+            raise ConfigError(f"--fault {exc}") from None
     try:
         return build(FaultsConfig, data, "faults")
     except ConfigError as exc:

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from tnapf_sim.config_tree import ConfigError, build
+from tnapf_sim.config_tree import ConfigError, build, set_dotted
 from tnapf_sim.errors import InputFileError
 from tnapf_sim.experiments.navigation import navigation_config, navigation_params
 from tnapf_sim.experiments.table1 import Table1Config, table1_params
@@ -88,13 +88,10 @@ def _nested(flat: dict[str, Any]) -> dict[str, Any]:
     """``{"lidar.dropout": 0.2}`` as ``{"lidar": {"dropout": 0.2}}`` (keys without dots stay)."""
     out: dict[str, Any] = {}
     for key, value in flat.items():
-        *parents, leaf = str(key).split(".")
-        node = out
-        for part in parents:
-            node = node.setdefault(part, {})
-            if not isinstance(node, dict):
-                raise InputFileError(f"faults.{key}: {part} is set both as a value and as a section")
-        node[leaf] = value
+        try:
+            out = set_dotted(out, str(key), value, "faults")
+        except ConfigError as exc:
+            raise InputFileError(f"faults.{exc}") from None
     return out
 
 
@@ -200,28 +197,10 @@ def _table1(root: dict[str, Node], source: str) -> list[Job]:
 
 def _set_path(data: Any, path: str, value: Any, node: Node) -> Any:
     """``data`` (nested dicts and lists) with the dotted ``path`` set to ``value``."""
-    import copy
-
-    data = copy.deepcopy(data)
-    parts = path.split(".")
-    here = data
-    for k, part in enumerate(parts):
-        last = k == len(parts) - 1
-        if isinstance(here, list):
-            if not part.isdigit() or int(part) >= len(here):
-                raise node.error(f"{part!r} does not index the list at {'.'.join(parts[:k]) or 'faults'}")
-            key: Any = int(part)
-        elif isinstance(here, dict):
-            key = part
-        else:
-            raise node.error(f"{'.'.join(parts[:k])} is a value, not a section")
-        if last:
-            here[key] = value
-        else:
-            if isinstance(here, dict) and key not in here:
-                here[key] = {}
-            here = here[key]
-    return data
+    try:
+        return set_dotted(data, path, value, "faults")
+    except ConfigError as exc:
+        raise node.error(str(exc)) from None
 
 
 def _campaign(root: dict[str, Node], source: str) -> tuple[list[Job], dict[str, list[float]]]:

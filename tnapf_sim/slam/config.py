@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import difflib
 import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
 from tnapf_sim.config_tree import require_count, require_non_negative, require_positive
+from tnapf_sim.errors import suggest
 
 
 @dataclass(frozen=True)
@@ -122,7 +122,5 @@ class GmappingConfig:
         names = [f.name for f in fields(self)]
         for key in overrides:
             if key not in names:
-                close = difflib.get_close_matches(key, names, n=1)
-                hint = f"; did you mean {close[0]!r}?" if close else ""
-                raise ValueError(f"unknown gmapping parameter {key!r}{hint}")
+                raise ValueError(f"unknown gmapping parameter {key!r}{suggest(key, names)}")
         return replace(self, **overrides)

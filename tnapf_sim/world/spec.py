@@ -20,13 +20,12 @@ Schema (lengths in metres, angles in radians)::
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from tnapf_sim.errors import InputFileError
+from tnapf_sim.errors import InputFileError, suggest
 from tnapf_sim.types import Pose2D
 from tnapf_sim.world.geometry import (
     ConvexPiece,
@@ -385,7 +384,5 @@ def resolve_world(name_or_path: str | Path) -> Path:
     path = data_dir("worlds") / f"{text}.yaml"
     if not path.is_file():
         names = available_worlds()
-        close = difflib.get_close_matches(text, names, n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise InputFileError(f"unknown world {text!r} (available: {', '.join(names)}){hint}")
+        raise InputFileError(f"unknown world {text!r} (available: {', '.join(names)}){suggest(text, names)}")
     return path

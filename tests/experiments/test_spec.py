@@ -192,7 +192,7 @@ def test_a_campaign_sweeps_each_fault_axis_alone_over_its_worlds_and_seeds(tmp_p
         ),
         (
             ("set: events.0.add_box.size", "set: events.3.add_box.size"),
-            "'3' does not index the list at events",
+            "'3' does not index the list at faults.events",
         ),
         (("set: lidar.dropout", "set: lidar.dropot"), "faults.lidar.dropot: unknown key"),
         (
