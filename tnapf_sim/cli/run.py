@@ -156,6 +156,12 @@ def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentPars
         help="run the seeds after the first on an embedded Dask cluster of this many processes (1: in "
         "this process); the first seed always runs here",
     )
+    _add_watchers(ap)
+    return ap
+
+
+def _add_watchers(ap: argparse.ArgumentParser) -> None:
+    """The options that watch the (first seed's) run as it happens: a window, a video, a log."""
     ap.add_argument("--gui", action="store_true", default=None, help="show the PyBullet window")
     ap.add_argument(
         "--record",
@@ -172,7 +178,6 @@ def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentPars
     )
     ap.add_argument("--fps", type=int, default=10, help="video frames per simulated second")
     ap.add_argument("--frame-size", default="640x320", help="video frame WIDTHxHEIGHT, multiples of 16")
-    return ap
 
 
 def _frame_size(text: str):
@@ -280,6 +285,35 @@ def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.run") -
     return guarded("run", lambda: _main(args))
 
 
+def _output_files(out: Path, world, cfg, first, metrics: dict) -> dict:
+    """Every file the run writes into ``out``, made before any is written (all or nothing)."""
+    from tnapf_sim.logs.tum import trajectory_files
+    from tnapf_sim.viz.figures import map_with_paths
+
+    png = map_with_paths(
+        first.grid,
+        first.costmap,
+        first.paths,
+        {name: d.trajectory for name, d in first.drives.items()},
+        (world.start.x, world.start.y),
+        (world.goal.x, world.goal.y),
+        title=f"{world.name}, seed {cfg.seed}: planned (solid) and driven (dotted)",
+        options={name: p.get("options") for name, p in metrics["planners"].items()},
+    )
+    files = {out / "metrics.json": json.dumps(json_safe(metrics), indent=2) + "\n", out / "paths.png": png}
+    mp = first.mapping
+    files.update(trajectory_files(out / "trajectories", mapping=mp, drives=first.drives))
+    if mp is not None:
+        from tnapf_sim.grid.rosmap import map_files
+        from tnapf_sim.viz.figures import mapping_result
+
+        files[out / "mapping.png"] = mapping_result(
+            mp.grid, mp.truth, mp.estimate, mp.odometry, mp.truth_poses
+        )
+        files.update(map_files(mp.grid, out / "map.yaml"))  # the built map: --map replays on it
+    return files
+
+
 def _main(args) -> int:
     recorder = None
     log = None
@@ -334,34 +368,7 @@ def _main(args) -> int:
             metrics["runs"] = runs
             metrics["summary"] = summarize_runs(runs)
             text += "\n\n" + format_summary(metrics["summary"])
-        from tnapf_sim.viz.figures import map_with_paths
-
-        png = map_with_paths(
-            first.grid,
-            first.costmap,
-            first.paths,
-            {name: d.trajectory for name, d in first.drives.items()},
-            (world.start.x, world.start.y),
-            (world.goal.x, world.goal.y),
-            title=f"{world.name}, seed {cfg.seed}: planned (solid) and driven (dotted)",
-            options={name: p.get("options") for name, p in metrics["planners"].items()},
-        )
-        files = {
-            args.out / "metrics.json": json.dumps(json_safe(metrics), indent=2) + "\n",
-            args.out / "paths.png": png,
-        }
-        from tnapf_sim.logs.tum import trajectory_files
-
-        mp = first.mapping
-        files.update(trajectory_files(args.out / "trajectories", mapping=mp, drives=first.drives))
-        if mp is not None:
-            from tnapf_sim.grid.rosmap import map_files
-            from tnapf_sim.viz.figures import mapping_result
-
-            files[args.out / "mapping.png"] = mapping_result(
-                mp.grid, mp.truth, mp.estimate, mp.odometry, mp.truth_poses
-            )
-            files.update(map_files(mp.grid, args.out / "map.yaml"))  # the built map: --map replays on it
+        files = _output_files(args.out, world, cfg, first, metrics)
         write_files(files)
         if recorder is not None:
             recorder.close()

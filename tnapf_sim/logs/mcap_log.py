@@ -152,8 +152,13 @@ class McapRunLog:
             self._offset,
         )
 
+    def on_replan(self, planner: str, waypoints: np.ndarray) -> None:
+        """A new path in the middle of a drive, on the drive's plan topic, stamped with the last
+        control step (as a planner server publishes each plan it makes)."""
+        self._write(f"/plan/{planner}", PLAN_TYPE, msg.path(waypoints, self._last), self._last)
+
     def on_step(self, sim, true_pose: Pose2D, estimate: Pose2D, scan: Scan, command: Twist2D) -> None:
-        """One control step of a navigation drive (a ``nav.observers.DriveObserver``)."""
+        """One control step of a navigation drive (a ``nav.observers.RunObserver`` event)."""
         if self._last_scan_time is None or scan.time > self._last_scan_time:
             self._last_scan_time = scan.time
             self._scan(scan)
