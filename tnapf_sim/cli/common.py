@@ -193,3 +193,17 @@ class Progress:
         if self._bar is not None:
             self._bar.close()
             self._bar = None
+
+
+def as_flags(exc: Exception, keys) -> ValueError:
+    """A library error about a setting (its message starts with the setting's name, ``maps must
+    be >= 1``) as the command line says it: the flag in the name's place (``--maps must be ...``).
+    Names are those of ``keys``; an error about none of them is kept as it is."""
+    text = str(exc)
+    for key in sorted(keys, key=len, reverse=True):
+        flag = "--" + key.replace("_", "-")
+        for word in (f"{key} and ", f"and {key} "):
+            text = text.replace(word, word.replace(key, flag))
+        if text.startswith((f"{key} ", f"{key}:")):
+            text = flag + text[len(key) :]
+    return ValueError(text)

@@ -12,6 +12,7 @@ from tnapf_sim.atomic import write_files
 from tnapf_sim.cli.common import (
     Progress,
     add_out,
+    as_flags,
     check_out,
     check_out_file,
     guarded,
@@ -343,13 +344,13 @@ def _main(args) -> int:
         if args.record is not None:
             from tnapf_sim.viz.recorder import RunRecorder
 
-            recorder = RunRecorder(
-                args.record,
-                args.fps,
-                _frame_size(args.frame_size),
-                cfg.sim.control_hz,
-                cfg.sim.robot.footprint,
-            )
+            try:
+                recorder = RunRecorder(
+                    args.record, args.fps, _frame_size(args.frame_size), cfg.sim.control_hz,
+                    cfg.sim.robot.footprint,
+                )  # fmt: skip
+            except ValueError as exc:
+                raise as_flags(exc, ["fps"]) from None
         if args.log is not None:
             from tnapf_sim.logs.mcap_log import McapRunLog
 

@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from tnapf_sim.atomic import write_files
-from tnapf_sim.cli.common import Progress, add_out, check_out, guarded, parser, worker_count
+from tnapf_sim.cli.common import Progress, add_out, as_flags, check_out, guarded, parser, worker_count
 from tnapf_sim.errors import TnapfError
 
 
@@ -123,7 +123,7 @@ def main(argv: list[str] | None = None, prog: str = "python -m tnapf_sim.table1"
 
 def _main(args) -> int:
     try:
-        from dataclasses import replace
+        from dataclasses import fields, replace
 
         from tnapf_sim.experiments.table1 import Table1Config, job_count, run_table1, summarize
         from tnapf_sim.experiments.table1_report import format_table, records_csv
@@ -132,18 +132,21 @@ def _main(args) -> int:
         tnapf_options = dict(args.tnapf_option or [])
         resolve_options("tnapf", tnapf_options)  # bad names and values end here, before any map
         check_out(args.out, PRODUCES, args.overwrite)
-        cfg = Table1Config(
-            maps=args.maps,
-            seed=args.seed,
-            size=args.size,
-            ratios=args.ratios,
-            generator=args.generator,
-            blob_size=args.blob_size,
-            repeats=args.repeats,
-            workers=args.workers,
-            tnapf_options=tnapf_options,
-            planners=args.planners,
-        )
+        try:
+            cfg = Table1Config(
+                maps=args.maps,
+                seed=args.seed,
+                size=args.size,
+                ratios=args.ratios,
+                generator=args.generator,
+                blob_size=args.blob_size,
+                repeats=args.repeats,
+                workers=args.workers,
+                tnapf_options=tnapf_options,
+                planners=args.planners,
+            )
+        except ValueError as exc:
+            raise as_flags(exc, [f.name for f in fields(Table1Config)]) from None
         cfg = replace(cfg, workers=worker_count("table1", cfg.workers, job_count(cfg)))
     except (TnapfError, ValueError) as exc:
         print(f"table1: error: {exc}", file=sys.stderr)

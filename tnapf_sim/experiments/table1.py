@@ -83,23 +83,23 @@ class Table1Config:
             try:
                 planner_spec(name)
             except KeyError as exc:  # UnknownPlannerError: the registered names, the closest one
-                raise ValueError(f"--planners: {exc}") from None
+                raise ValueError(f"planners: {exc}") from None
             if name in RUNS:
-                raise ValueError(f"--planners: {name!r} already runs in every Table 1")
+                raise ValueError(f"planners: {name!r} already runs in every Table 1")
         if self.maps < 1:
-            raise ValueError(f"--maps must be >= 1, got {self.maps}")
+            raise ValueError(f"maps must be >= 1, got {self.maps}")
         if self.seed < 0:
-            raise ValueError(f"--seed must be >= 0, got {self.seed}")
+            raise ValueError(f"seed must be >= 0, got {self.seed}")
         if not (self.blob_size >= 1 and math.isfinite(self.blob_size)):
-            raise ValueError(f"--blob-size must be a number of cells >= 1, got {self.blob_size:g}")
+            raise ValueError(f"blob_size must be a number of cells >= 1, got {self.blob_size:g}")
         if self.size < 2:
-            raise ValueError(f"--size must be >= 2, got {self.size}")
+            raise ValueError(f"size must be >= 2, got {self.size}")
         if self.generator not in GENERATORS:
-            raise ValueError(f"--generator must be one of {', '.join(GENERATORS)}, got {self.generator!r}")
+            raise ValueError(f"generator must be one of {', '.join(GENERATORS)}, got {self.generator!r}")
         if not self.ratios or any(not 0 <= r < 1 for r in self.ratios):
-            raise ValueError(f"--ratios must be numbers in [0, 1), got {self.ratios}")
+            raise ValueError(f"ratios must be numbers in [0, 1), got {self.ratios}")
         if self.repeats < 1 or self.workers < 1:
-            raise ValueError("--repeats and --workers must be >= 1")
+            raise ValueError("repeats and workers must be >= 1")
 
 
 def runs(cfg: Table1Config) -> dict[str, tuple[str, dict]]:

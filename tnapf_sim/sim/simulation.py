@@ -117,7 +117,7 @@ class Simulation:
         self._fault_rng = np.random.default_rng(fault_seq)
         self.cid = p.connect(p.GUI if self.config.gui else p.DIRECT)
         if self.cid < 0:
-            raise TnapfError("cannot start a PyBullet client (is a display available for --gui?)")
+            raise TnapfError("cannot start a PyBullet client (is a display available for its window?)")
         try:
             self._setup(start, np.random.default_rng(lidar_seq), np.random.default_rng(odom_seq))
         except BaseException:

@@ -38,7 +38,7 @@ class RunRecorder:
         self, path, fps: int = 10, size: FrameSize | None = None, control_hz: int = 20, footprint=None
     ) -> None:
         if not isinstance(fps, int) or fps < 1 or control_hz % fps:
-            raise ValueError(f"--fps must be a whole divisor of the {control_hz} Hz control rate, got {fps}")
+            raise ValueError(f"fps must be a whole divisor of the {control_hz} Hz control rate, got {fps}")
         self.size = size or FrameSize()
         self.footprint = footprint  # the robot drawn (its Footprint); None: the Kobuki's
         self.every = control_hz // fps
