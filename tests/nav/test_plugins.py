@@ -155,7 +155,29 @@ def test_the_plugin_docs_name_every_group_the_code_reads():
     from tests.conftest import ROOT
 
     text = (ROOT / "docs" / "plugins.md").read_text()
-    groups = ("planners", "controllers", "behaviors", "goal_checkers", "job_kinds")
+    groups = ("planners", "controllers", "behaviors", "goal_checkers", "progress_checkers", "job_kinds")
     for group in (f"tnapf_sim.{g}" for g in groups):
         assert group in text, group
     assert sys.modules["tnapf_sim.nav.controllers"].CONTROLLERS.group == "tnapf_sim.controllers"
+
+
+def test_the_simple_progress_checker_fails_a_robot_that_has_not_moved_half_a_metre_in_ten_seconds():
+    from tnapf_sim.nav.config import ProgressCheckerConfig
+    from tnapf_sim.nav.controllers import PROGRESS_CHECKERS
+    from tnapf_sim.types import Pose2D
+
+    config = NavConfig(
+        progress_checker=ProgressCheckerConfig(required_movement_radius=0.5, movement_time_allowance=10.0)
+    )
+    checker = PROGRESS_CHECKERS.get("simple_progress_checker")(config)
+    assert checker.check(Pose2D(0, 0, 0), 0.0)
+    assert checker.check(Pose2D(0.4, 0, 0), 9.0)  # within the radius, within the time
+    assert checker.check(Pose2D(0.45, 0, 0), 10.0)
+    assert not checker.check(Pose2D(0.49, 0, 0), 10.5)  # 10.5 s and never 0.5 m from where it was
+    assert checker.check(Pose2D(0.6, 0, 0), 11.0)  # moved: a new baseline
+    assert checker.check(Pose2D(0.6, 0.1, 0), 20.9) and not checker.check(Pose2D(0.6, 0.1, 0), 21.1)
+    checker.reset()
+    assert checker.check(Pose2D(0.6, 0.1, 0), 30.0)
+    assert PROGRESS_CHECKERS.get("none")(config).check(Pose2D(0, 0, 0), 1e9)
+    with pytest.raises(ValueError, match="navigation.progress_checker.*movement_time_allowance"):
+        ProgressCheckerConfig(movement_time_allowance=0.0)

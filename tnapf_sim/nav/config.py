@@ -56,6 +56,21 @@ class WaitConfig:
 
 
 @dataclass(frozen=True)
+class ProgressCheckerConfig:
+    """Nav2's SimpleProgressChecker: the robot must move ``required_movement_radius`` (m) within
+    ``movement_time_allowance`` (s) while following a path, or following has failed (and the
+    recovery sequence starts). Nav2's defaults, 0.5 m in 10 s."""
+
+    required_movement_radius: float = 0.5
+    movement_time_allowance: float = 10.0
+
+    def __post_init__(self) -> None:
+        require_positive(
+            "navigation.progress_checker", self, "required_movement_radius", "movement_time_allowance"
+        )
+
+
+@dataclass(frozen=True)
 class BehaviorsConfig:
     """The recovery sequence and its behaviours.
 
@@ -102,6 +117,10 @@ class NavConfig:
             the built-in regulated pure pursuit, ``controller_params`` those of another plugin.
         goal_checker_plugin / goal: the goal checker by name (``nav.controllers.GOAL_CHECKERS``),
             and the built-in one's tolerances.
+        progress_checker_plugin / progress_checker: whether following must make progress
+            (``simple_progress_checker``, Nav2's) or not (``none``, the default: the drive's own
+            bounds, the collision monitor's back-ups and max_drive_time, end a stuck drive, and
+            every figure measured so far was measured so).
         behaviors: the recovery sequence and its behaviours; ``matcher``: the localiser.
         track_unmapped: keep an obstacle layer of what the scans show beyond the map, and replan
             when it blocks the path (off: the map alone, as before faults existed).
@@ -129,6 +148,8 @@ class NavConfig:
     controller_params: dict = field(default_factory=dict)
     goal_checker_plugin: str = "simple_goal_checker"
     goal: GoalChecker = field(default_factory=GoalChecker)
+    progress_checker_plugin: str = "none"
+    progress_checker: ProgressCheckerConfig = field(default_factory=ProgressCheckerConfig)
     behaviors: BehaviorsConfig = field(default_factory=BehaviorsConfig)
     track_unmapped: bool = True
     monitor_mark_reach: float = 1.5

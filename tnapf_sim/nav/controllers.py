@@ -94,6 +94,43 @@ GOAL_CHECKERS: Registry[Any] = Registry("goal checker", "tnapf_sim.goal_checkers
 GOAL_CHECKERS.register("simple_goal_checker", _simple_goal_checker)
 
 
+class SimpleProgressChecker:
+    """Nav2's SimpleProgressChecker (see ``nav.config.ProgressCheckerConfig``)."""
+
+    def __init__(self, config: NavConfig) -> None:
+        self.config = config.progress_checker
+        self.baseline: Pose2D | None = None
+        self.since = 0.0
+
+    def reset(self) -> None:
+        self.baseline = None
+
+    def check(self, pose: Pose2D, time: float) -> bool:
+        """Whether the robot is making progress (False: it has not moved far enough for too long)."""
+        if self.baseline is None or pose.distance_to(self.baseline) > self.config.required_movement_radius:
+            self.baseline, self.since = pose, time
+            return True
+        return time - self.since <= self.config.movement_time_allowance
+
+
+class NoProgressChecker:
+    """Following never fails for want of progress."""
+
+    def __init__(self, config: NavConfig) -> None:
+        pass
+
+    def reset(self) -> None:
+        pass
+
+    def check(self, pose: Pose2D, time: float) -> bool:
+        return True
+
+
+PROGRESS_CHECKERS: Registry[Any] = Registry("progress checker", "tnapf_sim.progress_checkers", check=callable)
+PROGRESS_CHECKERS.register("none", NoProgressChecker)
+PROGRESS_CHECKERS.register("simple_progress_checker", SimpleProgressChecker)
+
+
 def make_controller(config: NavConfig, dt: float) -> Controller:
     """The configured controller plugin, made for one drive."""
     from tnapf_sim.errors import PluginError

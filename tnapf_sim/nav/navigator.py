@@ -35,7 +35,13 @@ from tnapf_sim.grid.obstacle_layer import speckle_filter
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.behaviors import Behavior, make_behavior
 from tnapf_sim.nav.config import NavConfig
-from tnapf_sim.nav.controllers import COMMAND_ATTEMPTS, GOAL_CHECKERS, make_controller, projection_horizon
+from tnapf_sim.nav.controllers import (
+    COMMAND_ATTEMPTS,
+    GOAL_CHECKERS,
+    PROGRESS_CHECKERS,
+    make_controller,
+    projection_horizon,
+)
 from tnapf_sim.nav.outcome import DriveStatus
 from tnapf_sim.types import Pose2D, Twist2D
 
@@ -110,6 +116,7 @@ class Navigator:
         self.monitor = replace(config.monitor, robot_radius=robot_radius)
         self.controller = make_controller(config, 1.0 / control_hz)
         self.goal_checker = GOAL_CHECKERS.get(config.goal_checker_plugin)(config)
+        self.progress = PROGRESS_CHECKERS.get(config.progress_checker_plugin)(config)
         self.rotate = RotateToGoal()
         self.planned = np.asarray(waypoints, dtype=float)
         self.on_replan: Callable[[np.ndarray], None] | None = None
@@ -188,6 +195,10 @@ class Navigator:
             newly = self.blocked & ~self.blocked_at_plan
             if self.path.blocked_ahead(newly, estimate) and not self._replan(estimate):
                 return self._start_recovery(estimate)
+        if not self.progress.check(estimate, time):
+            # following has failed (Nav2's FollowPath aborts): the recovery sequence, as for no path
+            self.progress.reset()
+            return self._start_recovery(estimate)
         return self._follow(estimate, velocity)
 
     # -- following ------------------------------------------------------------------------------
@@ -285,6 +296,7 @@ class Navigator:
             return command
         self.state = NavigatorState.FOLLOW
         self.behavior = None
+        self.progress.reset()  # following starts again, as a new FollowPath does
         if self._replan(estimate):
             self.layer_changed = False
             return Twist2D()

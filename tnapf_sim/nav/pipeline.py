@@ -22,7 +22,7 @@ from tnapf_sim.grid.costmap_2d import Costmap2D
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.nav.behaviors import BEHAVIORS
 from tnapf_sim.nav.config import NavConfig
-from tnapf_sim.nav.controllers import CONTROLLERS, GOAL_CHECKERS
+from tnapf_sim.nav.controllers import CONTROLLERS, GOAL_CHECKERS, PROGRESS_CHECKERS
 from tnapf_sim.nav.drive import DriveRequest, drive
 from tnapf_sim.nav.mapping_run import MappingResult, run_mapping
 from tnapf_sim.nav.metrics import CostmapMetrics, MapMetrics, PlannerMetrics, RunMetrics
@@ -81,6 +81,7 @@ class NavigationRequest:
         nav = self.navigation
         CONTROLLERS.get(nav.controller_plugin)
         GOAL_CHECKERS.get(nav.goal_checker_plugin)
+        PROGRESS_CHECKERS.get(nav.progress_checker_plugin)
         for name in nav.behaviors.sequence:
             BEHAVIORS.get(name)
         check_faults_world(self.faults, self.world, self.sim.robot.base_radius)
