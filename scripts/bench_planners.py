@@ -25,13 +25,12 @@ from numba import njit
 from tnapf_sim.experiments.table1 import Table1Config, make_map
 from tnapf_sim.grid.movingai import read_map, read_scen
 from tnapf_sim.planning import plan
-from tnapf_sim.planning.planners import TNAPF_LEGACY_OPTIONS
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "tests" / "data" / "movingai"
 sys.path.insert(0, str(ROOT))  # the tests' scipy oracle, so the account below uses the same one
 
-from tests.planning.helpers import distances  # noqa: E402
+from tests.planning.helpers import TNAPF_LEGACY_OPTIONS, distances  # noqa: E402
 from tnapf_sim.planning._kernels_common import DC, DR, heuristic  # noqa: E402
 
 

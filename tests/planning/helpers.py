@@ -7,6 +7,19 @@ from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+#: TNAPF's options that differ between the paper's reading (the defaults) and the earlier
+#: interpretation choices kept for ablation; docs/algorithm.md gives the paper's sentence for each.
+TNAPF_LEGACY_OPTIONS = {
+    "region_radius": 3,
+    "local_search": "open_list",
+    "line": "first_hit",
+    "loops": "revisits",
+}
+
+#: How far above the octile optimum an any-angle path may be (relative), as measured on the
+#: tests' 10,000 generated maps (see tnapf_sim/planning/anyangle.py's docstring).
+OVER_OPTIMUM = {"theta_star": 1e-9, "lazy_theta_star": 0.172}
+
 MOVES = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
 
 

@@ -10,9 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from tests.planning.helpers import optimum, reachable, uniform_problems
+from tests.planning.helpers import OVER_OPTIMUM, optimum, reachable, uniform_problems
 from tnapf_sim.planning import PlanStatus, plan
-from tnapf_sim.planning.anyangle import OVER_OPTIMUM
 
 MAPS = 10_000
 PLANNERS = ("theta_star", "lazy_theta_star")

@@ -10,10 +10,9 @@ length in cells).
 import numpy as np
 import pytest
 
-from tests.planning.helpers import distances, uniform_problems
+from tests.planning.helpers import TNAPF_LEGACY_OPTIONS, distances, uniform_problems
 from tnapf_sim.grid.movingai import read_map
 from tnapf_sim.planning import plan
-from tnapf_sim.planning.planners import TNAPF_LEGACY_OPTIONS
 
 PINNED = {
     ("Boston_0_256", (9, 0), (254, 241)): [

@@ -4,10 +4,9 @@ the paper says TNAPF avoids, on hand-drawn maps and on the u_trap world."""
 import numpy as np
 import pytest
 
-from tests.planning.helpers import worst_spur
+from tests.planning.helpers import TNAPF_LEGACY_OPTIONS, worst_spur
 from tnapf_sim.grid.costmap import make_cost_grid
 from tnapf_sim.planning import plan
-from tnapf_sim.planning.planners import TNAPF_LEGACY_OPTIONS
 from tnapf_sim.world import load_world, rasterize, resolve_world
 from tnapf_sim.world.spec import available_worlds
 
