@@ -81,3 +81,38 @@ def test_shortcut_of_a_polyline_keeps_float_points_and_stays_in_free_cells():
         assert line_is_free(blocked, p, q)
     for p, q in zip(cut[:-1], cut[1:], strict=True):
         assert line_is_free(blocked, p, q)
+
+
+# Hand-worked corner cases. Between the centres of (0, 0) and (1, 1) the segment passes exactly
+# through the corner shared by (0, 1) and (1, 0): 'forbid' needs both free, 'allow_one' one,
+# 'allow' neither. From (0, 0) to (2, 2) it passes two corners, (0.5, 0.5) and (1.5, 1.5).
+@pytest.mark.parametrize(
+    ("walls", "a", "b", "expected"),
+    [
+        ([], (0, 0), (1, 1), {"forbid": True, "allow_one": True, "allow": True}),
+        ([(0, 1)], (0, 0), (1, 1), {"forbid": False, "allow_one": True, "allow": True}),
+        ([(1, 0)], (1, 1), (0, 0), {"forbid": False, "allow_one": True, "allow": True}),
+        ([(0, 1), (1, 0)], (0, 0), (1, 1), {"forbid": False, "allow_one": False, "allow": True}),
+        ([(1, 2), (2, 1)], (0, 0), (2, 2), {"forbid": False, "allow_one": False, "allow": True}),
+        ([(1, 1)], (0, 0), (2, 2), {"forbid": False, "allow_one": False, "allow": False}),
+        ([(0, 1)], (0, 0), (2, 1), {"forbid": True, "allow_one": True, "allow": True}),  # passed by
+        ([(1, 0)], (0, 0), (2, 1), {"forbid": False, "allow_one": False, "allow": False}),  # crossed
+        ([(0, 2)], (0.5, 0.5), (1.5, 1.5), {"forbid": True, "allow_one": True, "allow": True}),
+        ([(1, 2)], (0.3, 0.3), (1.9, 1.9), {"forbid": False, "allow_one": True, "allow": True}),
+        ([(1, 2), (2, 1)], (0.3, 0.3), (1.9, 1.9), {"forbid": False, "allow_one": False, "allow": True}),
+    ],
+)
+def test_the_corner_rule_on_hand_worked_segments(walls, a, b, expected):
+    blocked = np.zeros((3, 3), bool)
+    for cell in walls:
+        blocked[cell] = True
+    got = {rule: line_is_free(blocked, a, b, corner_cutting=rule) for rule in expected}
+    assert got == expected
+
+
+def test_the_default_rule_is_forbid_and_out_of_grid_ends_are_not_free():
+    corner = np.zeros((2, 2), bool)
+    corner[0, 1] = True
+    assert line_is_free(corner, (0, 0), (1, 1)) == line_is_free(corner, (0, 0), (1, 1), "forbid") is False
+    assert not line_is_free(np.zeros((2, 2), bool), (0, 0), (2, 2), "allow")
+    assert not line_is_free(np.zeros((2, 2), bool), (-0.7, 0.0), (1.0, 1.0), "allow")  # row -0.7: outside

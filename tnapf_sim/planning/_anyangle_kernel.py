@@ -1,7 +1,8 @@
 """Compiled Theta* and Lazy Theta* (Nash, Daniel, Koenig, Felner): A* on the 8-neighbour graph whose
 nodes may take any earlier node they can see as parent, so paths are polylines between cell centres.
 
-Line of sight (:func:`line_of_sight`) between two cell centres holds when every cell whose interior
+Line of sight (``_kernels_common.cells_in_sight``, which ``smoothing.line_is_free`` shares)
+between two cell centres holds when every cell whose interior
 the segment crosses is free and, where the segment passes exactly through a cell corner, the two
 cells beside that corner satisfy the corner rule as a diagonal step there would ('forbid': both
 free; 'allow_one': one; 'allow': none needed). Between diagonal neighbours this is exactly the
@@ -26,48 +27,7 @@ from tnapf_sim.planning._kernels_common import (
     diagonal_allowed,
     parent_chain,
 )
-
-
-@njit(cache=True)
-def line_of_sight(blocked, r0, c0, r1, c1, policy):
-    """Whether the segment between the centres of (r0, c0) and (r1, c1) is clear (module docstring)."""
-    dr = r1 - r0
-    dc = c1 - c0
-    sr = 1 if dr > 0 else -1
-    sc = 1 if dc > 0 else -1
-    adr = abs(dr)
-    adc = abs(dc)
-    r = r0
-    c = c0
-    k = 0
-    j = 0
-    while k < adr or j < adc:
-        if k < adr and j < adc:
-            order = (2 * k + 1) * adc - (2 * j + 1) * adr
-        elif k < adr:
-            order = -1
-        else:
-            order = 1
-        if order < 0:
-            r += sr
-            k += 1
-        elif order > 0:
-            c += sc
-            j += 1
-        else:  # through the corner shared with the diagonal cell
-            side_a = blocked[r + sr, c] != 0
-            side_b = blocked[r, c + sc] != 0
-            if policy == 0 and (side_a or side_b):
-                return False
-            if policy == 1 and side_a and side_b:
-                return False
-            r += sr
-            c += sc
-            k += 1
-            j += 1
-        if blocked[r, c]:
-            return False
-    return True
+from tnapf_sim.planning._kernels_common import cells_in_sight as line_of_sight
 
 
 @njit(cache=True, inline="always")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from tnapf_sim.planning._kernel_codes import CORNER_ALLOW, CORNER_FORBID
 from tnapf_sim.planning._kernels_common import (
     BOUND_HIT,
     DC,
@@ -272,10 +273,10 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
                 continue
             if k & 1:
                 # The corner-cutting policy (see diagonal_allowed), on the framed grid.
-                if policy != 2:
+                if policy != CORNER_ALLOW:
                     side_r = state[u + DR[k] * fw] == _BLOCKED
                     side_c = state[u + DC[k]] == _BLOCKED
-                    if (side_r or side_c) if policy == 0 else (side_r and side_c):
+                    if (side_r or side_c) if policy == CORNER_FORBID else (side_r and side_c):
                         continue
                 ng = gu + diagonal_cost
             else:

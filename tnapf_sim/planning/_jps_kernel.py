@@ -15,6 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
+from tnapf_sim.planning._kernel_codes import CORNER_ALLOW_ONE, CORNER_FORBID, NO_CELL
 from tnapf_sim.planning._kernels_common import BOUND_HIT, DC, DR, FOUND, NO_PATH, heap_before, parent_chain
 
 # Cells on the framed flat grid (see _framed): a frame of blocked cells round the map, so that no
@@ -42,13 +43,13 @@ def _framed(blocked):
 @njit(cache=True)
 def _scan(free, u, o, s, goal, cut, scanned):
     """The straight jump from ``u`` by offset ``o`` (``s``: the offset across it): the next jump
-    point, or -1. A jump point is the goal or a cell with a forced neighbour: without corner
+    point, or NO_CELL. A jump point is the goal or a cell with a forced neighbour: without corner
     cutting (``cut`` 0), where a wall beside the run ends; with it, where a wall beside the run
     leaves a diagonal past its end."""
     while True:
         v = u + o
         if free[v] == 0:
-            return -1
+            return NO_CELL
         u = v
         scanned[u] += 1
         if u == goal:
@@ -62,9 +63,9 @@ def _scan(free, u, o, s, goal, cut, scanned):
 
 @njit(cache=True)
 def _jump(free, u, dr, dc, fw, goal, policy, scanned):
-    """From ``u`` in direction (dr, dc): the next jump point, or -1. A diagonal run stops where a
+    """From ``u`` in direction (dr, dc): the next jump point, or NO_CELL. A diagonal run stops where a
     straight run from it would stop (or, with corner cutting, at a forced neighbour)."""
-    cut = 0 if policy == 0 else 1
+    cut = 0 if policy == CORNER_FORBID else 1
     if dr == 0:
         return _scan(free, u, dc, fw, goal, cut, scanned)
     if dc == 0:
@@ -74,16 +75,16 @@ def _jump(free, u, dr, dc, fw, goal, policy, scanned):
     o = oh + ov
     while True:
         if free[u + o] == 0:
-            return -1
-        if policy == 0 and (free[u + ov] == 0 or free[u + oh] == 0):
-            return -1
-        if policy == 1 and free[u + ov] == 0 and free[u + oh] == 0:
-            return -1
+            return NO_CELL
+        if policy == CORNER_FORBID and (free[u + ov] == 0 or free[u + oh] == 0):
+            return NO_CELL
+        if policy == CORNER_ALLOW_ONE and free[u + ov] == 0 and free[u + oh] == 0:
+            return NO_CELL
         u += o
         scanned[u] += 1
         if u == goal:
             return u
-        if policy != 0 and (
+        if policy != CORNER_FORBID and (
             (free[u + ov - oh] != 0 and free[u - oh] == 0) or (free[u - ov + oh] != 0 and free[u - ov] == 0)
         ):
             return u
@@ -114,12 +115,12 @@ def _successor_directions(free, u, dr, dc, fw, policy, out):
         if dr != 0 and dc != 0:
             # natural: the two straight parts and the diagonal itself
             keep = (kr == dr and kc == 0) or (kr == 0 and kc == dc) or (kr == dr and kc == dc)
-            if policy != 0:  # forced, where a corner could be cut round a wall behind
+            if policy != CORNER_FORBID:  # forced, where a corner could be cut round a wall behind
                 keep = keep or (kr == dr and kc == -dc and free[u - dc] == 0)
                 keep = keep or (kr == -dr and kc == dc and free[u - dr * fw] == 0)
         elif dc != 0:  # moving along a row
             keep = kr == 0 and kc == dc
-            if policy == 0:
+            if policy == CORNER_FORBID:
                 # without corner cutting a cell beside is reached as cheaply through here as by a
                 # diagonal from behind only when that diagonal is legal; keep both turns and both
                 # forward diagonals (the legal ones are taken), which keeps every optimal path
@@ -130,7 +131,7 @@ def _successor_directions(free, u, dr, dc, fw, policy, out):
                         keep = keep or (kr == side and kc == dc)
         else:  # moving along a column
             keep = kr == dr and kc == 0
-            if policy == 0:
+            if policy == CORNER_FORBID:
                 keep = keep or (kc != 0 and (kr == 0 or kr == dr))
             else:
                 for side in (-1, 1):

@@ -13,6 +13,19 @@ import math
 import numpy as np
 from numba import njit
 
+from tnapf_sim.planning._kernel_codes import (
+    CORNER_ALLOW,
+    CTR_ATTRACTION_BLOCKED,
+    CTR_ITERATIONS,
+    CTR_LOOPS_REMOVED,
+    CTR_NODES_PAPER,
+    CTR_POTENTIAL_FIELD_STEPS,
+    CTR_THREE_NEIGHBOR_EXPANSIONS,
+    CTR_THREE_NEIGHBOR_SEARCHES,
+    N_COUNTERS,
+    SEARCH_BOUND_HIT,
+    WHOLE_REGIONS,
+)
 from tnapf_sim.planning._kernels_common import (
     BOUND_HIT,
     DC,
@@ -21,16 +34,6 @@ from tnapf_sim.planning._kernels_common import (
     NO_PATH,
     diagonal_allowed,
     step_cost,
-)
-from tnapf_sim.planning._tnapf_counters import (
-    _APF,
-    _APF_BLOCKED,
-    _ITER,
-    _LOOPS,
-    _PAPER,
-    _TN_EXPANSIONS,
-    _TN_SEARCHES,
-    COUNTERS,
 )
 from tnapf_sim.planning._tnapf_regions import _carry_witness, _line_seeds, _process_region
 from tnapf_sim.planning._tnapf_search import _chain_search, _three_neighbor_search
@@ -134,7 +137,7 @@ def tnapf_kernel(
     The robot walks by attraction (eq. 13-14) outside switching areas; on entering one (or when an
     attraction step is blocked) a three-neighbour search runs from there until it reaches a cell
     outside every switching area that is nearer the goal than the entry, or the goal itself.
-    ``radius < 0`` grows whole obstacle regions; otherwise regions grow inside a window of that
+    ``radius`` WHOLE_REGIONS grows whole obstacle regions; otherwise regions grow inside a window of that
     half-width. ``chain`` selects the Figure 5 chain over the open-list search.
 
     Returns:
@@ -143,7 +146,7 @@ def tnapf_kernel(
     """
     h, w = original.shape
     n = h * w
-    if radius < 0:
+    if radius == WHOLE_REGIONS:
         radius = h + w  # a window larger than the map: whole 8-connected regions
     work = original.copy()
     virtual = np.zeros((h, w), np.uint8)
@@ -179,10 +182,9 @@ def tnapf_kernel(
     line_r = np.empty(2 * (h + w) + 4, np.int64)
     line_c = np.empty(2 * (h + w) + 4, np.int64)
     segment = np.empty(n, np.int64)
-    # len(COUNTERS) is frozen into the compiled (and cached) kernel, and numba re-compiles it when
-    # this file changes, not when the files of the functions it calls do: after editing
-    # _tnapf_counters.py or _tnapf_regions.py, touch this file or clear the cache
-    counters = np.zeros(len(COUNTERS), np.int64)
+    # N_COUNTERS is frozen into the compiled (and cached) kernel; the cache is keyed on the content
+    # of every kernel file (see _kernel_cache), so an edit of _kernel_codes.py recompiles this too
+    counters = np.zeros(N_COUNTERS, np.int64)
 
     buf = np.empty((max(64, h + w), 2), np.int64)
     buf = _append(buf, 0, sr, sc)
@@ -199,11 +201,11 @@ def tnapf_kernel(
         if cr == gr and cc == gc:
             status = FOUND
             break
-        if counters[_ITER] >= max_iter:
+        if counters[CTR_ITERATIONS] >= max_iter:
             status = BOUND_HIT
             break
 
-        _carry_witness(work, wit, witness, buf, length, policy == 2)
+        _carry_witness(work, wit, witness, buf, length, policy == CORNER_ALLOW)
         m = _line_seeds(work, original, cr, cc, gr, gc, supercover, line_r, line_c)
         if pending:
             # an obstacle the last attraction step ran into, which the line missed
@@ -227,10 +229,10 @@ def tnapf_kernel(
             k = int(round(math.atan2(float(gr - cr), float(gc - cc)) / (math.pi / 4.0))) % 8
             nr = cr + DR[k]
             nc = cc + DC[k]
-            counters[_PAPER] += 1  # the one cell whose potential the step looks at
+            counters[CTR_NODES_PAPER] += 1  # the one cell whose potential the step looks at
             if work[nr, nc] == 0 and diagonal_allowed(work, cr, cc, k, policy):
-                counters[_ITER] += 1
-                counters[_APF] += 1
+                counters[CTR_ITERATIONS] += 1
+                counters[CTR_POTENTIAL_FIELD_STEPS] += 1
                 evals[nr, nc] += 1
                 buf = _append(buf, length, nr, nc)
                 length += 1
@@ -238,7 +240,7 @@ def tnapf_kernel(
                 cr = nr
                 cc = nc
                 continue
-            counters[_APF_BLOCKED] += 1
+            counters[CTR_ATTRACTION_BLOCKED] += 1
             # The step's cell (or the corner it would cut) is an obstacle the line missed: it is
             # processed next time round, so that it gets a rectangle and a switching area of its
             # own, and the three-neighbour search then runs from this cell.
@@ -260,7 +262,7 @@ def tnapf_kernel(
                 gc,
                 heur,
                 policy,
-                counters[_TN_SEARCHES] + 1,
+                counters[CTR_THREE_NEIGHBOR_SEARCHES] + 1,
                 searched,
                 g,
                 parent,
@@ -280,7 +282,7 @@ def tnapf_kernel(
                 gc,
                 heur,
                 policy,
-                counters[_TN_SEARCHES] + 1,
+                counters[CTR_THREE_NEIGHBOR_SEARCHES] + 1,
                 searched,
                 g,
                 parent,
@@ -293,7 +295,7 @@ def tnapf_kernel(
                 max_iter,
                 exit_nearer,
             )
-        if end == -2:
+        if end == SEARCH_BOUND_HIT:
             status = BOUND_HIT
             break
         if end < 0:
@@ -316,13 +318,13 @@ def tnapf_kernel(
     if status != FOUND:
         return (status, np.empty((0, 2), np.int64), np.inf, evals, 0, virtual, switching, counters)
     path, loops = _remove_loops(buf, length, n, w)
-    counters[_LOOPS] = loops
+    counters[CTR_LOOPS_REMOVED] = loops
     if cut_adjacent:
         path, cuts = _cut_adjacent_loops(path, work, policy, n, w)
-        counters[_LOOPS] += cuts
+        counters[CTR_LOOPS_REMOVED] += cuts
     total = 0.0
     for i in range(1, path.shape[0]):
         diag = path[i, 0] != path[i - 1, 0] and path[i, 1] != path[i - 1, 1]
         total += step_cost(1 if diag else 0)
-    expanded = counters[_APF] + counters[_TN_EXPANSIONS]
+    expanded = counters[CTR_POTENTIAL_FIELD_STEPS] + counters[CTR_THREE_NEIGHBOR_EXPANSIONS]
     return status, path, total, evals, expanded, virtual, switching, counters

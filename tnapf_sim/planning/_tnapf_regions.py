@@ -10,19 +10,21 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from tnapf_sim.planning._kernel_codes import (
+    CORNER_ALLOW,
+    CTR_REACHABILITY_CELLS,
+    CTR_REACHABILITY_SEARCHES,
+    CTR_RECTANGLES_FILLED,
+    CTR_RECTANGLES_REJECTED_COVER,
+    CTR_RECTANGLES_REJECTED_CUT,
+    CTR_REGIONS_PROCESSED,
+    CTR_RING_SEARCHES,
+    CTR_WITNESS_PROOFS,
+    NO_CELL,
+)
 from tnapf_sim.planning._kernels_common import (
     DC,
     DR,
-)
-from tnapf_sim.planning._tnapf_counters import (
-    _FILLED,
-    _REACH_CELLS,
-    _REACH_SEARCHES,
-    _REG,
-    _REJ_COVER,
-    _REJ_CUT,
-    _RING_SEARCHES,
-    _WITNESS_PROOFS,
 )
 
 # How much wider than a rectangle the windows are in which its free ring cells must connect for
@@ -38,7 +40,7 @@ _RING_PADS = (5, 20)
 
 @njit(cache=True)
 def _first_blocked_on_line(work, r0, c0, r1, c1):
-    """First cell after (r0, c0) on the Bresenham line to (r1, c1) that is blocked, or (-1, -1)."""
+    """First cell after (r0, c0) on the Bresenham line to (r1, c1) that is blocked, or (NO_CELL, NO_CELL)."""
     dx = abs(c1 - c0)
     dy = -abs(r1 - r0)
     sx = 1 if c0 < c1 else -1
@@ -56,7 +58,7 @@ def _first_blocked_on_line(work, r0, c0, r1, c1):
             r += sy
         if work[r, c] != 0:
             return r, c
-    return -1, -1
+    return NO_CELL, NO_CELL
 
 
 @njit(cache=True)
@@ -203,7 +205,7 @@ def _ring_connected_nearby(work, r0, r1, c0, c1, pad, eight, queue, mark, stamp)
 
     Sufficient for a safe fill (any path through the rectangle can then go round it) and cheap,
     so the map-wide search is needed only when this fails. Returns how many cells the flood from
-    one ring cell reached when they all connect (their flat indices are ``queue[:n]``), else -1.
+    one ring cell reached when they all connect (their flat indices are ``queue[:n]``), else NO_CELL.
     """
     h, w = work.shape
     wr0 = max(r0 - pad, 0)
@@ -240,7 +242,7 @@ def _ring_connected_nearby(work, r0, r1, c0, c1, pad, eight, queue, mark, stamp)
         for c in range(c0 - 1, c1 + 2):
             on_ring = r == r0 - 1 or r == r1 + 1 or c == c0 - 1 or c == c1 + 1
             if on_ring and _ring_cell_free(work, r, c) and mark[r * w + c] != stamp:
-                return -1
+                return NO_CELL
     return tail
 
 
@@ -388,7 +390,7 @@ def _process_region(
     the goal off: the same answer the search would give, without it."""
     h, w = original.shape
     r0, r1, c0, c1 = _grow_region(original, processed, seed_r, seed_c, radius, scratch_r, scratch_c)
-    counters[_REG] += 1
+    counters[CTR_REGIONS_PROCESSED] += 1
     if use_rectangles:
         covers = r0 <= gr <= r1 and c0 <= gc <= c1
         for r in range(r0, r1 + 1):
@@ -399,7 +401,7 @@ def _process_region(
                     covers = True
                     break
         if covers:
-            counters[_REJ_COVER] += 1
+            counters[CTR_RECTANGLES_REJECTED_COVER] += 1
         else:
             filled = 0
             for r in range(r0, r1 + 1):
@@ -410,7 +412,7 @@ def _process_region(
                         scratch_c[filled] = c
                         filled += 1
             safe = True
-            flooded = -1
+            flooded = NO_CELL
             if filled > 0 and _ring_free_runs(work, r0, r1, c0, c1) > 1:
                 # Cheap sufficient tests first (the witness, then growing windows), then the exact one.
                 safe = (
@@ -420,14 +422,14 @@ def _process_region(
                     and not _on_witness(wit, witness[0], scratch_r, scratch_c, filled, w)
                 )
                 if safe:
-                    counters[_WITNESS_PROOFS] += 1
+                    counters[CTR_WITNESS_PROOFS] += 1
                 for pad in _RING_PADS:
                     if safe:
                         break
                     stamp += 1
-                    counters[_RING_SEARCHES] += 1
+                    counters[CTR_RING_SEARCHES] += 1
                     flooded = _ring_connected_nearby(
-                        work, r0, r1, c0, c1, pad, policy == 2, queue, mark, stamp
+                        work, r0, r1, c0, c1, pad, policy == CORNER_ALLOW, queue, mark, stamp
                     )
                     if flooded >= 0:
                         safe = True
@@ -435,10 +437,10 @@ def _process_region(
                 if not safe:
                     stamp += 1
                     safe, visited = _reachable_greedy(
-                        work, cr, cc, gr, gc, policy == 2, link, par, wit, mark, stamp
+                        work, cr, cc, gr, gc, policy == CORNER_ALLOW, link, par, wit, mark, stamp
                     )
-                    counters[_REACH_SEARCHES] += 1
-                    counters[_REACH_CELLS] += visited
+                    counters[CTR_REACHABILITY_SEARCHES] += 1
+                    counters[CTR_REACHABILITY_CELLS] += visited
                     if safe:
                         witness[0] = stamp
                         witness[1] = cr
@@ -455,11 +457,11 @@ def _process_region(
                             wit[queue[i]] = witness[0]
                     else:
                         witness[0] = 0  # the fill blocks the witness: it proves nothing any more
-                counters[_FILLED] += 1
+                counters[CTR_RECTANGLES_FILLED] += 1
             else:
                 for i in range(filled):
                     work[scratch_r[i], scratch_c[i]] = 0
-                counters[_REJ_CUT] += 1
+                counters[CTR_RECTANGLES_REJECTED_CUT] += 1
     for r in range(max(r0 - margin, 0), min(r1 + margin, h - 1) + 1):
         for c in range(max(c0 - margin, 0), min(c1 + margin, w - 1) + 1):
             switching[r, c] = True

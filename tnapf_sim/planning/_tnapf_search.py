@@ -8,6 +8,19 @@ import math
 import numpy as np
 from numba import njit
 
+from tnapf_sim.planning._kernel_codes import (
+    CORNER_ALLOW,
+    CORNER_FORBID,
+    CTR_CHAIN_BACKOFFS,
+    CTR_FULL_EXPANSION_FALLBACKS,
+    CTR_ITERATIONS,
+    CTR_NODES_PAPER,
+    CTR_ROTATIONS,
+    CTR_THREE_NEIGHBOR_EXPANSIONS,
+    CTR_THREE_NEIGHBOR_SEARCHES,
+    SEARCH_BOUND_HIT,
+    SEARCH_DEAD_END,
+)
 from tnapf_sim.planning._kernels_common import (
     DC,
     DR,
@@ -17,15 +30,6 @@ from tnapf_sim.planning._kernels_common import (
     heap_before,
     heuristic,
     step_cost,
-)
-from tnapf_sim.planning._tnapf_counters import (
-    _BACKOFF,
-    _FALLBACK,
-    _ITER,
-    _PAPER,
-    _ROT,
-    _TN_EXPANSIONS,
-    _TN_SEARCHES,
 )
 
 # Three-neighbour candidates relative to the pose direction: along it first, then left, then
@@ -72,7 +76,8 @@ def _three_neighbor_search(
     reason, the best new cell waiting outside the heap); a cell is generated at most once per
     search, so it needs no slot index.
 
-    Returns the cell index where the search ended (goal or exit), -1 if none, -2 on the bound.
+    Returns the cell index where the search ended (goal or exit), SEARCH_DEAD_END if none,
+    SEARCH_BOUND_HIT on the bound.
     """
     h, w = work.shape
     entry = er * w + ec
@@ -87,7 +92,7 @@ def _three_neighbor_search(
     has_c = True
     size = 0
     n_deferred = 0
-    counters[_TN_SEARCHES] += 1
+    counters[CTR_THREE_NEIGHBOR_SEARCHES] += 1
     u = entry
     k0 = 0
     while True:
@@ -96,14 +101,14 @@ def _three_neighbor_search(
         fallback = size == 0 and not has_c
         if fallback:
             if n_deferred == 0:
-                return -1
-            counters[_FALLBACK] += 1
+                return SEARCH_DEAD_END
+            counters[CTR_FULL_EXPANSION_FALLBACKS] += 1
             n_groups = n_deferred
             group_size = 8
         else:
-            if counters[_ITER] >= max_iter:
-                return -2
-            counters[_ITER] += 1
+            if counters[CTR_ITERATIONS] >= max_iter:
+                return SEARCH_BOUND_HIT
+            counters[CTR_ITERATIONS] += 1
             if has_c and (size == 0 or heap_before(cf, ch, cn, hf[0], hh[0], hn[0])):
                 u = cn
                 has_c = False
@@ -141,7 +146,7 @@ def _three_neighbor_search(
                     hn[i] = xn
             ur = u // w
             uc = u - ur * w
-            counters[_TN_EXPANSIONS] += 1
+            counters[CTR_THREE_NEIGHBOR_EXPANSIONS] += 1
             if ur == gr and uc == gc:
                 return u
             if (
@@ -162,7 +167,7 @@ def _three_neighbor_search(
             uc = u - ur * w
             g_u = g[u]
             any_new = False
-            counters[_PAPER] += group_size  # the paper counts every cell of a group it looks at
+            counters[CTR_NODES_PAPER] += group_size  # the paper counts every cell of a group it looks at
             for j in range(group_size):
                 k = j if fallback else (k0 + 2 * group + _CANDIDATE_OFFSETS[j]) % 8
                 vr = ur + DR[k]
@@ -172,11 +177,11 @@ def _three_neighbor_search(
                 v = vr * w + vc
                 if searched[v] == search_id:
                     continue
-                if (k & 1) and policy != 2:
+                if (k & 1) and policy != CORNER_ALLOW:
                     # The corner-cutting policy (see diagonal_allowed), written out as in A*.
                     a = work[vr, uc] != 0
                     b = work[ur, vc] != 0
-                    if (a or b) if policy == 0 else (a and b):
+                    if (a or b) if policy == CORNER_FORBID else (a and b):
                         continue
                 searched[v] = search_id
                 evals[vr, vc] += 1
@@ -211,7 +216,7 @@ def _three_neighbor_search(
                 hh[i] = hv
                 hn[i] = v
             if any_new and not fallback:
-                counters[_ROT] += group
+                counters[CTR_ROTATIONS] += group
                 break
         if fallback:
             n_deferred = 0
@@ -249,12 +254,13 @@ def _chain_search(
     blocked, so it explores the entry's whole component before it gives up: complete without
     any fallback.
 
-    Returns the cell index where the search ended (goal or exit), -1 if none, -2 on the bound.
+    Returns the cell index where the search ended (goal or exit), SEARCH_DEAD_END if none,
+    SEARCH_BOUND_HIT on the bound.
     """
     h, w = work.shape
     entry = er * w + ec
     d_entry = _euclid(er, ec, gr, gc)
-    counters[_TN_SEARCHES] += 1
+    counters[CTR_THREE_NEIGHBOR_SEARCHES] += 1
     g[entry] = 0.0
     parent[entry] = -1
     top = 0
@@ -264,7 +270,7 @@ def _chain_search(
         vr = v // w
         vc = v - vr * w
         entered[v] = search_id
-        counters[_TN_EXPANSIONS] += 1
+        counters[CTR_THREE_NEIGHBOR_EXPANSIONS] += 1
         if vr == gr and vc == gc:
             return v
         if v != entry and not switching[vr, vc] and (not exit_nearer or _euclid(vr, vc, gr, gc) < d_entry):
@@ -281,12 +287,12 @@ def _chain_search(
             best_f = np.inf
             best_h = np.inf
             for group in range(4):
-                if counters[_ITER] >= max_iter:
-                    return -2
-                counters[_ITER] += 1
+                if counters[CTR_ITERATIONS] >= max_iter:
+                    return SEARCH_BOUND_HIT
+                counters[CTR_ITERATIONS] += 1
                 if group > 0:
-                    counters[_ROT] += 1
-                counters[_PAPER] += 3
+                    counters[CTR_ROTATIONS] += 1
+                counters[CTR_NODES_PAPER] += 3
                 for j in range(3):
                     k = (k0 + 2 * group + _CANDIDATE_OFFSETS[j]) % 8
                     nr = ur + DR[k]
@@ -312,6 +318,6 @@ def _chain_search(
                 break
             top -= 1
             if top > 0:
-                counters[_BACKOFF] += 1
+                counters[CTR_CHAIN_BACKOFFS] += 1
         if v < 0:
-            return -1
+            return SEARCH_DEAD_END

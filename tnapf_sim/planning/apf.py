@@ -21,12 +21,15 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from numba import njit
 from scipy import ndimage
 
-from tnapf_sim.grid.moves import CORNER_CUTTING
-from tnapf_sim.planning._kernels_common import DC, DR, SQRT2, diagonal_allowed
-from tnapf_sim.planning.base import Option, PlanResult, PlanStatus, choice, positive_float, register_planner
+from tnapf_sim.planning._apf_kernel import descend
+from tnapf_sim.planning._kernel_codes import CORNER_CODES
+from tnapf_sim.planning._kernels_common import SQRT2
+from tnapf_sim.planning.options import Option, choice, positive_float
+from tnapf_sim.planning.problem import PlanningProblem
+from tnapf_sim.planning.registry import register_planner
+from tnapf_sim.planning.results import PlanResult, PlanStatus
 
 _REASONS = {
     PlanStatus.LOCAL_MINIMUM: "the descent stalled in a local minimum of the potential",
@@ -34,40 +37,6 @@ _REASONS = {
     PlanStatus.GOAL_UNREACHABLE_NEAR_OBSTACLE: "the goal lies near an obstacle whose repulsion keeps the "
     "robot from it",
 }
-
-
-@njit(cache=True)
-def _descend(potential, blocked, sr, sc, gr, gc, policy):
-    """Steepest descent from (sr, sc); returns the cells walked and per-cell evaluation counts."""
-    h, w = blocked.shape
-    evals = np.zeros((h, w), np.int32)
-    path = np.empty((h * w, 2), np.int64)
-    path[0, 0], path[0, 1] = sr, sc
-    n = 1
-    r, c = sr, sc
-    for _ in range(h * w):  # the potential falls at every step: at most every cell once
-        if r == gr and c == gc:
-            break
-        best = potential[r, c]
-        br = -1
-        bc = -1
-        for k in range(8):
-            vr = r + DR[k]
-            vc = c + DC[k]
-            if vr < 0 or vr >= h or vc < 0 or vc >= w or blocked[vr, vc]:
-                continue
-            if not diagonal_allowed(blocked, r, c, k, policy):
-                continue
-            evals[vr, vc] += 1
-            if potential[vr, vc] < best:
-                best = potential[vr, vc]
-                br, bc = vr, vc
-        if br < 0:
-            break
-        r, c = br, bc
-        path[n, 0], path[n, 1] = r, c
-        n += 1
-    return path[:n].copy(), evals
 
 
 def potential_field(blocked: np.ndarray, goal: tuple[int, int], k_att: float, k_rep: float, influence: float):
@@ -106,16 +75,15 @@ def _failure(blocked, rho, stall, goal, influence) -> PlanStatus:
         "k_att": Option(1.0, positive_float, "attraction gain (potential 0.5 k_att d^2, d in cells)"),
         "k_rep": Option(100.0, positive_float, "repulsion gain (0.5 k_rep (1/rho - 1/influence)^2)"),
         "influence": Option(3.0, positive_float, "distance (cells) within which obstacles repel"),
-        "corner_cutting": Option("forbid", choice(*CORNER_CUTTING), "the corner rule of a diagonal step"),
+        "corner_cutting": Option("forbid", choice(*CORNER_CODES), "the corner rule of a diagonal step"),
     },
     "classic artificial potential field: attraction plus repulsion, steepest descent (fails in minima)",
 )
-def apf(blocked, start, goal, resolution, k_att, k_rep, influence, corner_cutting):
+def apf(problem: PlanningProblem, k_att, k_rep, influence, corner_cutting) -> PlanResult:
+    blocked, start, goal, resolution = problem.blocked, problem.start, problem.goal, problem.resolution
     t0 = time.perf_counter()
     field, rho = potential_field(blocked != 0, goal, k_att, k_rep, influence)
-    path, evals = _descend(
-        field, blocked, start[0], start[1], goal[0], goal[1], CORNER_CUTTING[corner_cutting]
-    )
+    path, evals = descend(field, blocked, start[0], start[1], goal[0], goal[1], CORNER_CODES[corner_cutting])
     elapsed = time.perf_counter() - t0
     end = (int(path[-1, 0]), int(path[-1, 1]))
     steps = np.abs(np.diff(path, axis=0)).sum(axis=1)

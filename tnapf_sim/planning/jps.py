@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import time
 
-from tnapf_sim.grid.moves import CORNER_CUTTING
 from tnapf_sim.planning._jps_kernel import jps_kernel
-from tnapf_sim.planning.base import Option, choice, optional_positive_int, register_planner
-from tnapf_sim.planning.planners import _NO_LIMIT, _result
+from tnapf_sim.planning._kernel_codes import CORNER_CODES
+from tnapf_sim.planning.options import Option, choice, optional_positive_int
+from tnapf_sim.planning.problem import PlanningProblem
+from tnapf_sim.planning.registry import register_planner
+from tnapf_sim.planning.results import NO_LIMIT, PlanResult, kernel_result
 
 
 @register_planner(
@@ -16,7 +18,7 @@ from tnapf_sim.planning.planners import _NO_LIMIT, _result
     {
         "corner_cutting": Option(
             "forbid",
-            choice(*CORNER_CUTTING),
+            choice(*CORNER_CODES),
             "diagonal moves: 'forbid' unless both orthogonal cells are free (Moving AI), 'allow_one', "
             "'allow'",
         ),
@@ -24,7 +26,8 @@ from tnapf_sim.planning.planners import _NO_LIMIT, _result
     },
     "jump point search (Harabor and Grastien): optimal 8-neighbour paths, pruned by symmetry",
 )
-def jps(blocked, start, goal, resolution, corner_cutting, max_expansions):
+def jps(problem: PlanningProblem, corner_cutting, max_expansions) -> PlanResult:
+    blocked, start, goal = problem.blocked, problem.start, problem.goal
     t0 = time.perf_counter()
     status, path, length, scanned, expanded, generated = jps_kernel(
         blocked,
@@ -32,12 +35,14 @@ def jps(blocked, start, goal, resolution, corner_cutting, max_expansions):
         start[1],
         goal[0],
         goal[1],
-        CORNER_CUTTING[corner_cutting],
-        _NO_LIMIT if max_expansions is None else max_expansions,
+        CORNER_CODES[corner_cutting],
+        NO_LIMIT if max_expansions is None else max_expansions,
     )
     elapsed = time.perf_counter() - t0
     # nodes_searched counts the cells the jumps scanned; the paper's count (8 per expansion, as for
     # A*) counts the jump points expanded, which is what JPS saves on
     details = {"jump_points_generated": int(generated)}
     costed = expanded - 1 if expanded > 0 else 0
-    return _result(status, path, length, scanned, expanded, resolution, elapsed, details, 8 * costed)
+    return kernel_result(
+        status, path, length, scanned, expanded, problem.resolution, elapsed, details, 8 * costed
+    )

@@ -10,7 +10,6 @@ import numpy as np
 
 from tnapf_sim.errors import UnknownOptionError
 from tnapf_sim.grid.costmap import FREE_SPACE, LETHAL_OBSTACLE, CostGrid
-from tnapf_sim.grid.moves import CORNER_CUTTING
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.planning._astar_kernel import astar_kernel
 from tnapf_sim.planning._global_planner_kernel import (
@@ -21,32 +20,33 @@ from tnapf_sim.planning._global_planner_kernel import (
     gradient_path,
     grid_path,
 )
-from tnapf_sim.planning._kernels_common import BOUND_HIT, FOUND, HEURISTICS, NO_PATH
-from tnapf_sim.planning._tnapf_kernel import COUNTERS, tnapf_kernel
-from tnapf_sim.planning.base import (
+from tnapf_sim.planning._kernel_codes import (
+    BOUND_HIT,
+    CORNER_CODES,
+    COUNTERS,
+    FOUND,
+    HEURISTICS,
+    NO_PATH,
+    WHOLE_REGIONS,
+)
+from tnapf_sim.planning._tnapf_kernel import tnapf_kernel
+from tnapf_sim.planning.options import (
     Option,
-    PlanResult,
-    PlanStatus,
     boolean,
     choice,
     non_negative_int,
+    optional_non_negative_int,
     optional_positive_int,
     positive_float,
     positive_int,
-    register_planner,
 )
-
-_STATUS = {FOUND: PlanStatus.OK, BOUND_HIT: PlanStatus.ITERATION_BOUND}
-_REASONS = {
-    PlanStatus.OK: "",
-    PlanStatus.NO_PATH: "no path joins start and goal",
-    PlanStatus.ITERATION_BOUND: "the iteration bound was reached before the goal",
-}
-_NO_LIMIT = np.iinfo(np.int64).max
+from tnapf_sim.planning.problem import PlanningProblem
+from tnapf_sim.planning.registry import register_planner
+from tnapf_sim.planning.results import NO_LIMIT, PlanResult, kernel_result
 
 _CORNER = Option(
     "forbid",
-    choice(*CORNER_CUTTING),
+    choice(*CORNER_CODES),
     "diagonal moves: 'forbid' unless both orthogonal cells are free, 'allow_one' if one is, 'allow'",
 )
 _DIAGONAL = Option(
@@ -59,29 +59,8 @@ _BOUND = Option(
 )
 
 
-def _result(
-    status, path, length_cells, evals, expanded, resolution, search_time, details=None, nodes_paper=None
-) -> PlanResult:
-    ok = status == FOUND
-    return PlanResult(
-        success=ok,
-        path=path,
-        length_m=float(length_cells) * resolution if ok else float("inf"),
-        length_cells=float(length_cells) if ok else float("inf"),
-        nodes_searched=int(np.count_nonzero(evals)),
-        nodes_expanded=int(expanded),
-        nodes_paper=int(nodes_paper),
-        time_s=0.0,
-        planner="",
-        reason=_REASONS[_STATUS.get(status, PlanStatus.NO_PATH)],
-        status=_STATUS.get(status, PlanStatus.NO_PATH),
-        search_counts=evals,
-        details=details or {},
-        search_time_s=search_time,
-    )
-
-
-def _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expansions, diagonal_cost):
+def _astar(problem, heuristic, corner_cutting, max_expansions, diagonal_cost):
+    blocked, start, goal, resolution = problem.blocked, problem.start, problem.goal, problem.resolution
     t0 = time.perf_counter()
     status, path, length, evals, expanded = astar_kernel(
         blocked,
@@ -90,8 +69,8 @@ def _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expa
         goal[0],
         goal[1],
         HEURISTICS[heuristic],
-        CORNER_CUTTING[corner_cutting],
-        _NO_LIMIT if max_expansions is None else max_expansions,
+        CORNER_CODES[corner_cutting],
+        NO_LIMIT if max_expansions is None else max_expansions,
         diagonal_cost,
         0,
     )
@@ -99,7 +78,7 @@ def _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expa
     # The goal (or the cell at the bound) is taken from the open list but its neighbours are never
     # costed, so the paper's Figure 4 counts three expansions, 24 nodes, from [3,2] to [3,5].
     costed = expanded - 1 if status in (FOUND, BOUND_HIT) and expanded > 0 else expanded
-    return _result(
+    return kernel_result(
         status, path, length, evals, expanded, resolution, elapsed, {"heuristic": heuristic}, 8 * costed
     )
 
@@ -119,8 +98,8 @@ def _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expa
     },
     "8-neighbour A* (eq. 9-12), closed list without reopening",
 )
-def astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expansions, diagonal_cost):
-    return _astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expansions, diagonal_cost)
+def astar(problem: PlanningProblem, heuristic, corner_cutting, max_expansions, diagonal_cost) -> PlanResult:
+    return _astar(problem, heuristic, corner_cutting, max_expansions, diagonal_cost)
 
 
 @register_planner(
@@ -128,22 +107,8 @@ def astar(blocked, start, goal, resolution, heuristic, corner_cutting, max_expan
     {"corner_cutting": _CORNER, "max_expansions": _BOUND, "diagonal_cost": _DIAGONAL},
     "8-neighbour Dijkstra (A* with a zero heuristic)",
 )
-def dijkstra(blocked, start, goal, resolution, corner_cutting, max_expansions, diagonal_cost):
-    return _astar(blocked, start, goal, resolution, "zero", corner_cutting, max_expansions, diagonal_cost)
-
-
-def optional_non_negative_int(value):
-    return None if value is None else non_negative_int(value)
-
-
-#: TNAPF's options that differ between the paper's reading (the defaults) and the earlier
-#: interpretation choices kept for ablation; docs/algorithm.md gives the paper's sentence for each.
-TNAPF_LEGACY_OPTIONS = {
-    "region_radius": 3,
-    "local_search": "open_list",
-    "line": "first_hit",
-    "loops": "revisits",
-}
+def dijkstra(problem: PlanningProblem, corner_cutting, max_expansions, diagonal_cost) -> PlanResult:
+    return _astar(problem, "zero", corner_cutting, max_expansions, diagonal_cost)
 
 
 @register_planner(
@@ -182,9 +147,11 @@ TNAPF_LEGACY_OPTIONS = {
     },
     "three-neighbour A* with an attraction-only potential field (the paper's planner)",
 )
-def tnapf(blocked, start, goal, resolution, **options):
+def tnapf(problem: PlanningProblem, **options) -> PlanResult:
     # the registry has checked every option; the exit rule is not one (see tnapf_search)
-    return tnapf_search(blocked, start, goal, resolution, **options, exit_nearer=True)
+    return tnapf_search(
+        problem.blocked, problem.start, problem.goal, problem.resolution, **options, exit_nearer=True
+    )
 
 
 def tnapf_search(
@@ -222,8 +189,8 @@ def tnapf_search(
         goal[0],
         goal[1],
         HEURISTICS[heuristic],
-        CORNER_CUTTING[corner_cutting],
-        -1 if region_radius is None else region_radius,
+        CORNER_CODES[corner_cutting],
+        WHOLE_REGIONS if region_radius is None else region_radius,
         switch_margin,
         rectangles,
         potential_field,
@@ -238,7 +205,7 @@ def tnapf_search(
     details["iteration_bound"] = int(bound)
     details["virtual_obstacles"] = virtual.astype(bool)
     details["switching_area"] = switching & (blocked == 0) & (virtual == 0)
-    return _result(
+    return kernel_result(
         status,
         path,
         length,
@@ -283,13 +250,9 @@ def _cost_array(grid) -> np.ndarray:
         "allow_unknown": Option(True, boolean, "let the search enter unknown (255) cells"),
     },
     "ROS 1 navigation's global_planner on a costmap_2d cost grid (Table 3's A*)",
-    wants_costs=True,
 )
 def global_planner(
-    grid,
-    start,
-    goal,
-    resolution,
+    problem: PlanningProblem,
     expander,
     potential,
     path,
@@ -301,7 +264,8 @@ def global_planner(
     for name, value in (("lethal_cost", lethal_cost), ("neutral_cost", neutral_cost)):
         if value > 255:
             raise UnknownOptionError(f"planner 'global_planner' option {name!r}: expected 1-255, got {value}")
-    inner = _cost_array(grid)
+    start, goal, resolution = problem.start, problem.goal, problem.resolution
+    inner = _cost_array(problem.costmap)
     h, w = inner.shape
     # A frame of lethal cells, as a costmap that reaches one cell past the map would have: ROS's
     # outline_map (on by default) makes the costmap's border lethal, and the frame is that border,
@@ -345,7 +309,7 @@ def global_planner(
         "potential_field": np.where(field < POT_HIGH, field, np.inf).reshape(ny, nx)[1:-1, 1:-1],
     }
     if not ok:
-        return _result(
+        return kernel_result(
             NO_PATH,
             np.empty((0, 2), np.int64),
             np.inf,
@@ -367,7 +331,7 @@ def global_planner(
     cell_keep = np.ones(len(cells), bool)
     cell_keep[1:] = np.any(np.diff(cells, axis=0) != 0, axis=1)
     length = float(np.sum(np.hypot(*np.diff(rc, axis=0).T)))
-    result = _result(
+    result = kernel_result(
         FOUND, cells[cell_keep], length, evals, expanded, resolution, elapsed, details, 4 * expanded
     )
     return dataclasses.replace(result, polyline=rc)

@@ -1,0 +1,163 @@
+"""What a planner returns: :class:`PlanResult` and :class:`PlanStatus`, and the one builder of a
+result from a search kernel's output that every built-in planner uses (:func:`kernel_result`)."""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from tnapf_sim.errors import OccupiedCellError, OutOfBoundsError, PlanningError
+from tnapf_sim.planning._kernel_codes import BOUND_HIT, FOUND
+from tnapf_sim.planning._kernels_common import cell_path_shape
+
+#: The iteration bound that is never reached: what a planner's ``max_expansions=None`` means.
+NO_LIMIT = np.iinfo(np.int64).max
+
+
+class PlanStatus(enum.StrEnum):
+    """How a plan ended. Requests that cannot start raise instead (see :func:`plan`); the
+    pipeline records their statuses, START_OCCUPIED to GOAL_OUT_OF_BOUNDS, from those errors."""
+
+    OK = "ok"
+    NO_PATH = "no_path"
+    ITERATION_BOUND = "iteration_bound"
+    # the classic potential field's three failures (the paper's Figure 6), see planning/apf.py
+    LOCAL_MINIMUM = "local_minimum"
+    TRAPPED = "trapped"
+    GOAL_UNREACHABLE_NEAR_OBSTACLE = "goal_unreachable_near_obstacle"
+    START_OCCUPIED = "start_occupied"
+    GOAL_OCCUPIED = "goal_occupied"
+    START_OUT_OF_BOUNDS = "start_out_of_bounds"
+    GOAL_OUT_OF_BOUNDS = "goal_out_of_bounds"
+
+
+def status_of_error(exc: PlanningError) -> PlanStatus | None:
+    """The status of a request :func:`plan` refused (None for a malformed one)."""
+    goal = getattr(exc, "which", None) == "goal"
+    if isinstance(exc, OccupiedCellError):
+        return PlanStatus.GOAL_OCCUPIED if goal else PlanStatus.START_OCCUPIED
+    if isinstance(exc, OutOfBoundsError):
+        return PlanStatus.GOAL_OUT_OF_BOUNDS if goal else PlanStatus.START_OUT_OF_BOUNDS
+    return None
+
+
+@dataclass(frozen=True, eq=False)
+class PlanResult:
+    """What every planner returns.
+
+    Attributes:
+        success: whether ``path`` joins start and goal (``status`` is OK).
+        path: ``(N, 2)`` int64 cells ``(row, col)`` from start to goal; empty when unsuccessful.
+        length_m: path length in metres (cells times resolution); ``inf`` when unsuccessful.
+        length_cells: path length in cell edges (straight 1, diagonal sqrt 2).
+        nodes_searched: distinct cells whose cost (F, or the attraction potential) was evaluated;
+            the start is given, not evaluated (so the paper's Figure 5(a) counts nine).
+        nodes_expanded: cells taken from the open set (A*) or stepped on (tnapf).
+        time_s: wall time of the :func:`plan` call, validation and result packing included.
+        planner: registry name of the planner that ran.
+        reason: why it failed, in words, beside ``status``; empty on success.
+        search_counts: ``(H, W)`` int32, how many times each cell's cost was evaluated.
+        details: planner-specific figures (tnapf: step counts per mode, masks of virtual
+            obstacles and of the switching area).
+        search_time_s: wall time of the compiled search alone. On a 20 x 20 map the Python around
+            it costs more than the search itself, so this is the time to compare planners by.
+        nodes_paper: the paper's count of searched nodes, repeats included: 8 per A* expansion
+            whose neighbours were costed, 3 per group of cells a three-neighbour step looks at
+            (first look and every turn of the pose vector), 1 per attraction step, 4 per
+            global_planner expansion (docs/algorithm.md, "Node counts").
+        straight_steps, diagonal_steps: the path's 0.1 m-style grid steps (a cell path's length is
+            straight + sqrt 2 x diagonal cells, as every length in the paper's Table 1); None for
+            a continuous polyline.
+        monotone: whether neither coordinate ever moves away from the goal along the path
+            (``False`` when unsuccessful).
+        polyline: ``(M, 2)`` float ``(row, col)`` points of a continuous path (cell centres at
+            integers), for planners that return one (global_planner); None for cell paths.
+    """
+
+    success: bool
+    path: np.ndarray
+    length_m: float
+    length_cells: float
+    nodes_searched: int
+    nodes_expanded: int
+    time_s: float
+    planner: str
+    reason: str = ""
+    search_counts: np.ndarray | None = None
+    details: Mapping[str, Any] = field(default_factory=dict)
+    search_time_s: float = 0.0
+    nodes_paper: int = 0
+    straight_steps: int | None = None
+    diagonal_steps: int | None = None
+    monotone: bool = False
+    polyline: np.ndarray | None = None
+    status: PlanStatus = PlanStatus.OK
+
+    def points(self) -> np.ndarray:
+        """The path as float ``(row, col)`` points: the polyline if there is one, else the cells."""
+        return np.asarray(self.path if self.polyline is None else self.polyline, dtype=float)
+
+
+_STATUS_OF_CODE = {FOUND: PlanStatus.OK, BOUND_HIT: PlanStatus.ITERATION_BOUND}
+REASONS = {
+    PlanStatus.OK: "",
+    PlanStatus.NO_PATH: "no path joins start and goal",
+    PlanStatus.ITERATION_BOUND: "the iteration bound was reached before the goal",
+}
+
+
+def kernel_result(
+    status, path, length_cells, evals, expanded, resolution, search_time, details=None, nodes_paper=None
+) -> PlanResult:
+    """A :class:`PlanResult` from what a search kernel returned: its status code (FOUND, NO_PATH,
+    BOUND_HIT), the path cells, the length in cells, the per-cell evaluation counts, the number of
+    expansions; ``resolution`` (m per cell), the search's wall time, the planner's ``details`` and
+    its paper-style node count. :func:`~tnapf_sim.planning.plan` fills in the rest (planner name,
+    total time, step counts)."""
+    ok = status == FOUND
+    code = _STATUS_OF_CODE.get(status, PlanStatus.NO_PATH)
+    return PlanResult(
+        success=ok,
+        path=path,
+        length_m=float(length_cells) * resolution if ok else float("inf"),
+        length_cells=float(length_cells) if ok else float("inf"),
+        nodes_searched=int(np.count_nonzero(evals)),
+        nodes_expanded=int(expanded),
+        nodes_paper=int(nodes_paper),
+        time_s=0.0,
+        planner="",
+        reason=REASONS[code],
+        status=code,
+        search_counts=evals,
+        details=details or {},
+        search_time_s=search_time,
+    )
+
+
+def path_shape(result: PlanResult, start: tuple[int, int], goal: tuple[int, int]) -> dict[str, Any]:
+    """Step counts and monotonicity of a result's path (see :class:`PlanResult`)."""
+    if not result.success:
+        return {"straight_steps": None, "diagonal_steps": None, "monotone": False}
+    if result.polyline is None and result.path.dtype.kind == "i":
+        # a cell path, the common case, in one compiled pass (the numpy below costs more than
+        # a small search)
+        straight, diagonal, monotone = cell_path_shape(result.path, start[0], start[1], goal[0], goal[1])
+        return {"straight_steps": int(straight), "diagonal_steps": int(diagonal), "monotone": bool(monotone)}
+    pts = result.points()
+    steps = np.diff(pts, axis=0)
+    direction = np.sign(np.subtract(goal, start))
+    # A step moves away from the goal along an axis when it goes against the start-to-goal sign,
+    # or at all along an axis on which start and goal agree.
+    away = np.where(direction == 0, np.abs(steps) > 1e-9, steps * direction < -1e-9)
+    shape: dict[str, Any] = {"monotone": not bool(away.any())}
+    if result.polyline is None:
+        moved = np.abs(steps).sum(axis=1)
+        shape["straight_steps"] = int((moved == 1).sum())
+        shape["diagonal_steps"] = int((moved == 2).sum())
+    else:
+        shape["straight_steps"] = shape["diagonal_steps"] = None
+    return shape
