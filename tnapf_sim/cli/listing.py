@@ -9,7 +9,7 @@ from tnapf_sim.cli.common import parser
 
 def _planners() -> str:
     from tnapf_sim.planning import available_planners
-    from tnapf_sim.planning.base import planner_spec
+    from tnapf_sim.planning.registry import planner_spec
 
     lines = []
     for name, summary in available_planners().items():

@@ -77,7 +77,7 @@ class Table1Config:
     planners: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        from tnapf_sim.planning.base import planner_spec
+        from tnapf_sim.planning.registry import planner_spec
 
         for name in self.planners:
             try:

@@ -78,7 +78,7 @@ class CostmapMetrics:
 class PlannerMetrics:
     """One planner's row: its plan's figures and, when it found a path, its drive.
 
-    ``status`` is a :class:`~tnapf_sim.planning.base.PlanStatus` value ("invalid_request" when the
+    ``status`` is a :class:`~tnapf_sim.planning.results.PlanStatus` value ("invalid_request" when the
     request itself was refused without a status); ``reason`` says why in words. The step, node and
     path figures are None when the planner did not run or found no path.
     """

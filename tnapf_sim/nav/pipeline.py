@@ -29,7 +29,7 @@ from tnapf_sim.nav.metrics import CostmapMetrics, MapMetrics, PlannerMetrics, Ru
 from tnapf_sim.nav.observers import RunObserver
 from tnapf_sim.nav.outcome import DriveOutcome
 from tnapf_sim.planning import plan, resolve_options
-from tnapf_sim.planning.base import status_of_error
+from tnapf_sim.planning.results import status_of_error
 from tnapf_sim.planning.smoothing import smooth
 from tnapf_sim.sim import SimConfig
 from tnapf_sim.sim.faults import FaultsConfig, check_faults_world

@@ -84,19 +84,14 @@ def check_options(planner: str, declared: Mapping[str, Option], options: Mapping
 
 
 def parse_option(text: str) -> tuple[str, Any]:
-    """``NAME=VALUE`` from a command line: VALUE as an int, a float, true/false, none, or text.
+    """``NAME=VALUE`` from a command line, read as every setting of the project is
+    (``config_tree.parse_setting``: an int, a float, true/false, none, a YAML list, or text).
 
     Only the syntax is checked here; :func:`resolve_options` checks names and values per planner.
     """
-    name, sep, value = text.partition("=")
-    name = name.strip()
-    value = value.strip()
-    if not sep or not name or not value:
-        raise ValueError(f"expected NAME=VALUE, got {text!r}")
-    for parse in (int, float):
-        try:
-            return name, parse(value)
-        except ValueError:
-            pass
-    words = {"true": True, "false": False, "none": None}
-    return name, words.get(value.lower(), value)
+    from tnapf_sim.config_tree import parse_setting
+
+    try:
+        return parse_setting(text)
+    except ValueError:
+        raise ValueError(f"expected NAME=VALUE, got {text!r}") from None
