@@ -34,7 +34,7 @@ def test_a_row_that_did_not_run_is_null_where_it_has_no_figure_and_json_clean():
         world="w",
         seed=3,
         map=MapMetrics(source="given", resolution=0.05),
-        costmap=CostmapMetrics(0.1, 0.25, 0.55, 10.0, True, (4, 5)),
+        costmap=CostmapMetrics(0.1, 0.176, 0.074, 0.25, 0.55, 10.0, True, (4, 5)),
         smoothing="none",
     )
     run.planners["astar"] = PlannerMetrics(
