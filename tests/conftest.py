@@ -1,3 +1,10 @@
+import contextlib
+import fcntl
+import io
+import json
+import os
+import shutil
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -37,9 +44,9 @@ def pytest_configure(config):
         return
     import numpy as np
 
+    from tnapf_sim.nav.config import NavConfig
     from tnapf_sim.nav.mapping_run import run_mapping
-    from tnapf_sim.nav.navigation import NavConfig
-    from tnapf_sim.nav.pipeline import run_navigation
+    from tnapf_sim.nav.pipeline import NavigationRequest, run_navigation
     from tnapf_sim.planning import available_planners, plan
     from tnapf_sim.world import load_world, rasterize, resolve_world
 
@@ -49,6 +56,132 @@ def pytest_configure(config):
         plan(blocked, (0, 0), (7, 7), planner=name)
     world = load_world(resolve_world("corridor"))
     run_mapping(world, seed=0, max_time=20.0)  # the filter's and the matcher's kernels
-    run_navigation(
-        world, seed=0, grid=rasterize(world, 0.05), map_source="truth", config=NavConfig(planning_repeats=1)
-    )
+    request = NavigationRequest(
+        world, {"global_planner": {}, "tnapf": {}, "astar": {"heuristic": "octile"}}, seed=0,
+        grid=rasterize(world, 0.05), map_source="truth", navigation=NavConfig(planning_repeats=1),
+    )  # fmt: skip
+    run_navigation(request)
+
+
+class Done:
+    """What a command ended with, run in this process: as subprocess.CompletedProcess has it."""
+
+    def __init__(self, returncode: int, stdout: str, stderr: str) -> None:
+        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
+
+    def __repr__(self) -> str:
+        return f"Done({self.returncode}, stderr={self.stderr[-500:]!r})"
+
+
+def call(main, argv, capsys) -> Done:
+    """``main(argv)`` in this process, as its command line would run it: (status, stdout, stderr).
+    argparse's own exits (``--help``, a bad flag) are statuses too, as in a shell."""
+    capsys.readouterr()
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    out = capsys.readouterr()
+    return Done(code, out.out, out.err)
+
+
+def captured(main, argv) -> Done:
+    """:func:`call` where no ``capsys`` is at hand (a module's fixture): the output is taken
+    from sys.stdout and sys.stderr while ``main`` runs."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main([str(a) for a in argv])
+        except SystemExit as exc:
+            code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    return Done(code, out.getvalue(), err.getvalue())
+
+
+def tnapf_sim(*args) -> Done:
+    """``tnapf-sim ARGS...`` in this process, its output captured (for a module's fixture)."""
+    from tnapf_sim.cli import main
+
+    return captured(main, args)
+
+
+@pytest.fixture
+def tnapf_sim_cli(capsys, monkeypatch):
+    """``tnapf-sim ARGS...`` run in this process through ``tnapf_sim.cli.main`` (help lines
+    unwrapped at 200 columns, as the subprocess tests had them, so phrases can be looked for)."""
+    from tnapf_sim.cli import main
+
+    monkeypatch.setenv("COLUMNS", "200")
+    return lambda *args: call(main, args, capsys)
+
+
+# -- what several test files share: made once per test session, by whichever worker asks first ------
+
+
+def shared_folder(tmp_path_factory, name: str, make: Callable[[Path], None]) -> Path:
+    """A folder ``make(folder)`` fills, made once per test session and shared by the xdist
+    workers (their base temporary folders have one parent, per session): the first to ask makes
+    it under a lock, the others wait for it and read it. Readers must not change it (copy what
+    a command would write into). A ``make`` that raises leaves nothing, and the next to ask tries
+    again (and fails as it did)."""
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent
+    (root / "shared").mkdir(exist_ok=True)
+    folder = root / "shared" / name
+    with open(root / "shared" / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            if not folder.is_dir():
+                partial = folder.with_name(f"{name}.partial")
+                shutil.rmtree(partial, ignore_errors=True)
+                partial.mkdir()
+                make(partial)
+                partial.rename(folder)
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+    return folder
+
+
+def shared_command(tmp_path_factory, name: str, *args) -> tuple[Done, Path]:
+    """``tnapf-sim ARGS...`` run once per test session in a shared folder (see
+    :func:`shared_folder`), where ``{out}`` in an argument stands for that folder: what it
+    ended with, and the folder."""
+
+    def make(folder: Path) -> None:
+        done = tnapf_sim(*(str(a).replace("{out}", str(folder)) for a in args))
+        (folder / "done.json").write_text(json.dumps(vars(done)))
+
+    folder = shared_folder(tmp_path_factory, name, make)
+    return Done(**json.loads((folder / "done.json").read_text())), folder
+
+
+#: The corridor's Table 3 run as README's first command runs it (seed 0, every default), also
+#: recorded (frames small, to be quick) and logged: the run the golden file, the figure, video,
+#: log and report tests read.
+CORRIDOR_RUN = (
+    "run", "--world", "corridor", "--seed", "0", "--out", "{out}/run", "--record", "{out}/run.mp4",
+    "--fps", "10", "--frame-size", "320x160", "--log", "{out}/run.mcap",
+)  # fmt: skip
+
+
+@pytest.fixture(scope="session")
+def corridor_run_dir(tmp_path_factory) -> Path:
+    """The folder of :data:`CORRIDOR_RUN`'s outputs (``run/`` with metrics.json, paths.png,
+    mapping.png, map.yaml and trajectories/; ``run.mp4``; ``run.mcap``), run once per session.
+    Read it only: copy what a test writes beside it."""
+    done, folder = shared_command(tmp_path_factory, "corridor_run", *CORRIDOR_RUN)
+    assert done.returncode == 0, done.stderr
+    return folder
+
+
+@pytest.fixture(scope="session")
+def shared(tmp_path_factory):
+    """``shared(name, make) -> folder``: :func:`shared_folder` for this session."""
+    return lambda name, make: shared_folder(tmp_path_factory, name, make)
+
+
+def pytest_collection_modifyitems(config, items):
+    """A test that reads the shared corridor run needs the whole run: a system test (slow)."""
+    for item in items:
+        if "corridor_run_dir" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.slow)

@@ -1,11 +1,9 @@
-"""Faults from the command line: run --faults / --fault, and tnapf-sim campaign."""
+"""Faults from the command line: run --faults / --fault, and tnapf-sim campaign, each through
+``tnapf_sim.cli.main`` in this process."""
 
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 import textwrap
 
 import pytest
@@ -23,12 +21,9 @@ faults:
 """
 
 
-def cli(*args, timeout=300):
-    env = {**os.environ, "COLUMNS": "200"}
-    return subprocess.run(
-        [sys.executable, "-m", "tnapf_sim.cli", *map(str, args)], capture_output=True, text=True,
-        timeout=timeout, env=env,
-    )  # fmt: skip
+@pytest.fixture
+def cli(tnapf_sim_cli):
+    return tnapf_sim_cli
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +34,8 @@ def truth_map(tmp_path_factory):
     return path
 
 
-def test_run_with_a_faults_file_records_them_and_its_metrics_repeat_the_run(tmp_path, truth_map):
+@pytest.mark.slow
+def test_run_with_a_faults_file_records_them_and_its_metrics_repeat_the_run(cli, tmp_path, truth_map):
     faults = tmp_path / "doors.yaml"
     faults.write_text(BOTH_DOORS)
     out = tmp_path / "run"
@@ -57,7 +53,8 @@ def test_run_with_a_faults_file_records_them_and_its_metrics_repeat_the_run(tmp_
     assert without_wall_clock(repeated["planners"]) == without_wall_clock(metrics["planners"])
 
 
-def test_a_fault_setting_on_the_command_line_is_applied(tmp_path, truth_map):
+@pytest.mark.slow
+def test_a_fault_setting_on_the_command_line_is_applied(cli, tmp_path, truth_map):
     out = tmp_path / "run"
     done = cli(
         "run", "--map", truth_map, "--planners", "astar", "--out", out,
@@ -89,7 +86,7 @@ def test_a_fault_setting_on_the_command_line_is_applied(tmp_path, truth_map):
         (["--faults", "FILE:faults: [1"], "not valid YAML"),
     ],
 )
-def test_bad_faults_are_one_line_with_exit_2_and_nothing_written(tmp_path, args, message):
+def test_bad_faults_are_one_line_with_exit_2_and_nothing_written(cli, tmp_path, args, message):
     if args[1].startswith("FILE:"):
         path = tmp_path / "faults.yaml"
         path.write_text(args[1][5:])
@@ -102,7 +99,8 @@ def test_bad_faults_are_one_line_with_exit_2_and_nothing_written(tmp_path, args,
     assert not out.exists()
 
 
-def test_a_campaign_writes_success_against_severity_and_where_each_planner_breaks(tmp_path, truth_map):
+@pytest.mark.slow
+def test_a_campaign_writes_success_against_severity_and_where_each_planner_breaks(cli, tmp_path, truth_map):
     spec = tmp_path / "doors.yaml"
     spec.write_text(
         textwrap.dedent(f"""\

@@ -1,5 +1,7 @@
 """``tnapf-sim sweep`` as users run it: a navigation study on the embedded cluster, resumed; a Table 1
-study on a real ``dask scheduler`` / ``dask worker`` pair; bad specs; Ctrl-C; the report."""
+study on a real ``dask scheduler`` / ``dask worker`` pair; bad specs; Ctrl-C; the report.
+
+The commands run through ``main(argv)`` in this process; Ctrl-C is sent to a command of its own."""
 
 from __future__ import annotations
 
@@ -15,18 +17,15 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from tests.conftest import ROOT
-from tnapf_sim.experiments.campaign import WALL_CLOCK_COLUMNS
-from tnapf_sim.sweep.spec import load_spec
+from tests.conftest import ROOT, tnapf_sim
+from tnapf_sim.experiments.spec import load_spec
+from tnapf_sim.sweep.jobs import WALL_CLOCK_COLUMNS
 
 
-def sweep(*args, timeout=300):
-    return subprocess.run(
-        [sys.executable, "-m", "tnapf_sim.cli", "sweep", *map(str, args)],
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
+def sweep(*args):
+    """``tnapf-sim sweep ARGS...`` through ``main(argv)`` in this process (its Dask workers are
+    processes of their own, as on the command line)."""
+    return tnapf_sim("sweep", *args)
 
 
 def rows_without_timings(path: Path) -> list[dict]:
@@ -53,7 +52,10 @@ def navigation_study(tmp_path_factory):
     return spec, folder / "out", done
 
 
-def test_a_navigation_study_writes_its_table_summary_and_spec(navigation_study, tmp_path):
+@pytest.mark.slow
+def test_a_navigation_study_writes_its_table_summary_and_spec(
+    navigation_study, tmp_path, capsys, monkeypatch, shared
+):
     spec, out, done = navigation_study
     assert done.returncode == 0, done.stderr
     assert "2 jobs: 2 done, 0 failed, 0 skipped" in done.stdout
@@ -71,15 +73,15 @@ def test_a_navigation_study_writes_its_table_summary_and_spec(navigation_study, 
     assert yaml.safe_load((out / "spec.yaml").read_text()) == NAVIGATION
 
     # the figures are those of `run` with the same seeds (one code path, and 1 worker == 2 workers)
-    run_out = tmp_path / "run"
-    ran = subprocess.run(
-        [sys.executable, "-m", "tnapf_sim.cli", "run", "--planners", "tnapf", "--seeds", "2",
-         "--out", run_out],
-        capture_output=True, text=True, timeout=300,
-    )  # fmt: skip
+    # (docs/algorithm.md runs the same command: it runs once, see tests/docs/doc_commands.py)
+    from tests.docs.doc_commands import DocCommand, plan, run_session
+
+    command = plan(DocCommand("tests/cli/test_sweep_cli.py", 0, "tnapf-sim run --planners tnapf --seeds 2"))
+    assert command.argv == ["run", "--planners", "tnapf", "--seeds", "2"]
     # run repeats its timing 5 times, the study once: timings apart, the runs are the same
-    assert ran.returncode == 0, ran.stderr
-    runs = json.loads((run_out / "metrics.json").read_text())["runs"]
+    problems = run_session([command], tmp_path, capsys, monkeypatch, shared)
+    assert not problems, problems
+    runs = json.loads((tmp_path / "out" / "run" / "metrics.json").read_text())["runs"]
     for row, run in zip(rows, runs, strict=True):
         entry = run["planners"]["tnapf"]
         assert row["path_length_cm"] == entry["path_length_cm"]
@@ -88,6 +90,7 @@ def test_a_navigation_study_writes_its_table_summary_and_spec(navigation_study, 
         assert row["collisions"] == entry["drive"]["collisions"]
 
 
+@pytest.mark.slow
 def test_rerunning_the_same_spec_skips_what_is_done_and_report_prints_it(navigation_study):
     spec, out, _ = navigation_study
     before = rows_without_timings(out / "results.parquet")
@@ -121,6 +124,7 @@ def _start(args, log):
     return subprocess.Popen([sys.executable, "-m", "dask", *args], stdout=log, stderr=subprocess.STDOUT)
 
 
+@pytest.mark.slow
 def test_a_study_on_a_real_scheduler_and_worker_gives_the_embedded_clusters_results(tmp_path):
     spec = tmp_path / "t1.yaml"
     spec.write_text(yaml.safe_dump(TABLE1))
@@ -156,6 +160,7 @@ def test_a_study_on_a_real_scheduler_and_worker_gives_the_embedded_clusters_resu
     )
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_the_finished_jobs_and_a_rerun_completes_the_study(tmp_path):
     spec = tmp_path / "spec.yaml"
     # Table 1 chunks of 150 x 150 maps: about 0.6 s a job

@@ -6,6 +6,7 @@ import fcntl
 import os
 import pty
 import select
+import shutil
 import struct
 import subprocess
 import sys
@@ -66,6 +67,7 @@ def run_in_pty(args, timeout=180.0, ctrl_c_after=None):
     return status, b"".join(chunks).decode(errors="replace")
 
 
+@pytest.mark.slow
 def test_mapping_in_a_terminal(tmp_path):
     status, out = run_in_pty(["tnapf_sim.mapping", "--world", "corridor", "--out", str(tmp_path / "m")])
     assert status == 0, out
@@ -73,6 +75,7 @@ def test_mapping_in_a_terminal(tmp_path):
     assert (tmp_path / "m" / "map.yaml").exists()
 
 
+@pytest.mark.slow
 def test_table1_in_a_terminal(tmp_path):
     status, out = run_in_pty(
         ["tnapf_sim.table1", "--maps", "3", "--repeats", "1", "--workers", "1", "--out", str(tmp_path / "t")]
@@ -90,8 +93,11 @@ def test_movingai_in_a_terminal():
     assert "Traceback" not in out
 
 
+@pytest.mark.slow
 def test_run_in_a_terminal(tmp_path):
-    status, out = run_in_pty(["tnapf_sim.run", "--world", "corridor", "--out", str(tmp_path / "r")])
+    # one planner: each stage (mapping, planning, a drive) draws its bar; the golden run drives all
+    args = ["tnapf_sim.run", "--world", "corridor", "--planners", "tnapf", "--out", str(tmp_path / "r")]
+    status, out = run_in_pty(args)
     assert status == 0, out
     assert "Traceback" not in out and "Table 3" in out
     assert (tmp_path / "r" / "metrics.json").exists()
@@ -109,15 +115,16 @@ def test_the_dispatcher_and_its_listings_in_a_terminal(tmp_path):
         assert status == 0 and "Traceback" not in out, out
 
 
-def test_report_in_a_terminal(tmp_path):
+def test_report_in_a_terminal(tmp_path, corridor_run_dir):
+    # on the corridor run the suite shares (a run in a terminal is the test above)
     run_dir = tmp_path / "r"
-    status, out = run_in_pty(["tnapf_sim.cli", "run", "--planners", "astar", "--out", str(run_dir)])
-    assert status == 0, out
+    shutil.copytree(corridor_run_dir / "run", run_dir)
     status, out = run_in_pty(["tnapf_sim.cli", "report", str(run_dir)], timeout=60)
     assert status == 0 and "Traceback" not in out, out
     assert "## Table 3" in (run_dir / "report.md").read_text()
 
 
+@pytest.mark.slow
 def test_sweep_in_a_terminal_shows_jobs_rate_and_time_left_and_ctrl_c_is_clean(tmp_path):
     spec = tmp_path / "spec.yaml"
     # Table 1 chunks of 150 x 150 maps: about 0.6 s a job, 8 jobs

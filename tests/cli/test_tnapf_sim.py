@@ -1,4 +1,7 @@
-"""The tnapf-sim command and the manners every subcommand shares: help, outputs, Ctrl-C."""
+"""The tnapf-sim command and the manners every subcommand shares: help, outputs, Ctrl-C.
+
+Through ``tnapf_sim.cli.main`` in this process (``tnapf_sim_cli``, see tests/conftest.py), but
+where the process itself is the subject: the console script, ``python -m tnapf_sim.cli``, Ctrl-C."""
 
 import os
 import signal
@@ -14,15 +17,9 @@ from tnapf_sim.planning import available_planners
 from tnapf_sim.world.spec import available_worlds
 
 
-def tnapf_sim(*args, timeout=120):
-    env = {**os.environ, "COLUMNS": "200"}  # help lines unwrapped, so phrases can be looked for
-    return subprocess.run(
-        [sys.executable, "-m", "tnapf_sim.cli", *args],
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        env=env,
-    )
+@pytest.fixture
+def tnapf_sim(tnapf_sim_cli):
+    return tnapf_sim_cli
 
 
 def test_the_console_script_is_installed_and_points_at_the_dispatcher():
@@ -30,7 +27,23 @@ def test_the_console_script_is_installed_and_points_at_the_dispatcher():
     assert script.value == "tnapf_sim.cli:main"
 
 
-def test_usage_lists_every_command_and_an_unknown_one_suggests_the_nearest():
+def test_python_m_tnapf_sim_cli_is_the_dispatcher_with_its_exit_statuses():
+    env = {**os.environ, "COLUMNS": "200"}
+    done = subprocess.run(
+        [sys.executable, "-m", "tnapf_sim.cli", "--help"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+    )
+    assert done.returncode == 0 and all(f"  {name}" in done.stdout for name in SUBCOMMANDS)
+    wrong = subprocess.run(
+        [sys.executable, "-m", "tnapf_sim.cli", "tabel1"], capture_output=True, text=True, timeout=120
+    )
+    assert wrong.returncode == 2 and wrong.stderr.strip().endswith("did you mean 'table1'?")
+
+
+def test_usage_lists_every_command_and_an_unknown_one_suggests_the_nearest(tnapf_sim):
     done = tnapf_sim("--help")
     assert done.returncode == 0
     for name in SUBCOMMANDS:
@@ -42,7 +55,7 @@ def test_usage_lists_every_command_and_an_unknown_one_suggests_the_nearest():
 
 
 @pytest.mark.parametrize("name", [n for n in SUBCOMMANDS if n not in ("planners", "worlds")])
-def test_every_subcommands_help_shows_defaults_and_no_markup(name):
+def test_every_subcommands_help_shows_defaults_and_no_markup(tnapf_sim, name):
     done = tnapf_sim(name, "--help")
     assert done.returncode == 0, done.stderr
     text = done.stdout
@@ -59,7 +72,7 @@ def test_every_subcommands_help_shows_defaults_and_no_markup(name):
         assert "(default: 0.15,0.25,0.35)" in text and "(default: clustered)" in text
 
 
-def test_planners_and_worlds_list_what_can_be_named():
+def test_planners_and_worlds_list_what_can_be_named(tnapf_sim):
     planners = tnapf_sim("planners").stdout
     for name in available_planners():
         assert f"{name}: " in planners
@@ -69,7 +82,7 @@ def test_planners_and_worlds_list_what_can_be_named():
 
 
 @pytest.mark.parametrize("command", ["run", "table1", "mapping"])
-def test_an_unwritable_out_is_refused_before_any_work(command, tmp_path):
+def test_an_unwritable_out_is_refused_before_any_work(tnapf_sim, command, tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("x")
     for out, message in ((blocker, "exists and is not a folder"), (blocker / "sub", "is not a folder")):
@@ -80,7 +93,7 @@ def test_an_unwritable_out_is_refused_before_any_work(command, tmp_path):
         assert time.monotonic() - t0 < 30  # refused at once, not after the work
 
 
-def test_a_second_run_does_not_replace_the_first_without_overwrite(tmp_path):
+def test_a_second_run_does_not_replace_the_first_without_overwrite(tnapf_sim, tmp_path):
     out = tmp_path / "t1"
     assert (
         tnapf_sim("table1", "--maps", "2", "--repeats", "1", "--workers", "1", "--out", str(out)).returncode
@@ -97,6 +110,7 @@ def test_a_second_run_does_not_replace_the_first_without_overwrite(tmp_path):
     assert forced.returncode == 0 and (out / "table1.json").read_bytes() != first
 
 
+@pytest.mark.slow
 def test_ctrl_c_ends_with_one_line_and_status_130_and_leaves_no_output(tmp_path):
     out = tmp_path / "run"
     proc = subprocess.Popen(

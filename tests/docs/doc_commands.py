@@ -8,12 +8,19 @@ that page would run them, through ``tnapf_sim.cli.main`` in this process. What i
 a test run (maps, seeds, a campaign's axes, a study's seeds, a run that names no planner driving
 one) is narrowed with the flags the docs name for it; what the docs leave to the user (a
 scenario file, a log, a spec of one's own) is made from the repository's own files.
+
+A command that another page, the README or another test file runs the same (the same key, the
+same bytes read) runs once per test session, and the others are given its outputs and its
+verdict (``run_session``'s ``shared``).
 """
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import io
+import json
+import os
 import re
 import shlex
 import shutil
@@ -38,13 +45,22 @@ DEFAULT_OUT = {"run": "out/run", "table1": "out/table1", "mapping": "out/mapping
 #: Flags given their default value, which do not make a run another one.
 DEFAULTS = {("--world", "corridor"), ("--seed", "0")}
 
+#: Each subcommand's default --workers (sweep and campaign: the machine's cores), which a
+#: command naming that number runs as one that names none.
+DEFAULT_WORKERS = {
+    "run": 1, "table1": min(2, os.cpu_count() or 1), "sweep": os.cpu_count() or 1,
+    "campaign": os.cpu_count() or 1,
+}  # fmt: skip
+
 #: Flags whose value a command reads, and flags whose value it writes.
 READS = {"--config", "--faults", "--input", "--table1", "--video", "--map", "--report"}
 WRITES = {"--out", "--log", "--record", "--carmen-log"}
 
 #: Each shipped campaign narrowed to one axis, with one seed on the corridor: its cheapest axis
-#: that still drives (a campaign of every axis is the 50-minute study the docs describe).
-CAMPAIGN_AXIS = {"robustness": "box_on_path", "corridor_floors": "dropout_0.2_and_noise_x2"}
+#: that still drives (a campaign of every axis is the 50-minute study the docs describe). The
+#: robustness campaign's doors_closed has 3 runs (box_on_path 4, the others 5 or 6), two of them
+#: drives that end early: no door, one door (the other way round), both (goal unreachable).
+CAMPAIGN_AXIS = {"robustness": "doors_closed", "corridor_floors": "dropout_0.2_and_noise_x2"}
 
 #: The one planner a documented run drives when it names none (the golden corridor test drives
 #: all three): the documented flags are what is under test here, not the planners.
@@ -161,11 +177,15 @@ class Planned:
         """What makes two commands the same run: their words and flags in any order, apart from
         where they write and flags at their defaults."""
         words, pairs, i = [], set(), 0
+        sub = self.argv[0] if self.argv else ""
+        defaults = DEFAULTS | (
+            {("--workers", str(DEFAULT_WORKERS[sub]))} if sub in DEFAULT_WORKERS else set()
+        )
         while i < len(self.argv):
             word = self.argv[i]
             after = self.argv[i + 1] if i + 1 < len(self.argv) else None
             if word.startswith("--") and after is not None and not after.startswith("--"):
-                if word not in WRITES and (word, after) not in DEFAULTS:
+                if word not in WRITES and (word, after) not in defaults:
                     pairs.add((word, after))
                 i += 2
                 continue
@@ -213,6 +233,8 @@ def plan(doc: DocCommand, scheduler: str | None = None) -> Planned:
     expect = 0
     if sub == "table1":
         words = _set(_capped(words, "--maps", MAPS), "--repeats", "1")
+        if _value(words, "--workers") is None:  # no cluster for 3 maps; the docs' --workers 2 has one
+            words = _set(words, "--workers", "1")
     elif sub == "run":
         words = _capped(words, "--seeds", SEEDS) if "--seeds" in words else words
         if _value(words, "--planners") is None and _value(words, "--config") is None:
@@ -296,6 +318,14 @@ def _narrowed_spec(name: str) -> str:
     return yaml.safe_dump(spec)
 
 
+def _own_campaign() -> str:
+    """A spec of one's own: the shipped corridor_floors with one planner (the shipped one, by
+    name, runs all three on the same axis)."""
+    spec = yaml.safe_load((ROOT / "campaigns" / "corridor_floors.yaml").read_text())
+    spec["planners"] = [PLANNER]
+    return yaml.safe_dump(spec)
+
+
 def _yaml_block(doc: str, first_key: str) -> str:
     """The first ```yaml block of ``doc`` whose first line starts with ``first_key``."""
     text = (ROOT / doc).read_text()
@@ -332,7 +362,7 @@ def make_input(name: str, cwd: Path) -> bool:
     makers = {
         "faults.yaml": lambda: target.write_text(_yaml_block("docs/faults.md", "faults:")),
         "run.yaml": lambda: target.write_text(_yaml_block("docs/navigation.md", "world:")),
-        "my_campaign.yaml": lambda: shutil.copy(ROOT / "campaigns" / "corridor_floors.yaml", target),
+        "my_campaign.yaml": lambda: target.write_text(_own_campaign()),
         "MAP": lambda: shutil.copy(movingai / "arena.map", target),
         "SCEN": lambda: shutil.copy(movingai / "arena.map.scen", target),
         "SPEC.yaml": lambda: target.write_text(_narrowed_spec("table1_ablation.yaml")),
@@ -367,10 +397,15 @@ def _inside(path: str, folder: str) -> bool:
     return Path(path) == Path(folder) or Path(folder) in Path(path).parents
 
 
-def run_session(planned: list[Planned], cwd: Path, capsys, monkeypatch) -> list[str]:
+def run_session(planned: list[Planned], cwd: Path, capsys, monkeypatch, shared=None) -> list[str]:
     """Run the commands in order in ``cwd`` (the working folder while they run); a command whose
     input another command makes waits until that one has run. Returns what went wrong, one entry
-    per command."""
+    per command.
+
+    With ``shared`` (``shared(name, make) -> folder``, see tests/conftest.py's
+    ``shared_folder``), a command that writes into no earlier output is run once per test
+    session for its key and the bytes of what it reads, wherever it is written (another page,
+    another test file): see :func:`_run_shared`."""
     from tnapf_sim.cli import main
 
     monkeypatch.chdir(cwd)
@@ -396,13 +431,82 @@ def run_session(planned: list[Planned], cwd: Path, capsys, monkeypatch) -> list[
                     shutil.rmtree(cwd / w)
                 elif fresh and (cwd / w).exists():
                     (cwd / w).unlink()
-            problems += _run_one(main, cmd, capsys)
+            if shared is not None and cmd.writes and not any((cwd / w).exists() for w in cmd.writes):
+                problems += _run_shared(main, cmd, cwd, capsys, shared)
+            else:
+                problems += _run_one(main, cmd, capsys)
         waiting = later
         if not waiting or not progress:
             break
     for cmd in waiting:
         problems.append(f"{cmd.doc.where}: nothing in its document makes {cmd.reads}")
     return problems
+
+
+def _digest(path: Path) -> str:
+    """The bytes of a file, or of every file under a folder with its relative path."""
+    h = hashlib.sha256()
+    files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
+    for file in files:
+        h.update(str(file.relative_to(path) if path.is_dir() else "").encode() + b"\0")
+        h.update(file.read_bytes())
+    return h.hexdigest()
+
+
+def _copy(source: Path, target: Path) -> None:
+    target.parent.mkdir(parents=True, exist_ok=True)
+    if source.is_dir():
+        shutil.copytree(source, target, dirs_exist_ok=True)
+    else:
+        shutil.copy2(source, target)
+
+
+def _outputs(cmd: Planned) -> dict[str, str]:
+    """What ``cmd`` writes, by the flag that names it (``--out`` also where it writes by default),
+    so that a run of the same key that writes elsewhere can be given the same outputs."""
+    sub = cmd.argv[0]
+    outputs = {flag: _value(cmd.argv, flag) for flag in sorted(WRITES) if _value(cmd.argv, flag)}
+    if sub in DEFAULT_OUT and "--out" not in outputs:
+        outputs["--out"] = DEFAULT_OUT[sub]
+    if sub == "report" and "--out" not in outputs:
+        outputs["--out"] = str(Path(cmd.argv[1]) / "report.md")
+    assert sorted(outputs.values()) == sorted(cmd.writes), (outputs, cmd.writes)
+    return outputs
+
+
+def _run_shared(main, cmd: Planned, cwd: Path, capsys, shared) -> list[str]:
+    """Run ``cmd`` as :func:`_run_one` does, once per test session for what makes it the same
+    run (its :attr:`Planned.key`, where it writes, and the bytes it reads): in a folder of its
+    own with copies of its inputs, whose outputs are then copied into ``cwd``. A command that
+    another page or test file has run is not run again; what it ended with is reported again."""
+    reads = sorted(set(cmd.reads))
+    outputs = _outputs(cmd)
+    words, pairs = cmd.key  # a frozenset's order differs between processes: sorted here
+    ident = [repr((words, sorted(pairs, key=repr))), *sorted(outputs)]
+    ident += [f"{r}={_digest(cwd / r)}" for r in reads]
+    name = "doc-" + hashlib.sha256("\n".join(ident).encode()).hexdigest()[:20]
+
+    def make(folder: Path) -> None:
+        work = folder / "work"
+        work.mkdir()
+        for r in reads:
+            _copy(cwd / r, work / r)
+        os.chdir(work)
+        try:
+            problems = _run_one(main, cmd, capsys)
+        finally:
+            os.chdir(cwd)
+        record = {"where": cmd.doc.where, "problems": problems, "outputs": outputs}
+        (folder / "record.json").write_text(json.dumps(record))
+
+    folder = shared(name, make)
+    record = json.loads((folder / "record.json").read_text())
+    for role, path in outputs.items():  # the same outputs, where this command writes them
+        if (folder / "work" / record["outputs"][role]).exists():
+            _copy(folder / "work" / record["outputs"][role], cwd / path)
+    if record["where"] == cmd.doc.where:
+        return record["problems"]
+    return [f"{cmd.doc.where}: as run for {record['where']}: {p}" for p in record["problems"]]
 
 
 def _run_one(main, cmd: Planned, capsys) -> list[str]:

@@ -29,12 +29,12 @@ def scheduler():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("page", PAGES)
-def test_each_pages_commands_run_as_written(page, tmp_path, capsys, monkeypatch, request):
+def test_each_pages_commands_run_as_written(page, tmp_path, capsys, monkeypatch, request, shared):
     commands = doc_commands()
     needs_cluster = any(c.source == page and "tcp://" in c.text for c in commands)
     address = request.getfixturevalue("scheduler") if needs_cluster else None
     planned = plans(commands, scheduler=address or "tcp://127.0.0.1:1").get(page, [])
-    problems = run_session(planned, tmp_path, capsys, monkeypatch)
+    problems = run_session(planned, tmp_path, capsys, monkeypatch, shared)
     assert not problems, "\n".join(problems)
 
 
@@ -43,8 +43,9 @@ def test_each_pages_commands_run_as_written(page, tmp_path, capsys, monkeypatch,
 #: list complete. Without a display, --gui ends with one line and status 2, as it must.
 EXTRA = [
     # global_planner's path is a polyline, TNAPF's cells: smoothing had crashed on the first
-    "tnapf-sim run --world corridor --planners global_planner,tnapf --smoothing shortcut --inflation 0.3 "
-    "--planner-option tnapf.heuristic=octile --record out/run.gif --fps 5 --frame-size 320x160 --out out/run",
+    "tnapf-sim run --world corridor --planners global_planner,tnapf --smoothing shortcut --inflation 0.6 "
+    "--footprint-padding 0.084 --planner-option tnapf.heuristic=octile --record out/run.gif --fps 5 "
+    "--frame-size 320x160 --out out/run",
     "tnapf-sim run --world corridor --map out/run/map.yaml --planners tnapf --out out/run --overwrite",
     "tnapf-sim run --world corridor --gui --out out/gui",
     "tnapf-sim table1 --maps 3 --size 16 --ratios 0.1,0.2 --generator uniform --blob-size 4 --workers 1",
@@ -66,8 +67,8 @@ def _extra_plans():
 
 
 @pytest.mark.slow
-def test_the_flags_the_docs_name_in_prose_run(tmp_path, capsys, monkeypatch):
-    problems = run_session(_extra_plans(), tmp_path, capsys, monkeypatch)
+def test_the_flags_the_docs_name_in_prose_run(tmp_path, capsys, monkeypatch, shared):
+    problems = run_session(_extra_plans(), tmp_path, capsys, monkeypatch, shared)
     assert not problems, "\n".join(problems)
 
 
@@ -100,17 +101,23 @@ def test_every_documented_flag_is_taken_and_run(capsys):
     assert not unknown and not unrun, "\n".join(unknown + unrun)
 
 
+#: Imports a script as a module (not as ``__main__``): that it starts, without running it.
+IMPORT_ONLY = "import runpy, sys; runpy.run_path(sys.argv[1], run_name='imported')"
+
+
 @cache
 def script_flags() -> set[str]:
     """The flags of every script the docs name, from each script's own --help (which also shows
-    that the script starts)."""
+    that the script starts). A script that reads no arguments has no flags and no --help (given
+    one, it would do its work: regen_golden.py would rewrite the golden file), so it is only
+    imported, which shows that it starts."""
     flags = set()
     for script in sorted((ROOT / "scripts").glob("*.py")):
         if script.name not in "".join(p.read_text() for p in DOCS):
             continue
-        done = subprocess.run(
-            [sys.executable, str(script), "--help"], capture_output=True, text=True, timeout=120, cwd=ROOT
-        )
-        assert done.returncode == 0, f"{script.name} --help: {done.stderr.strip()[-300:]}"
+        takes_arguments = "argparse" in script.read_text()
+        args = [str(script), "--help"] if takes_arguments else ["-c", IMPORT_ONLY, str(script)]
+        done = subprocess.run([sys.executable, *args], capture_output=True, text=True, timeout=120, cwd=ROOT)
+        assert done.returncode == 0, f"{script.name} {args[-1]}: {done.stderr.strip()[-300:]}"
         flags |= set(re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*)", done.stdout))
     return flags

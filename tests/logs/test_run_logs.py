@@ -1,12 +1,14 @@
 """Run logs read back by outside tools: the MCAP file by the mcap reader with its ROS 2 decoder, the
-TUM trajectories by evo, whose APE must equal the ATE our own code reports."""
+TUM trajectories by evo, whose APE must equal the ATE our own code reports.
+
+The commands run through ``tnapf_sim.cli.main`` in this process; the run log is that of the
+corridor run the suite shares (``corridor_run_dir`` in tests/conftest.py: mapped, then every
+planner driven, recorded and logged)."""
 
 from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 from collections import Counter
 
 import numpy as np
@@ -14,13 +16,12 @@ import pytest
 import yaml
 from PIL import Image
 
-from tnapf_sim.logs.mcap_log import PLAN_TYPE, TOPICS
+from tests.conftest import tnapf_sim as run_command
+from tnapf_sim.logs.mcap_log import DRIVE_STARTS, PLAN_TYPE, TOPICS
 
 
 def tnapf_sim(*args, check=True):
-    done = subprocess.run(
-        [sys.executable, "-m", "tnapf_sim.cli", *map(str, args)], capture_output=True, text=True, timeout=300
-    )
+    done = run_command(*args)
     assert done.returncode == 0 or not check, done.stderr
     return done
 
@@ -47,20 +48,10 @@ def mapped(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def driven(tmp_path_factory, mapped):
-    out = tmp_path_factory.mktemp("run")
-    tnapf_sim(
-        "run",
-        "--map",
-        mapped / "map.yaml",
-        "--planners",
-        "astar,tnapf",
-        "--out",
-        out,
-        "--log",
-        out / "run.mcap",
-    )
-    return out
+def driven(corridor_run_dir):
+    """(the run's folder, its MCAP log, its metrics.json)."""
+    folder = corridor_run_dir / "run"
+    return folder, corridor_run_dir / "run.mcap", json.loads((folder / "metrics.json").read_text())
 
 
 def ros_values_of_pgm(folder) -> np.ndarray:
@@ -126,26 +117,35 @@ def test_scans_keep_the_a1s_geometry_and_rep_117_values(mapped):
 
 
 def test_the_run_log_has_the_maps_plans_and_a_valid_tf_tree(driven):
-    types, messages = read_mcap(driven / "run.mcap")
-    assert types == {**TOPICS, "/plan/astar": PLAN_TYPE, "/plan/tnapf": PLAN_TYPE}
-    assert len(messages["/plan/astar"]) == len(messages["/plan/tnapf"]) == 1
-    assert len(messages["/map"]) == len(messages["/costmap"]) == 1
+    folder, log, metrics = driven
+    planners = list(metrics["planners"])
+    assert planners == ["global_planner", "tnapf", "astar"]
+    types, messages = read_mcap(log)
+    assert types == {**TOPICS, **{f"/plan/{p}": PLAN_TYPE for p in planners}}
+    assert all(metrics["planners"][p]["drive"]["replans"] == 0 for p in planners)
+    assert all(len(messages[f"/plan/{p}"]) == 1 for p in planners)
+    # the built map when the mapping drive ends, and the map planned on with its cost grid
+    assert len(messages["/map"]) == 2 and len(messages["/costmap"]) == 1
     costmap = np.asarray(messages["/costmap"][0][1].data)
     assert set(np.unique(costmap)) <= set(range(-1, 101)) and (costmap == 100).any() and (costmap == 0).any()
+    # the drives: from the /rosout line that opens the first (the mapping drive comes before it)
+    opened = [t for t, m in messages["/rosout"] if m.msg.endswith(DRIVE_STARTS)]
+    assert len(opened) == len(planners)
+    driving = {topic: [(t, m) for t, m in found if t >= opened[0]] for topic, found in messages.items()}
+    assert all(t < opened[0] for t, _ in messages["/map"] + messages["/costmap"])
     # one control step per line of the drives' TUM files
     steps = sum(
-        len((driven / "trajectories" / f"{p}_truth.tum").read_text().splitlines()) - 1
-        for p in ("astar", "tnapf")
+        len((folder / "trajectories" / f"{p}_truth.tum").read_text().splitlines()) - 1 for p in planners
     )
-    assert len(messages["/odom"]) == len(messages["/cmd_vel"]) == len(messages["/ground_truth"]) == steps
-    assert len(messages["/tf"]) == steps
-    frames = {(tf.header.frame_id, tf.child_frame_id) for _, m in messages["/tf"] for tf in m.transforms}
+    assert len(driving["/odom"]) == len(driving["/cmd_vel"]) == len(driving["/ground_truth"]) == steps
+    assert len(driving["/tf"]) == steps
+    frames = {(tf.header.frame_id, tf.child_frame_id) for _, m in driving["/tf"] for tf in m.transforms}
     assert frames == {("map", "odom"), ("odom", "base_link")}
     # each plan ends at the world's goal
     from tnapf_sim.world import load_world, resolve_world
 
     goal = load_world(resolve_world("corridor")).goal
-    for p in ("astar", "tnapf"):
+    for p in planners:
         last = messages[f"/plan/{p}"][0][1].poses[-1].pose.position
         assert (last.x, last.y) == pytest.approx((goal.x, goal.y), abs=1e-9)
 
@@ -175,11 +175,12 @@ def test_evos_ape_equals_the_reported_mapping_ate(mapped):
 
 
 def test_evos_ape_equals_each_drives_localisation_error(driven):
-    metrics = json.loads((driven / "metrics.json").read_text())
-    for p in ("astar", "tnapf"):
+    folder, _, metrics = driven
+    assert len(metrics["planners"]) == 3
+    for p in metrics["planners"]:
         drive = metrics["planners"][p]["drive"]
         stats = _ape(
-            driven / "trajectories" / f"{p}_estimate.tum", driven / "trajectories" / f"{p}_truth.tum"
+            folder / "trajectories" / f"{p}_estimate.tum", folder / "trajectories" / f"{p}_truth.tum"
         )
         assert stats["mean"] == pytest.approx(drive["mean_localization_error_m"], abs=1e-3)
         assert stats["max"] == pytest.approx(drive["max_localization_error_m"], abs=1e-3)

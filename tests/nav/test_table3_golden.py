@@ -4,39 +4,98 @@ The golden file is regenerated on purpose only, with ``python scripts/regen_gold
 docstring). Everything the run decides is deterministic for a seed and compared exactly (counts,
 flags, reasons) or to 1e-6 relative (floats that depend on floating-point paths, in case another
 CPU rounds differently); wall-clock figures are not compared at all.
+
+The run compared is ``tnapf-sim run --world corridor`` (seed 0, every default; also recorded and
+logged, which must change nothing), run once for the suite (``corridor_run_dir`` in
+tests/conftest.py) and read back from what it writes: metrics.json and the map it built.
 """
 
 import dataclasses
 import json
 import math
-import subprocess
-import sys
+from collections.abc import Mapping
 
 import numpy as np
 import pytest
 
-from tests.conftest import ROOT
+from tests.conftest import ROOT, call
 from tests.nav.golden import GOLDEN, compare
 from tests.planning.helpers import worst_spur
+from tnapf_sim.cli.run import main as run_main
+from tnapf_sim.experiments.navigation import run_world
 from tnapf_sim.experiments.table3 import without_wall_clock
 from tnapf_sim.grid.costmap import make_costmap
-from tnapf_sim.nav.navigation import NavConfig
-from tnapf_sim.nav.pipeline import run_navigation
+from tnapf_sim.nav.config import NavConfig
 from tnapf_sim.planning import plan
 from tnapf_sim.planning.validate import path_problem
+from tnapf_sim.sim import SimConfig
 from tnapf_sim.types import Pose2D
 from tnapf_sim.world import load_world, resolve_world
 
 
+class _View(Mapping):
+    """A metrics.json object read as the metrics it was written from: its keys also attributes."""
+
+    def __init__(self, data: dict) -> None:
+        self._data = data
+
+    def __getitem__(self, key):
+        value = self._data[key]
+        return _View(value) if isinstance(value, dict) else value
+
+    def __iter__(self):
+        return iter(self._data)
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def __getattr__(self, name):
+        try:
+            return self[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+
+class CorridorRun:
+    """The corridor run, from its outputs: ``table`` (metrics.json without the configuration it
+    repeats), ``metrics`` (the same, keys as attributes), the map it built (``grid``) and the cost
+    grid planned on, made again from the map with the figures metrics.json records of it."""
+
+    def __init__(self, folder) -> None:
+        from tnapf_sim.grid.costmap import make_cost_grid
+        from tnapf_sim.grid.rosmap import load_map
+
+        data = json.loads((folder / "metrics.json").read_text())
+        assert data.pop("config")["world"] == "corridor"
+        self.table = data
+        self.metrics = _View(data)
+        self.grid = load_map(folder / "map.yaml")
+        c = data["costmap"]
+        if "inscribed_radius_m" in c:  # Nav2's names: inscribed, and inflation (where costs end)
+            inscribed, inflation = c["inscribed_radius_m"], c["inflation_radius_m"]
+        else:
+            inscribed, inflation = c["inflation_radius_m"], c["cost_inflation_radius_m"]
+        self.cost_grid = make_cost_grid(
+            self.grid,
+            c["resolution"],
+            inscribed_radius=inscribed,
+            inflation_radius=inflation,
+            cost_scaling_factor=c["cost_scaling_factor"],
+            unknown_is_blocked=c["unknown_is_blocked"],
+        )
+        assert list(self.cost_grid.grid.shape) == c["shape"]
+        self.costmap = self.cost_grid.grid
+
+
 @pytest.fixture(scope="module")
-def corridor_run():
-    return run_navigation(load_world(resolve_world("corridor")), seed=0)
+def corridor_run(corridor_run_dir):
+    return CorridorRun(corridor_run_dir / "run")
 
 
 def test_corridor_metrics_match_the_golden_file(corridor_run):
     expected = json.loads(GOLDEN.read_text())
     assert expected == without_wall_clock(expected)  # the golden file holds no machine-speed figure
-    actual = without_wall_clock(json.loads(json.dumps(corridor_run.metrics.to_json())))
+    actual = without_wall_clock(json.loads(json.dumps(corridor_run.table)))
     compare(actual, expected)
 
 
@@ -78,17 +137,17 @@ def test_paper_direction_of_effect_on_path_length(corridor_run):
     planners = corridor_run.metrics.planners
     tnapf, baseline = planners["tnapf"].path_length_cm, planners["global_planner"].path_length_cm
     assert tnapf < baseline
-    assert corridor_run.metrics.optimization_pct["length"] > 0
+    assert corridor_run.table["optimization_pct"]["length"] > 0
     assert tnapf <= 1.01 * planners["astar"].path_length_cm
 
 
 def test_the_cost_grid_blocks_what_the_binary_planning_grid_blocks(corridor_run):
     # TNAPF and A* run on the cost grid with lethal and inscribed cells blocked: exactly the map
     # inflated by the inscribed radius, so their figures are those of the binary planning grid.
-    nav = NavConfig()
-    binary = make_costmap(
-        corridor_run.grid, nav.planning_resolution, nav.inflation_radius, nav.unknown_is_blocked
-    )
+    costmap = NavConfig().costmap
+    inscribed = costmap.padded(SimConfig().robot.footprint).inscribed_radius
+    assert inscribed == pytest.approx(0.25)
+    binary = make_costmap(corridor_run.grid, costmap.resolution, inscribed, costmap.unknown_is_blocked)
     assert (corridor_run.cost_grid.grid.blocked() == binary.blocked()).all()
     costs = corridor_run.cost_grid.costs
     assert set(np.unique(costs)) - set(range(0, 253)) <= {253, 254}
@@ -139,13 +198,13 @@ def test_the_papers_8_neighbour_astar_is_already_optimal_on_the_built_map(corrid
 def test_unreachable_goal_is_a_reported_failure_not_a_hang(corridor_run):
     world = load_world(resolve_world("corridor"))
     inside_rooms = dataclasses.replace(world, goal=Pose2D(2.8, 2.3, 0.0))  # free, but in a closed room
-    run = run_navigation(inside_rooms, seed=0, grid=corridor_run.grid, map_source="built map")
+    run = run_world(inside_rooms, seed=0, grid=corridor_run.grid, map_source="built map")
     for entry in run.metrics.planners.values():
         assert entry.success is False and entry.drive is None
         assert "goal" in entry.reason  # the goal cell is unknown on the map, so blocked
 
 
-def test_goal_inside_an_obstacle_or_a_map_that_does_not_fit_end_with_one_line(tmp_path, corridor_run):
+def test_goal_inside_an_obstacle_or_a_map_that_does_not_fit_end_with_one_line(tmp_path, corridor_run, capsys):
     bad_world = tmp_path / "w.yaml"
     text = (
         (ROOT / "worlds" / "corridor.yaml")
@@ -154,11 +213,7 @@ def test_goal_inside_an_obstacle_or_a_map_that_does_not_fit_end_with_one_line(tm
     )
     bad_world.write_text(text)
     out = tmp_path / "out"
-    done = subprocess.run(
-        [sys.executable, "-m", "tnapf_sim.run", "--world", str(bad_world), "--out", str(out)],
-        capture_output=True,
-        text=True,
-    )
+    done = call(run_main, ["--world", bad_world, "--out", out], capsys)
     assert done.returncode == 2 and "goal (0.55, 3.2) lies inside obstacles[0] (pillar)" in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1 and not out.exists()
     # a 2 m x 2 m crop of the corridor's map does not reach its start
@@ -166,11 +221,7 @@ def test_goal_inside_an_obstacle_or_a_map_that_does_not_fit_end_with_one_line(tm
 
     small = corridor_run.grid.with_cells(corridor_run.grid.cells[:40, :40])
     save_map(small, tmp_path / "small.yaml")
-    done = subprocess.run(
-        [sys.executable, "-m", "tnapf_sim.run", "--map", str(tmp_path / "small.yaml"), "--out", str(out)],
-        capture_output=True,
-        text=True,
-    )
+    done = call(run_main, ["--map", tmp_path / "small.yaml", "--out", out], capsys)
     assert done.returncode == 2 and "the map does not cover the world's start (1, 1.05)" in done.stderr
     assert not out.exists()
 
@@ -188,7 +239,7 @@ def test_an_obstacle_missing_from_the_map_stops_the_robot_and_it_replans_round(c
         pieces=(),
     )
     # The Manhattan A* plans through the right corridor, where the trolley stands.
-    run = run_navigation(
+    run = run_world(
         blocked_world,
         ("astar",),
         seed=0,
@@ -205,25 +256,26 @@ def test_an_obstacle_missing_from_the_map_stops_the_robot_and_it_replans_round(c
 def test_a_replan_whose_goal_is_covered_by_what_the_robot_saw_ends_as_none(corridor_run):
     """When the obstacles a recovery adds cover the goal cell, the replan reports no path (the
     drive then ends as goal_unreachable) instead of raising the planner's OccupiedCellError."""
-    from tnapf_sim.nav.navigation import _replan
+    from tnapf_sim.nav.drive import DriveRequest, _replan
 
     world = load_world(resolve_world("corridor"))
     costmap = corridor_run.costmap
     blocked = costmap.blocked().copy()
     goal_cell = costmap.world_to_cell(world.goal.x, world.goal.y)
     blocked[goal_cell] = True
+
+    def request(name):
+        return DriveRequest(world, corridor_run.grid, corridor_run.cost_grid, np.zeros((0, 2)), name)
+
     for name in ("astar", "global_planner"):
-        new = _replan(
-            costmap, world.start, world.goal, name, {}, NavConfig(), blocked, corridor_run.cost_grid.costs
-        )
-        assert new is None, name
+        assert _replan(request(name), world.start, blocked) is None, name
     blocked[goal_cell] = False
-    assert _replan(costmap, world.start, world.goal, "astar", {}, NavConfig(), blocked) is not None
+    assert _replan(request("astar"), world.start, blocked) is not None
 
 
 def test_planner_options_reach_the_plan_and_the_record(corridor_run):
     world = load_world(resolve_world("corridor"))
-    run = run_navigation(
+    run = run_world(
         world,
         ("tnapf",),
         seed=0,
@@ -250,14 +302,9 @@ def test_planner_options_reach_the_plan_and_the_record(corridor_run):
         ("heuristic=octile", "PLANNER.NAME=VALUE"),
     ],
 )
-def test_a_bad_planner_option_is_one_line_before_any_mapping(tmp_path, option, message):
+def test_a_bad_planner_option_is_one_line_before_any_mapping(tmp_path, option, message, capsys):
     out = tmp_path / "out"
-    proc = subprocess.run(
-        [sys.executable, "-m", "tnapf_sim.run", "--planner-option", option, "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    proc = call(run_main, ["--planner-option", option, "--out", out], capsys)
     assert proc.returncode == 2 and message in proc.stderr
     assert proc.stderr.strip().splitlines()[-1].count(message) == 1
     assert not out.exists()

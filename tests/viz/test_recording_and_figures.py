@@ -1,7 +1,11 @@
-"""Videos and report figures: read back, not blank, and recording changes nothing it records."""
+"""Videos and report figures: read back, not blank, and recording changes nothing it records.
+
+The video, figures and metrics are those of the corridor run the suite shares (``tnapf-sim run
+--world corridor --record ... --log ...``, run once; see ``corridor_run_dir`` in tests/conftest.py)."""
 
 import json
 import math
+import shutil
 import subprocess
 import sys
 
@@ -10,28 +14,34 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
+from tests.conftest import call
 from tests.nav.golden import GOLDEN, compare
+from tnapf_sim.cli import main as tnapf_sim
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.experiments.table3 import without_wall_clock
-from tnapf_sim.nav.pipeline import run_navigation
 from tnapf_sim.viz.frames import FrameSize
 from tnapf_sim.viz.recorder import RunRecorder
-from tnapf_sim.world import load_world, resolve_world
 
 
 @pytest.fixture(scope="module")
-def recorded(tmp_path_factory):
-    out = tmp_path_factory.mktemp("rec") / "corridor.mp4"
-    recorder = RunRecorder(out, fps=10, size=FrameSize(320, 160))
-    run = run_navigation(load_world(resolve_world("corridor")), seed=0, recorder=recorder)
-    recorder.close()
-    return out, run
+def recorded(corridor_run_dir):
+    """(the video, the run's folder, its metrics.json without the configuration)."""
+    metrics = json.loads((corridor_run_dir / "run" / "metrics.json").read_text())
+    metrics.pop("config")
+    return corridor_run_dir / "run.mp4", corridor_run_dir / "run", metrics
+
+
+def _steps(tum) -> int:
+    """The poses of a TUM file: one a control step for a drive's."""
+    return len(tum.read_text().splitlines()) - 1  # a header line first
 
 
 def test_video_reads_back_with_the_right_frames(recorded):
-    path, run = recorded
+    path, run_dir, metrics = recorded
     frames = [f for f in iio2.get_reader(path)]
-    expected = sum(math.ceil(len(d.estimates) / 2) for d in run.drives.values())  # 20 Hz control, 10 fps
+    estimates = [_steps(run_dir / "trajectories" / f"{p}_estimate.tum") for p in metrics["planners"]]
+    assert len(estimates) == 3
+    expected = sum(math.ceil(n / 2) for n in estimates)  # 20 Hz control, 10 fps
     assert len(frames) == expected > 100
     assert frames[0].shape == (160, 320, 3)
     diffs = [
@@ -43,8 +53,9 @@ def test_video_reads_back_with_the_right_frames(recorded):
 
 
 def test_recording_does_not_change_the_metrics(recorded):
-    _, run = recorded
-    compare(without_wall_clock(json.loads(json.dumps(run.metrics.to_json()))), json.loads(GOLDEN.read_text()))
+    # the golden file was made without a recorder (or a log): the recorded run gives its figures
+    _, _, metrics = recorded
+    compare(without_wall_clock(metrics), json.loads(GOLDEN.read_text()))
 
 
 def test_gif_and_bad_outputs(tmp_path):
@@ -68,13 +79,9 @@ def test_gif_and_bad_outputs(tmp_path):
         RunRecorder(tmp_path / "b.mp4", fps=3)
 
 
-def test_cli_refuses_a_bad_video_path_and_writes_nothing(tmp_path):
+def test_cli_refuses_a_bad_video_path_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "out"
-    done = subprocess.run(
-        [sys.executable, "-m", "tnapf_sim.run", "--out", str(out), "--record", str(tmp_path / "v.avi")],
-        capture_output=True,
-        text=True,
-    )
+    done = call(tnapf_sim, ["run", "--out", out, "--record", tmp_path / "v.avi"], capsys)
     assert done.returncode == 2 and ".mp4 or .gif" in done.stderr  # the message names the suffixes
     assert len(done.stderr.strip().splitlines()) == 1
     assert not out.exists() and not any(tmp_path.glob("*.avi"))
@@ -85,13 +92,10 @@ def _not_blank(png: bytes) -> bool:
     return img.ndim == 3 and img.shape[0] > 100 and float(np.std(img)) > 5
 
 
-def test_table1_and_run_figures_and_the_report(tmp_path, recorded):
+def test_table1_and_run_figures_and_the_report(tmp_path, recorded, capsys):
     t1 = tmp_path / "t1"
-    done = subprocess.run(
-        [sys.executable, "-m", "tnapf_sim.table1", "--maps", "20", "--out", str(t1)],
-        capture_output=True,
-        text=True,
-    )
+    # 3 maps in this process: the figures' files and looks do not need 20, nor a cluster
+    done = call(tnapf_sim, ["table1", "--maps", "3", "--workers", "1", "--out", t1], capsys)
     assert done.returncode == 0, done.stderr
     names = sorted(p.name for p in t1.glob("*.png"))
     assert names == [
@@ -101,22 +105,13 @@ def test_table1_and_run_figures_and_the_report(tmp_path, recorded):
         "figure11_effects.png",
     ]
     assert all(_not_blank((t1 / n).read_bytes()) for n in names)
-    from tnapf_sim.viz.figures import map_with_paths, mapping_result
-
-    _, run = recorded
-    m = run.mapping
-    assert _not_blank(mapping_result(m.grid, m.truth, m.estimate, m.odometry, m.truth_poses))
-    png = map_with_paths(run.grid, run.costmap, run.paths, {}, (1.0, 1.05), (4.6, 4.95))
-    assert _not_blank(png)
+    _, recorded_dir, _ = recorded
+    # the run's own figures (viz.figures' mapping_result and map_with_paths, as the run drew them)
+    assert _not_blank((recorded_dir / "mapping.png").read_bytes())
+    assert _not_blank((recorded_dir / "paths.png").read_bytes())
     run_dir = tmp_path / "run"
-    run_dir.mkdir()
-    (run_dir / "metrics.json").write_text(json.dumps(run.metrics.to_json()))
-    (run_dir / "paths.png").write_bytes(png)
-    done = subprocess.run(
-        [sys.executable, "-m", "tnapf_sim.cli", "report", str(run_dir), "--table1", str(t1)],
-        capture_output=True,
-        text=True,
-    )
+    shutil.copytree(recorded_dir, run_dir)
+    done = call(tnapf_sim, ["report", run_dir, "--table1", t1], capsys)
     assert done.returncode == 0, done.stderr
     report = (run_dir / "report.md").read_text()
     assert "## Table 3" in report and "](paths.png)" in report and "figure11_effects" in report
@@ -124,8 +119,9 @@ def test_table1_and_run_figures_and_the_report(tmp_path, recorded):
     summary = json.loads((t1 / "table1.json").read_text())
     summary["config"]["tnapf_options"] = {"heuristic": "octile"}
     (t1 / "table1.json").write_text(json.dumps(summary))
+    # python -m tnapf_sim.report itself, as a process: the module's entry point and exit status
     cmd = [sys.executable, "-m", "tnapf_sim.report", str(run_dir), "--table1", str(t1)]
     refused = subprocess.run(cmd, capture_output=True, text=True)
     assert refused.returncode == 2 and "--overwrite" in refused.stderr  # an earlier report is kept
-    assert subprocess.run([*cmd, "--overwrite"], capture_output=True, text=True).returncode == 0
+    assert call(tnapf_sim, ["report", run_dir, "--table1", t1, "--overwrite"], capsys).returncode == 0
     assert "TNAPF options changed from the paper's: heuristic=octile." in (run_dir / "report.md").read_text()
