@@ -16,7 +16,7 @@ PACKAGE = ROOT / "tnapf_sim"
 #: and those below (the design guide's layers: nav, sweep and experiments each a rank of its own).
 LAYERS = [
     ("values", {"", "types", "errors", "yaml_reader", "config_tree", "defaults", "atomic", "resources",
-                "plugins", "stats"}),
+                "plugins", "stats", "kernel_cache"}),
     ("grid, world, control", {"grid", "world", "control"}),
     ("algorithms and simulator", {"planning", "localization", "slam", "sim"}),
     ("navigation", {"nav"}),

@@ -65,6 +65,9 @@ def _value(default: Any, value: Any, where: str) -> Any:
 def build(cls: type[T], data: Mapping[str, Any], where: str = "config") -> T:
     """An instance of dataclass ``cls`` with the settings in ``data``, defaults elsewhere.
 
+    A dataclass may name keys it no longer has in a ``MOVED`` class attribute (old key -> where
+    the setting is now), so that an old file gets told where each went.
+
     Raises:
         ConfigError: an unknown key (with the closest valid one), a value of the wrong type, or a
             value the dataclass itself refuses; the message starts with the key path.
@@ -75,6 +78,9 @@ def build(cls: type[T], data: Mapping[str, Any], where: str = "config") -> T:
     kwargs = {}
     for key, value in data.items():
         if key not in fields:
+            moved = getattr(cls, "MOVED", {}).get(key)
+            if moved:  # a key of an earlier version: say where it went
+                raise ConfigError(f"{where}.{key}: this setting is now {where}.{moved}")
             extra = suggest(key, fields)
             raise ConfigError(f"{where}.{key}: unknown key (valid: {', '.join(fields)}){extra}")
         default = _default(fields[key])

@@ -29,6 +29,7 @@ class Registry(Generic[T]):
         self._check = check
         self._parts: dict[str, T] = {}
         self._aliases: dict[str, str] = {}
+        self._broken: dict[str, str] = {}  # name -> why its entry point could not be loaded
         self._loaded = False
 
     def register(self, name: str, part: T, aliases: tuple[str, ...] = ()) -> T:
@@ -52,18 +53,20 @@ class Registry(Generic[T]):
                 continue  # a built-in part keeps its name
             try:
                 part = point.load()
+                self.register(point.name, part)
             except Exception as exc:  # a broken plugin is named, not a traceback from deep inside it
+                # and breaks only the requests for it, not the other packages' parts
                 dist = point.dist.name if getattr(point, "dist", None) is not None else "an installed package"
-                raise PluginError(
+                self._broken[point.name] = (
                     f"{self.what} {point.name!r} of {dist} ({point.value}, entry point group "
                     f"{self.group}) cannot be loaded: {exc}"
-                ) from None
-            self.register(point.name, part)
+                )
 
     def reload_entry_points(self) -> None:
         """Look at the installed packages' entry points again on the next unknown name (after a
         package was installed while this process runs)."""
         self._loaded = False
+        self._broken.clear()
 
     def canonical(self, name: str) -> str:
         """The name ``name`` is registered under (an alias gives the name it stands for)."""
@@ -78,6 +81,8 @@ class Registry(Generic[T]):
         name = self.canonical(name)
         if name not in self._parts:
             self._load_entry_points()
+        if name in self._broken:
+            raise PluginError(self._broken[name])
         if name not in self._parts:
             known = self.names()
             raise PluginError(

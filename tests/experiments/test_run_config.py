@@ -42,6 +42,11 @@ def test_the_tree_goes_to_data_and_back_unchanged():
         ),
         ("navigation: {costmap: {inflation_radus: 0.3}}", "did you mean 'inflation_radius'?"),
         ("navigation: {controller_plugin: 3}", "config.navigation.controller_plugin: expected text, got 3"),
+        (
+            "navigation: {max_recoveries: 2}",
+            "max_recoveries: this setting is now config.navigation.behaviors.number_of_retries",
+        ),
+        ("navigation: {costmap: {plugins: [inflation_layer, static_layer]}}", "must begin with static_layer"),
         ("sim: {lidar: {beams: 3.5}}", "config.sim.lidar.beams: expected an integer, got 3.5"),
         ("seeds: 0", "config: seeds must be at least 1, got 0"),
         (

@@ -9,8 +9,9 @@ import textwrap
 import numpy as np
 import pytest
 
-from tnapf_sim.errors import PluginError
+from tnapf_sim.errors import ConfigError, PluginError
 from tnapf_sim.experiments.navigation import run_world
+from tnapf_sim.grid.costmap_config import CostmapConfig
 from tnapf_sim.nav.behaviors import BEHAVIORS
 from tnapf_sim.nav.config import BehaviorsConfig, NavConfig
 from tnapf_sim.nav.controllers import CONTROLLERS
@@ -73,7 +74,10 @@ def test_a_controller_from_an_installed_package_drives_the_corridor(tmp_path, mo
     assert cautious.time_to_goal_s > 1.4 * default.time_to_goal_s
 
 
-def test_a_broken_entry_point_is_one_line_naming_its_package(tmp_path, monkeypatch, fresh_controllers):
+def test_a_broken_entry_point_is_one_line_naming_its_package_and_breaks_only_itself(
+    tmp_path, monkeypatch, fresh_controllers
+):
+    (tmp_path / "toy_control.py").write_text(textwrap.dedent(TOY))
     install(
         tmp_path,
         monkeypatch,
@@ -83,24 +87,36 @@ def test_a_broken_entry_point_is_one_line_naming_its_package(tmp_path, monkeypat
         "toy_broken",
         "x = 1\n",
     )
+    points = tmp_path / "toy_plugins-1.0.dist-info" / "entry_points.txt"
+    points.write_text(points.read_text() + "cautious = toy_control:CautiousController\n")
     CONTROLLERS.reload_entry_points()
     with pytest.raises(PluginError) as err:
         CONTROLLERS.get("broken")
     text = str(err.value)
     assert "toy-plugins" in text and "toy_broken:Missing" in text and "\n" not in text
+    assert CONTROLLERS.get("cautious").__name__ == "CautiousController"  # the package's other part loads
 
 
 def test_unknown_parts_are_refused_before_anything_runs_with_the_closest_name():
     world = load_world(resolve_world("corridor"))
     truth = rasterize(world, 0.05)
     cases = [
-        (NavConfig(controller_plugin="regulated_pure_persuit"), "did you mean 'regulated_pure_pursuit'?"),
-        (NavConfig(behaviors=BehaviorsConfig(sequence=("spin", "wiat"))), "did you mean 'wait'?"),
+        (
+            NavConfig(controller_plugin="regulated_pure_persuit"),
+            r"^navigation.controller_plugin: unknown controller .*did you mean 'regulated_pure_pursuit'\?",
+        ),
+        (
+            NavConfig(behaviors=BehaviorsConfig(sequence=("spin", "wiat"))),
+            r"^navigation.behaviors.sequence: unknown behavior 'wiat'.*did you mean 'wait'\?",
+        ),
         (NavConfig(goal_checker_plugin="simple"), "unknown goal checker 'simple'"),
     ]
     for config, message in cases:
         with pytest.raises(PluginError, match=message):
             run_world(world, ("astar",), grid=truth, config=config)
+    no_marks = NavConfig(costmap=CostmapConfig(plugins=("static_layer", "inflation_layer")))
+    with pytest.raises(ConfigError, match="^navigation.costmap.plugins must name obstacle_layer"):
+        run_world(world, ("astar",), grid=truth, config=no_marks)
 
 
 def test_old_names_stay_aliases():

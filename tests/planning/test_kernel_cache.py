@@ -1,5 +1,5 @@
 """The planning kernels' numba cache is keyed on the content of every kernel file (see
-``tnapf_sim.planning._kernel_cache``): an edit of a helper in another file than the kernel's own
+``tnapf_sim.planning.cache_keys``): an edit of a helper in another file than the kernel's own
 recompiles the kernel instead of loading stale machine code, and nothing changed keeps it warm."""
 
 import ast
@@ -14,8 +14,9 @@ import numba.core.registry
 
 import tnapf_sim.planning  # noqa: F401  (imports every kernel module)
 from tests.conftest import ROOT
-from tnapf_sim.planning import _kernel_cache
-from tnapf_sim.planning._kernel_cache import ContentKeyedLocator, content_stamp, kernel_sources
+from tnapf_sim.kernel_cache import ContentKeyedLocator, content_stamp
+from tnapf_sim.planning import cache_keys
+from tnapf_sim.planning.cache_keys import kernel_sources
 
 PLANNING = ROOT / "tnapf_sim" / "planning"
 
@@ -60,7 +61,7 @@ def test_compiled_code_lives_only_in_hashed_modules_and_they_import_only_hashed_
 
 TOY_INIT = """
 from pathlib import Path
-from tnapf_sim.planning._kernel_cache import key_cache_on_content
+from tnapf_sim.kernel_cache import key_cache_on_content
 if {keyed}:
     here = Path(__file__).parent
     key_cache_on_content(here, sorted(here.glob("_*.py")))
@@ -129,4 +130,57 @@ def test_the_stamp_follows_content_not_modification_times(tmp_path):
     assert content_stamp([a]) == before
     a.write_text("X = 2\n")
     assert content_stamp([a]) != before
-    assert _kernel_cache.install() == content_stamp(kernel_sources())
+    assert cache_keys.install() == content_stamp(kernel_sources())
+
+
+def _compiled_modules() -> dict[str, set[str]]:
+    """Each package module with cached kernels -> the package modules with kernels it imports."""
+    import ast
+
+    from tests.conftest import ROOT
+
+    package = ROOT / "tnapf_sim"
+
+    def cached(tree) -> bool:
+        return any(
+            "cache=True" in ast.unparse(d)
+            for node in ast.walk(tree)
+            if isinstance(node, ast.FunctionDef)
+            for d in node.decorator_list
+        )
+
+    trees = {p: ast.parse(p.read_text()) for p in package.rglob("*.py") if "__pycache__" not in p.parts}
+    compiled = {p: tree for p, tree in trees.items() if cached(tree)}
+    names = {".".join(p.relative_to(ROOT).with_suffix("").parts): p for p in compiled}
+    out = {}
+    for path, tree in compiled.items():
+        used = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module in names and names[node.module] != path:
+                used.add(names[node.module])
+        out[path] = used
+    return out
+
+
+def test_every_kernel_compiled_from_another_file_is_keyed_on_that_file_too():
+    """A kernel module that imports another kernel module compiles its code in: its directory's
+    cache must be keyed on both files (else an edit of the other file hands back a stale kernel);
+    the modules that import no other kernel module are safe with numba's own check."""
+    import tnapf_sim.localization
+    import tnapf_sim.slam  # noqa: F401 - their __init__ keys their caches
+    from tnapf_sim.kernel_cache import ContentKeyedLocator
+
+    for path, used in _compiled_modules().items():
+        if not used:
+            continue
+        stamp = ContentKeyedLocator.stamps.get(os.path.realpath(path.parent))
+        assert stamp is not None, (
+            f"{path.name} compiles in {sorted(p.name for p in used)} but its cache is not keyed"
+        )
+        sources = {
+            "planning": kernel_sources(),
+            "localization": [path.parent / "hill_climb.py", path.parent / "map_matcher.py"],
+            "slam": [path.parent / "_kernels.py", path.parent.parent / "localization" / "hill_climb.py"],
+        }[path.parent.name]
+        assert stamp == content_stamp(sources)
+        assert used <= set(sources), (path.name, sorted(p.name for p in used - set(sources)))

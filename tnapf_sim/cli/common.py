@@ -207,3 +207,15 @@ def as_flags(exc: Exception, keys) -> ValueError:
         if text.startswith((f"{key} ", f"{key}:")):
             text = flag + text[len(key) :]
     return ValueError(text)
+
+
+def planner_names(text: str) -> tuple[str, ...]:
+    """``--planners a,b,c`` (argparse's type): distinct names, in order."""
+    import argparse
+
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names:
+        raise argparse.ArgumentTypeError("expected a comma-separated list of planner names")
+    if len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"a planner is named twice in {text!r}")
+    return names

@@ -18,20 +18,12 @@ from tnapf_sim.cli.common import (
     guarded,
     json_safe,
     parser,
+    planner_names,
     say,
     worker_count,
 )
 from tnapf_sim.cli.fault_args import fault_setting, load_faults, with_settings
 from tnapf_sim.errors import TnapfError
-
-
-def _planners(text: str) -> tuple[str, ...]:
-    names = tuple(n.strip() for n in text.split(",") if n.strip())
-    if not names:
-        raise argparse.ArgumentTypeError("expected a comma-separated list of planner names")
-    if len(set(names)) != len(names):
-        raise argparse.ArgumentTypeError(f"a planner is named twice in {text!r}")
-    return names
 
 
 def _planner_option(text: str) -> tuple[str, str, object]:
@@ -87,7 +79,7 @@ def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentPars
     )
     ap.add_argument(
         "--planners",
-        type=_planners,
+        type=planner_names,
         default=None,
         help="comma-separated planner names, from: "
         + ", ".join(available_planners())

@@ -10,7 +10,16 @@ import time
 from pathlib import Path
 
 from tnapf_sim.atomic import write_files
-from tnapf_sim.cli.common import Progress, add_out, as_flags, check_out, guarded, parser, worker_count
+from tnapf_sim.cli.common import (
+    Progress,
+    add_out,
+    as_flags,
+    check_out,
+    guarded,
+    parser,
+    planner_names,
+    worker_count,
+)
 from tnapf_sim.errors import TnapfError
 
 
@@ -19,15 +28,6 @@ def _ratios(text: str | tuple) -> tuple[float, ...]:
         return tuple(float(x) for x in text.split(","))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
-
-
-def _names(text: str) -> tuple[str, ...]:
-    names = tuple(n.strip() for n in text.split(",") if n.strip())
-    if not names or len(set(names)) != len(names):
-        raise argparse.ArgumentTypeError(
-            f"expected a comma-separated list of distinct planner names, got {text!r}"
-        )
-    return names
 
 
 def _tnapf_option(text: str) -> tuple[str, object]:
@@ -73,7 +73,7 @@ def build_parser(prog: str = "python -m tnapf_sim.table1") -> argparse.ArgumentP
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1), help="worker processes")
     ap.add_argument(
         "--planners",
-        type=_names,
+        type=planner_names,
         default=(),
         help="more registered planners to run beside the four of every Table 1, with their defaults, "
         "e.g. jps,theta_star,lazy_theta_star,apf",

@@ -37,7 +37,7 @@ from typing import Any
 
 from tnapf_sim.config_tree import ConfigError, build, set_dotted
 from tnapf_sim.errors import InputFileError
-from tnapf_sim.experiments.navigation import navigation_config, navigation_params
+from tnapf_sim.experiments.navigation import navigation_config, navigation_params, prepare
 from tnapf_sim.experiments.table1 import Table1Config, table1_params
 from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
 from tnapf_sim.sweep.jobs import Job
@@ -138,13 +138,14 @@ def _navigation(root: dict[str, Node], source: str, faults_sets: list | None = N
 
 
 def _check_navigation(jobs: list[Job], root: dict[str, Node], source: str) -> None:
-    """Every distinct configuration is checked here, before a worker starts: the run tree, the
-    planner names and options, the worlds."""
-    from tnapf_sim.planning import resolve_options
-    from tnapf_sim.sim.faults import check_faults_world
+    """Every distinct configuration is checked here, before a worker starts, as a run checks
+    itself: the run tree, the world, the planners and their options, the plugins by name, the
+    costmap against the robot, the faults against the world, a given map."""
+    from tnapf_sim.errors import TnapfError
     from tnapf_sim.world import load_world, resolve_world
 
     seen = set()
+    worlds = {}
     for job in jobs:
         p = job.params
         marker = (p["world"], repr(p["planner_options"]), repr(p["faults"]))
@@ -153,11 +154,10 @@ def _check_navigation(jobs: list[Job], root: dict[str, Node], source: str) -> No
         seen.add(marker)
         try:
             cfg = navigation_config(p)
-            for name in cfg.planners:
-                resolve_options(name, p["planner_options"].get(name, {}))
-            world = load_world(resolve_world(p["world"]))
-            check_faults_world(cfg.faults, world, cfg.sim.robot.base_radius)
-        except (ConfigError, ValueError) as exc:
+            if p["world"] not in worlds:
+                worlds[p["world"]] = load_world(resolve_world(p["world"]))
+            prepare(cfg, worlds[p["world"]])
+        except (TnapfError, ValueError) as exc:
             raise InputFileError(f"{source}: {exc}") from None
 
 

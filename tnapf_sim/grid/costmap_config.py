@@ -88,6 +88,9 @@ class CostmapConfig:
                 )
         if len(set(plugins)) != len(plugins):
             raise ConfigError(f"costmap.plugins names a layer twice: {list(plugins)}")
+        if not plugins or plugins[0] != "static_layer":
+            # the static layer writes the map over whatever came before it
+            raise ConfigError(f"costmap.plugins must begin with static_layer, got {list(plugins)}")
         object.__setattr__(self, "plugins", plugins)
 
     def padded(self, footprint: Footprint) -> Footprint:

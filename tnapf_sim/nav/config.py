@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from tnapf_sim.config_tree import require_count, require_positive
 from tnapf_sim.control.collision_monitor import CollisionMonitorConfig
@@ -138,6 +139,27 @@ class NavConfig:
         monitor: the collision monitor's zones; the robot's radius in it is taken from the
             simulated robot (``SimConfig.robot.base_radius``) when a drive starts.
     """
+
+    #: keys of earlier versions -> where each setting is now (``config_tree.build`` says so)
+    MOVED: ClassVar[dict[str, str]] = {
+        "planning_resolution": "costmap.resolution",
+        "inflation_radius": "costmap.footprint_padding (the inscribed radius is the robot's radius plus "
+        "it) and costmap.inflation_radius (Nav2's meaning: where inflation costs end)",
+        "cost_inflation_radius": "costmap.inflation_radius",
+        "cost_scaling_factor": "costmap.cost_scaling_factor",
+        "unknown_is_blocked": "costmap.unknown_is_blocked",
+        "obstacle_range": "costmap.obstacle_range",
+        "raytrace_range": "costmap.raytrace_range",
+        "explained_distance": "costmap.explained_distance",
+        "speckle_distance": "costmap.speckle_distance",
+        "recoveries": "behaviors.sequence",
+        "max_recoveries": "behaviors.number_of_retries",
+        "backoff_distance": "behaviors.back_up.backup_dist",
+        "backoff_speed": "behaviors.back_up.backup_speed",
+        "spin_angle": "behaviors.spin.spin_dist",
+        "spin_speed": "behaviors.spin.rotational_vel",
+        "wait_time": "behaviors.wait.wait_duration",
+    }
 
     costmap: CostmapConfig = field(default_factory=CostmapConfig)
     smoothing: str = "none"

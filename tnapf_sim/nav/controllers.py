@@ -144,6 +144,29 @@ def make_controller(config: NavConfig, dt: float) -> Controller:
     return controller
 
 
+def _checked(what: str, name: str, part, methods: tuple[str, ...]):
+    from tnapf_sim.errors import PluginError
+
+    missing = [m for m in methods if not callable(getattr(part, m, None))]
+    if missing:
+        raise PluginError(f"{what} {name!r} made {part!r}, which has no {', '.join(missing)}()")
+    return part
+
+
+def make_goal_checker(config: NavConfig):
+    """The configured goal checker, made for one drive."""
+    name = config.goal_checker_plugin
+    checker = GOAL_CHECKERS.get(name)(config)
+    return _checked("goal checker", name, checker, ("position_reached", "reached"))
+
+
+def make_progress_checker(config: NavConfig):
+    """The configured progress checker, made for one drive."""
+    name = config.progress_checker_plugin
+    checker = PROGRESS_CHECKERS.get(name)(config)
+    return _checked("progress checker", name, checker, ("reset", "check"))
+
+
 def projection_horizon(controller: Controller, command: Twist2D, limit: float) -> float:
     """How long (s) to project ``command``: to the controller's carrot, at most ``limit``."""
     carrot = controller.carrot_distance

@@ -74,7 +74,7 @@ def drive(request: DriveRequest, observer: RunObserver | None = None) -> DriveOu
 
     navigator = Navigator(
         world.goal, costmap, request.waypoints, config, localizer, replan, sim_config.control_hz,
-        sim_config.robot.base_radius,
+        sim_config.robot.footprint.circumscribed_radius,
     )  # fmt: skip
     navigator.on_replan = lambda waypoints: watch.on_replan(request.planner, waypoints)
     track = Track()

@@ -33,13 +33,13 @@ from tnapf_sim.control.pure_pursuit import projected_positions
 from tnapf_sim.grid.costmap_2d import Costmap2D
 from tnapf_sim.grid.obstacle_layer import speckle_filter
 from tnapf_sim.grid.occupancy import OccupancyGrid
-from tnapf_sim.nav.behaviors import Behavior, make_behavior
-from tnapf_sim.nav.config import NavConfig
+from tnapf_sim.nav.behaviors import BEHAVIORS, Behavior, make_behavior
+from tnapf_sim.nav.config import DEFAULT_SEQUENCE, NavConfig
 from tnapf_sim.nav.controllers import (
     COMMAND_ATTEMPTS,
-    GOAL_CHECKERS,
-    PROGRESS_CHECKERS,
     make_controller,
+    make_goal_checker,
+    make_progress_checker,
     projection_horizon,
 )
 from tnapf_sim.nav.outcome import DriveStatus
@@ -112,20 +112,22 @@ class Navigator:
         self.replanner = replan
         self.control_hz = control_hz
         self.robot_radius = robot_radius
-        # the monitor guards the robot being simulated: its radius is that robot's, not a copy
+        # the monitor guards the robot being simulated: its radius is that robot's footprint's
         self.monitor = replace(config.monitor, robot_radius=robot_radius)
         self.controller = make_controller(config, 1.0 / control_hz)
-        self.goal_checker = GOAL_CHECKERS.get(config.goal_checker_plugin)(config)
-        self.progress = PROGRESS_CHECKERS.get(config.progress_checker_plugin)(config)
+        self.goal_checker = make_goal_checker(config)
+        self.progress = make_progress_checker(config)
         self.rotate = RotateToGoal()
         self.planned = np.asarray(waypoints, dtype=float)
         self.on_replan: Callable[[np.ndarray], None] | None = None
         self._set_path(waypoints)
         self.status = DriveStatus.TIMEOUT  # until the drive ends otherwise
         self.state = NavigatorState.FOLLOW
-        sequence = config.behaviors.sequence
+        # by canonical name (an alias counts as what it stands for), every built-in kind listed
+        # even when unused, so metrics.json keeps one shape
+        self.sequence = tuple(BEHAVIORS.canonical(name) for name in config.behaviors.sequence)
         self.recoveries = 0
-        self.recovery_counts = dict.fromkeys((*sequence, "back_up"), 0)
+        self.recovery_counts = dict.fromkeys((*DEFAULT_SEQUENCE, *self.sequence), 0)
         self.replans = 0
         self.behavior: Behavior | None = None
         self.steps_left = 0
@@ -276,8 +278,7 @@ class Navigator:
         if self.recoveries >= self.config.behaviors.number_of_retries:
             self.status = DriveStatus.GOAL_UNREACHABLE
             return None
-        sequence = self.config.behaviors.sequence
-        name = sequence[self.next_recovery % len(sequence)]
+        name = self.sequence[self.next_recovery % len(self.sequence)]
         self.next_recovery += 1
         return self._begin(name, estimate)
 
@@ -312,6 +313,7 @@ class Navigator:
             found = self.localizer.relocalize(record.scan, record.odom_pose, self.robot_radius)
             if found is not None:
                 self.state = NavigatorState.FOLLOW
+                self.progress.reset()
                 self.layers.clear()  # marks made before the robot knew it was lost are misplaced
                 if self._replan(found):
                     return Twist2D()

@@ -29,7 +29,7 @@ class DriveStatus(enum.StrEnum):
 
     REACHED = "reached"
     TIMEOUT = "timeout"  # max_drive_time ran out
-    BLOCKED = "blocked"  # the collision monitor stopped it more often than max_recoveries allow
+    BLOCKED = "blocked"  # the monitor or the command check stopped it with the retries spent
     GOAL_UNREACHABLE = "goal_unreachable"  # no path was left, and the recoveries did not find one
     LOST = "lost"  # the localiser lost the robot and could not find it on the map again
     SENSOR_STALE = "sensor_stale"  # the lidar's scans came too late to drive on, for too long

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from tnapf_sim.errors import MapMismatchError, PlanningError, UnknownOptionError
+from tnapf_sim.errors import ConfigError, MapMismatchError, PlanningError, PluginError, UnknownOptionError
 from tnapf_sim.grid.costmap import CostGrid, cells_to_waypoints
 from tnapf_sim.grid.costmap_2d import Costmap2D
 from tnapf_sim.grid.occupancy import OccupancyGrid
@@ -77,17 +77,39 @@ class NavigationRequest:
         object.__setattr__(self, "planners", {name: dict(opts) for name, opts in self.planners.items()})
         for name, options in self.planners.items():
             resolve_options(name, options)
-        # the plugins by name, so that a misspelt one ends here and not in the first drive
-        nav = self.navigation
-        CONTROLLERS.get(nav.controller_plugin)
-        GOAL_CHECKERS.get(nav.goal_checker_plugin)
-        PROGRESS_CHECKERS.get(nav.progress_checker_plugin)
-        for name in nav.behaviors.sequence:
-            BEHAVIORS.get(name)
+        _check_parts(self.navigation, self.sim)
         check_faults_world(self.faults, self.world, self.sim.robot.base_radius)
-        self.navigation.costmap.padded(self.sim.robot.footprint)  # inflation_radius >= inscribed
         if self.grid is not None:
             _check_map_fits(self.grid, self.world, self.map_source or "map")
+
+
+def _check_parts(nav: NavConfig, sim: SimConfig) -> None:
+    """The parts by name and the costmap against the robot, so that a misspelt name or a radius
+    that cannot work ends here, named by its key, and not in the first drive.
+
+    Raises:
+        PluginError: an unknown plugin; ConfigError: a costmap the drive cannot use.
+    """
+    parts = [
+        ("navigation.controller_plugin", CONTROLLERS, nav.controller_plugin),
+        ("navigation.goal_checker_plugin", GOAL_CHECKERS, nav.goal_checker_plugin),
+        ("navigation.progress_checker_plugin", PROGRESS_CHECKERS, nav.progress_checker_plugin),
+        *(("navigation.behaviors.sequence", BEHAVIORS, name) for name in nav.behaviors.sequence),
+    ]
+    for key, registry, name in parts:
+        try:
+            registry.get(name)
+        except PluginError as exc:
+            raise PluginError(f"{key}: {exc}") from None
+    try:
+        nav.costmap.padded(sim.robot.footprint)  # inflation_radius >= the inscribed radius
+    except ConfigError as exc:
+        raise ConfigError(f"navigation.{exc}") from None
+    if "obstacle_layer" not in nav.costmap.plugins:
+        raise ConfigError(
+            "navigation.costmap.plugins must name obstacle_layer: each drive marks in it what its scans "
+            "see beyond the map"
+        )
 
 
 @dataclass
@@ -213,7 +235,6 @@ def _built_map_metrics(mapping: MappingResult) -> MapMetrics:
 
 
 def _given_map_metrics(grid: OccupancyGrid, world: WorldSpec, source: str) -> MapMetrics:
-    _check_map_fits(grid, world, source or "map")
     truth = rasterize_like(world, grid) if grid.origin[2] == 0.0 else None
     quality = map_quality(grid, truth, truth.world_to_cell(world.start.x, world.start.y)) if truth else {}
     return MapMetrics(

@@ -3,10 +3,10 @@
 # ruff: noqa: E402  (the cache is keyed before the kernel modules are imported)
 
 # First, before any kernel module is compiled or loaded: numba's cache of the kernels is keyed on
-# the content of every kernel file (see _kernel_cache).
-from tnapf_sim.planning import _kernel_cache
+# the content of every kernel file (see cache_keys).
+from tnapf_sim.planning import cache_keys
 
-_kernel_cache.install()
+cache_keys.install()
 
 from tnapf_sim.planning import anyangle as _anyangle  # noqa: F401  (registers Theta*, Lazy Theta*)
 from tnapf_sim.planning import apf as _apf  # noqa: F401  (registers the classic potential field)

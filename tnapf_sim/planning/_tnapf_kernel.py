@@ -183,7 +183,7 @@ def tnapf_kernel(
     line_c = np.empty(2 * (h + w) + 4, np.int64)
     segment = np.empty(n, np.int64)
     # N_COUNTERS is frozen into the compiled (and cached) kernel; the cache is keyed on the content
-    # of every kernel file (see _kernel_cache), so an edit of _kernel_codes.py recompiles this too
+    # of every kernel file (see cache_keys), so an edit of _kernel_codes.py recompiles this too
     counters = np.zeros(N_COUNTERS, np.int64)
 
     buf = np.empty((max(64, h + w), 2), np.int64)

@@ -65,8 +65,8 @@ class JobKind(Protocol):
     success: str
     figures: tuple[tuple[str, str, float], ...]
 
-    def run(self, params: dict[str, Any], **hooks: Any) -> dict[str, Any]:
-        """The job's result: JSON data, plus a ``figure`` entry of arrays when a hook asks."""
+    def run(self, params: dict[str, Any]) -> dict[str, Any]:
+        """The job's result: JSON data (it is recorded, and may come from another machine)."""
         ...
 
     def rows(self, params: dict[str, Any], result: dict[str, Any]) -> list[dict[str, Any]]:
@@ -95,9 +95,9 @@ def job_kind(name: str) -> JobKind:
     return KINDS.get(name)
 
 
-def run_job(job: Job, kind: JobKind | None = None, **hooks: Any) -> dict[str, Any]:
-    """The result of one job; ``hooks`` go to its kind's ``run``."""
-    return (kind or job_kind(job.kind)).run(job.params, **hooks)
+def run_job(job: Job, kind: JobKind | None = None) -> dict[str, Any]:
+    """The result of one job, by its kind (``kind``, or the registry's)."""
+    return (kind or job_kind(job.kind)).run(job.params)
 
 
 def job_rows(job: Job, record: dict[str, Any]) -> list[dict[str, Any]]:

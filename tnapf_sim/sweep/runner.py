@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -49,8 +49,7 @@ class SweepOutcome:
         return {"done": self.done, "failed": self.failed, "skipped": self.skipped, "retried": self.retried}
 
     def results(self, jobs: Sequence[Job] | None = None) -> list[dict[str, Any]]:
-        """The results of ``jobs`` (by default every job run, in job order), with their
-        ``figure`` arrays where asked for.
+        """The results of ``jobs`` (by default every job run, in job order).
 
         Raises:
             JobFailedError: a job failed (its key and error text).
@@ -60,41 +59,35 @@ class SweepOutcome:
             record = self.records[key]
             if record["status"] != "done":
                 raise JobFailedError(f"job {key} failed: {record['error']}")
-            figure = {"figure": record["figure"]} if "figure" in record else {}
-            out.append({**record["result"], **figure})
+            out.append(record["result"])
         return out
 
 
-def execute(
-    job: Job, raise_errors: bool = False, kind: JobKind | None = None, **hooks: Any
-) -> dict[str, Any]:
+def execute(job: Job, raise_errors: bool = False, kind: JobKind | None = None) -> dict[str, Any]:
     """Run one job and return its record; an exception becomes a failed record with its text
     (or, with ``raise_errors``, goes on up). ``kind`` is the job's kind, sent along to a worker
     (whose registry may not hold it yet); by default the registry's."""
     t0 = time.perf_counter()
     record: dict[str, Any] = {"key": job.key, "kind": job.kind, "params": job.params}
     try:
-        result = run_job(job, kind, **hooks)
+        result = run_job(job, kind)
     except Exception as exc:
         if raise_errors or caused_by_ctrl_c(exc):
             raise
         record.update(status="failed", error=f"{type(exc).__name__}: {exc}", result=None)
     else:
-        figure = result.pop("figure", None)
         record.update(status="done", error=None, result=result)
-        if figure is not None:
-            record["figure"] = figure
     record["job_seconds"] = time.perf_counter() - t0
     return record
 
 
-def execute_on_worker(job: Job, kind: JobKind | None = None, **hooks: Any) -> dict[str, Any]:
+def execute_on_worker(job: Job, kind: JobKind | None = None) -> dict[str, Any]:
     """:func:`execute` on a Dask worker: one compiled thread per worker process, as the worker
     has one task thread (numba's parallel loops give the same results on any thread count)."""
     import numba
 
     numba.set_num_threads(1)
-    return execute(job, kind=kind, **hooks)
+    return execute(job, kind=kind)
 
 
 def _ignore_ctrl_c() -> None:
@@ -134,8 +127,6 @@ def local_cluster(workers: int):
 #: while results come back, few enough that the jobs not yet run are never all in memory.
 AHEAD_PER_WORKER = 4
 
-Hooks = Mapping[str, dict[str, Any]] | Callable[[Job], dict[str, Any]]
-
 
 def run_jobs(
     jobs: Iterable[Job],
@@ -147,7 +138,6 @@ def run_jobs(
     retries: int = 2,
     store: ResultStore | None = None,
     on_record: Callable[[dict[str, Any], SweepOutcome], None] | None = None,
-    hooks: Hooks | None = None,
     raise_errors: bool = False,
 ) -> SweepOutcome:
     """Run every job once and return their records.
@@ -163,8 +153,6 @@ def run_jobs(
         retries: how many times a job whose worker died is submitted again.
         store: where records are written as they arrive and earlier ones are found.
         on_record: called with each record as it arrives (finished, failed or skipped).
-        hooks: keyword arguments for a job kind's ``run``, per job key or as a function of the
-            job; plain values only, as they may be sent to a worker.
         raise_errors: inline, let a job's exception end the call (a command that runs a few
             jobs of its own reports the error as it is); on a cluster failures stay records.
     """
@@ -172,7 +160,6 @@ def run_jobs(
         raise ValueError(f"retries must be >= 0, got {retries}")
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
-    hooks_of = _hooks_of(hooks)
     outcome = SweepOutcome()
     order: list[str] = []
 
@@ -207,19 +194,11 @@ def run_jobs(
         inline = workers == 1 and scheduler is None and client is None
     if inline:
         for job in pending():
-            arrive(execute(job, raise_errors=raise_errors, **hooks_of(job)))
+            arrive(execute(job, raise_errors=raise_errors))
     else:
-        _run_on_dask(pending(), workers, scheduler, client, retries, hooks_of, arrive, outcome)
+        _run_on_dask(pending(), workers, scheduler, client, retries, arrive, outcome)
     outcome.records = {key: outcome.records[key] for key in order if key in outcome.records}
     return outcome
-
-
-def _hooks_of(hooks: Hooks | None) -> Callable[[Job], dict[str, Any]]:
-    if hooks is None:
-        return lambda job: {}
-    if callable(hooks):
-        return hooks
-    return lambda job: hooks.get(job.key, {})
 
 
 def _connect(workers: int, scheduler: str | None):
@@ -239,7 +218,7 @@ def _connect(workers: int, scheduler: str | None):
     return client, cluster
 
 
-def _run_on_dask(pending, workers, scheduler, client, retries, hooks_of, arrive, outcome) -> None:
+def _run_on_dask(pending, workers, scheduler, client, retries, arrive, outcome) -> None:
     from dask.distributed import as_completed
     from distributed.scheduler import KilledWorker
 
@@ -263,7 +242,6 @@ def _run_on_dask(pending, workers, scheduler, client, retries, hooks_of, arrive,
                 job_kind(job.kind),
                 key=f"{job.key}-{attempt}",
                 pure=False,
-                **hooks_of(job),
             )
             futures[future] = (job, attempt)
             flow.add(future)

@@ -98,8 +98,7 @@ class ResultStore:
 
     def put(self, record: dict[str, Any]) -> None:
         self._recorded = True
-        data = {k: v for k, v in record.items() if k != "figure"}
-        write_files({self.record_path(record["key"]): json.dumps(data, allow_nan=True) + "\n"})
+        write_files({self.record_path(record["key"]): json.dumps(record, allow_nan=True) + "\n"})
 
     def finish(self, jobs: Sequence[Job], records: dict[str, dict[str, Any]], counts: dict[str, int]) -> dict:
         """Write results.parquet and summary.json from the records of ``jobs`` there are."""

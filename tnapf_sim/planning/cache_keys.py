@@ -31,12 +31,9 @@ set in the environment replaces numba's list and so bypasses this scheme.
 
 from __future__ import annotations
 
-import hashlib
-import os
-from collections.abc import Iterable
 from pathlib import Path
 
-from numba.core import caching
+from tnapf_sim.kernel_cache import key_cache_on_content
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 #: Modules outside planning/ whose values the kernels compile in (``DIRECTIONS``, the corner codes).
@@ -48,59 +45,6 @@ def kernel_sources() -> list[Path]:
     :data:`EXTERNAL_SOURCES`, sorted."""
     own = [p for p in PACKAGE_DIR.glob("_*.py") if p.name != "__init__.py"]
     return sorted(own) + list(EXTERNAL_SOURCES)
-
-
-def content_stamp(sources: Iterable[Path]) -> str:
-    """One SHA-256 over the names and bytes of ``sources``."""
-    digest = hashlib.sha256()
-    for path in sources:
-        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
-    return digest.hexdigest()
-
-
-class ContentKeyedLocator(caching._CacheLocator):
-    """numba's own locator for a function, with the content stamp of its directory's sources."""
-
-    #: directory (absolute, as a string) -> content stamp of its kernel sources
-    stamps: dict[str, str] = {}
-
-    def __init__(self, inner: caching._CacheLocator, stamp: str):
-        self._inner = inner
-        self._stamp = stamp
-
-    def ensure_cache_path(self) -> None:
-        self._inner.ensure_cache_path()
-
-    def get_cache_path(self) -> str:
-        return self._inner.get_cache_path()
-
-    def get_source_stamp(self) -> str:
-        return self._stamp
-
-    def get_disambiguator(self) -> str:
-        return self._inner.get_disambiguator()
-
-    @classmethod
-    def from_function(cls, py_func, py_file):
-        stamp = cls.stamps.get(os.path.dirname(os.path.realpath(py_file)))
-        if stamp is None:
-            return None  # not ours: numba's next locator answers
-        for base in caching.CacheImpl._locator_classes:
-            if base is not cls:
-                inner = base.from_function(py_func, py_file)
-                if inner is not None:
-                    return cls(inner, stamp)
-        return None
-
-
-def key_cache_on_content(directory: Path, sources: Iterable[Path]) -> str:
-    """From now on, cached functions defined in ``directory`` are fresh only while ``sources``
-    have the content they have now. Returns the stamp."""
-    stamp = content_stamp(sources)
-    ContentKeyedLocator.stamps[os.path.realpath(directory)] = stamp
-    if ContentKeyedLocator not in caching.CacheImpl._locator_classes:
-        caching.CacheImpl._locator_classes.insert(0, ContentKeyedLocator)
-    return stamp
 
 
 def install() -> str:
