@@ -121,15 +121,22 @@ def test_an_inflation_that_covers_the_start_is_refused_before_mapping(capsys, tm
         warnings.simplefilter("error")  # no numpy overflow warning leaks out either
         line = one_error(
             capsys,
-            ["run", "--inflation", "100", "--out", str(tmp_path / "o")],
-            "run: error: --inflation 100 m: the world's start or goal",
+            ["run", "--footprint-padding", "100", "--inflation", "200", "--out", str(tmp_path / "o")],
+            "run: error: --footprint-padding and --inflation: the inscribed radius 100.176 m reaches",
         )
     assert "inside the inflated obstacles" in line
-    (tmp_path / "run.yaml").write_text("navigation: {inflation_radius: 2.0}\n")
+    one_error(
+        capsys,
+        ["run", "--inflation", "0.2", "--out", str(tmp_path / "o")],
+        "run: error: --inflation: costmap.inflation_radius 0.2 m is below the inscribed radius 0.25 m",
+    )
+    (tmp_path / "run.yaml").write_text(
+        "navigation: {costmap: {footprint_padding: 2.0, inflation_radius: 3}}\n"
+    )
     one_error(
         capsys,
         ["run", "--config", str(tmp_path / "run.yaml"), "--out", str(tmp_path / "o")],
-        "run: error: navigation.inflation_radius 2 m",
+        "run: error: navigation.costmap: the inscribed radius 2.176 m",
     )
     assert not (tmp_path / "o").exists()
 
