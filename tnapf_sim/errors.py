@@ -77,6 +77,17 @@ class JobFailedError(TnapfError, RuntimeError):
     """A job whose result was needed did not finish (its key and error text)."""
 
 
+class SchedulerError(TnapfError):
+    """A Dask scheduler cannot be reached (``address``, and ``reason`` as the client said it)."""
+
+    def __init__(self, address: str, reason: str) -> None:
+        super().__init__(f"cannot connect to the Dask scheduler at {address} ({reason})")
+        self.address, self.reason = address, reason
+
+    def __reduce__(self):
+        return (type(self), (self.address, self.reason))
+
+
 class PluginError(TnapfError, ValueError):
     """A plugin (planner, controller, behaviour, job kind) is unknown, or cannot be loaded."""
 

@@ -256,6 +256,8 @@ def test_an_obstacle_missing_from_the_map_stops_the_robot_and_it_replans_round(c
 def test_a_replan_whose_goal_is_covered_by_what_the_robot_saw_ends_as_none(corridor_run):
     """When the obstacles a recovery adds cover the goal cell, the replan reports no path (the
     drive then ends as goal_unreachable) instead of raising the planner's OccupiedCellError."""
+    from tnapf_sim.grid.costmap import LETHAL_OBSTACLE, CostGrid
+    from tnapf_sim.grid.occupancy import OccupancyGrid
     from tnapf_sim.nav.drive import DriveRequest, _replan
 
     world = load_world(resolve_world("corridor"))
@@ -264,13 +266,18 @@ def test_a_replan_whose_goal_is_covered_by_what_the_robot_saw_ends_as_none(corri
     goal_cell = costmap.world_to_cell(world.goal.x, world.goal.y)
     blocked[goal_cell] = True
 
-    def request(name):
-        return DriveRequest(world, corridor_run.grid, corridor_run.cost_grid, np.zeros((0, 2)), name)
+    def seen(mask):  # the drive's costmap with what the robot saw lethal
+        costs = np.where(mask, LETHAL_OBSTACLE, corridor_run.cost_grid.costs).astype(np.uint8)
+        return CostGrid(costs, OccupancyGrid.from_blocked(mask, costmap.resolution, costmap.origin))
 
     for name in ("astar", "global_planner"):
-        assert _replan(request(name), world.start, blocked) is None, name
+        request = DriveRequest(world, corridor_run.grid, np.zeros((0, 2)), name)
+        assert _replan(request, world.start, seen(blocked)) is None, name
     blocked[goal_cell] = False
-    assert _replan(request("astar"), world.start, blocked) is not None
+    assert (
+        _replan(DriveRequest(world, corridor_run.grid, np.zeros((0, 2)), "astar"), world.start, seen(blocked))
+        is not None
+    )
 
 
 def test_planner_options_reach_the_plan_and_the_record(corridor_run):

@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from tnapf_sim.cli.common import INTERRUPTED, Progress, guarded, interactive, parser, say, worker_count
-from tnapf_sim.errors import TnapfError, caused_by_ctrl_c
+from tnapf_sim.errors import SchedulerError, TnapfError, caused_by_ctrl_c
 
 DESCRIPTION = """\
 Run every job of a study spec (worlds x planners x planner options x seeds, or Table 1's maps in
@@ -179,6 +179,8 @@ def execute(spec, store, args, name: str):
         # and a resumed study's files as they were
         if not store.abandon():
             _write_results(spec, store, None)
+        if isinstance(exc, SchedulerError):  # the library says which scheduler; the flag is ours
+            exc = f"--scheduler {exc.address}: cannot connect ({exc.reason})"
         print(f"{name}: error: {exc}", file=sys.stderr)
         return 2
     except BaseException as exc:

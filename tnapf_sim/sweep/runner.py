@@ -26,7 +26,7 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from tnapf_sim.errors import JobFailedError, TnapfError, caused_by_ctrl_c
+from tnapf_sim.errors import JobFailedError, SchedulerError, caused_by_ctrl_c
 from tnapf_sim.sweep.jobs import Job, JobKind, job_kind, run_job
 from tnapf_sim.sweep.store import ResultStore
 
@@ -209,7 +209,7 @@ def _connect(workers: int, scheduler: str | None):
         try:
             return Client(scheduler, timeout="10s"), None
         except (OSError, TimeoutError, ValueError) as exc:
-            raise TnapfError(f"cannot connect to the Dask scheduler at {scheduler} ({exc})") from None
+            raise SchedulerError(scheduler, str(exc)) from None
     cluster = local_cluster(workers)
     client = Client(cluster)
     # Ctrl-C in a terminal reaches the whole process group: the embedded workers leave the
