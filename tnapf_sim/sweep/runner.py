@@ -209,7 +209,14 @@ def _connect(workers: int, scheduler: str | None):
         try:
             return Client(scheduler, timeout="10s"), None
         except (OSError, TimeoutError, ValueError) as exc:
-            raise SchedulerError(scheduler, str(exc)) from None
+            reason = str(exc)
+        # the client that failed half-way is finalised here, now that the traceback no longer
+        # holds it: left to the garbage collector, its __del__ may run inside the next client's
+        # start and wait there for that client's own loop lock (a hang seen in the test suite)
+        import gc
+
+        gc.collect()
+        raise SchedulerError(scheduler, reason)
     cluster = local_cluster(workers)
     client = Client(cluster)
     # Ctrl-C in a terminal reaches the whole process group: the embedded workers leave the
