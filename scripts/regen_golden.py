@@ -9,6 +9,7 @@ the commit message why the figures moved.
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 from pathlib import Path
@@ -21,7 +22,9 @@ from tnapf_sim.world import load_world, resolve_world
 GOLDEN = Path(__file__).resolve().parent.parent / "tests" / "golden" / "corridor_seed0.json"
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
+    # no options, but --help must describe and not rewrite the golden file
+    argparse.ArgumentParser(prog="regen_golden.py", description=__doc__.splitlines()[0]).parse_args(argv)
     run = run_world(load_world(resolve_world("corridor")), seed=0)
     # wall-clock figures are left out: they measure the machine, not the code
     metrics = without_wall_clock(json.loads(json.dumps(run.table)))
