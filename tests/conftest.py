@@ -126,9 +126,9 @@ def shared_folder(tmp_path_factory, name: str, make: Callable[[Path], None]) -> 
     root = tmp_path_factory.getbasetemp()
     if os.environ.get("PYTEST_XDIST_WORKER"):
         root = root.parent
-    (root / "shared").mkdir(exist_ok=True)
-    folder = root / "shared" / name
-    with open(root / "shared" / f"{name}.lock", "w") as lock:
+    (root / "session").mkdir(exist_ok=True)
+    folder = root / "session" / name
+    with open(root / "session" / f"{name}.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         try:
             if not folder.is_dir():

@@ -52,28 +52,12 @@ def source_unit(path) -> str:
     return rel.parts[0] if len(rel.parts) > 1 else ("" if rel.stem == "__init__" else rel.stem)
 
 
-def _runtime_nodes(tree):
-    """Every node of ``tree`` but those under ``if TYPE_CHECKING:`` (imports for type checkers
-    only, never run)."""
-    todo = [tree]
-    while todo:
-        node = todo.pop()
-        yield node
-        for child in ast.iter_child_nodes(node):
-            if (
-                isinstance(child, ast.If)
-                and getattr(child.test, "id", getattr(child.test, "attr", "")) == "TYPE_CHECKING"
-            ):
-                todo.extend(child.orelse)
-                continue
-            todo.append(child)
-
-
 def imports(path):
-    """Every module name ``path`` imports, at the top or inside functions; ``from a import b``
-    gives ``a`` and ``a.b`` (b may be a module)."""
+    """Every module name ``path`` imports, at the top, inside functions or for type checkers
+    only (a cycle through ``if TYPE_CHECKING:`` is a cycle still); ``from a import b`` gives
+    ``a`` and ``a.b`` (b may be a module)."""
     tree = ast.parse(path.read_text())
-    for node in _runtime_nodes(tree):
+    for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             yield from (a.name for a in node.names)
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:

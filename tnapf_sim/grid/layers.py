@@ -24,7 +24,21 @@ from tnapf_sim.types import Pose2D, Scan
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-    from tnapf_sim.grid.costmap_2d import Costmap2D
+    from tnapf_sim.grid.costmap_config import CostmapConfig
+    from tnapf_sim.grid.occupancy import OccupancyGrid
+
+
+class LayeredCostmap(Protocol):
+    """What a layer sees of the costmap it belongs to (``grid.costmap_2d.Costmap2D``; named here
+    as a protocol so that this module does not import the costmap, which imports it)."""
+
+    config: CostmapConfig
+    source: OccupancyGrid  # the static map as given
+    geometry: OccupancyGrid  # the costmap's cells: the static map resampled
+    layers: tuple
+
+    @property
+    def inscribed_radius(self) -> float: ...
 
 
 @runtime_checkable
@@ -42,7 +56,7 @@ class Layer(Protocol):
     name: str
     clearable: bool
 
-    def initialize(self, costmap: Costmap2D) -> None:
+    def initialize(self, costmap: LayeredCostmap) -> None:
         """Take the costmap's geometry and settings (Nav2's onInitialize / matchSize)."""
 
     def update(self, scan: Scan | None, pose: Pose2D | None) -> bool:
@@ -64,7 +78,7 @@ class LayerBase:
     def __init__(self) -> None:
         self.revision = 0
 
-    def initialize(self, costmap: Costmap2D) -> None:
+    def initialize(self, costmap: LayeredCostmap) -> None:
         self.costmap = costmap
 
     def update(self, scan: Scan | None, pose: Pose2D | None) -> bool:
@@ -86,7 +100,7 @@ class StaticLayer(LayerBase):
 
     name = "static_layer"
 
-    def initialize(self, costmap: Costmap2D) -> None:
+    def initialize(self, costmap: LayeredCostmap) -> None:
         super().initialize(costmap)
         g = costmap.geometry
         unknown_cost = LETHAL_OBSTACLE if costmap.config.unknown_is_blocked else NO_INFORMATION
@@ -113,7 +127,7 @@ class InflationLayer(LayerBase):
 
     name = "inflation_layer"
 
-    def initialize(self, costmap: Costmap2D) -> None:
+    def initialize(self, costmap: LayeredCostmap) -> None:
         super().initialize(costmap)
         self._lethal: np.ndarray | None = None
         self._costs: np.ndarray | None = None
@@ -159,7 +173,7 @@ class ObstacleLayer(LayerBase):
         self._explained = explained
         self._grow_setting = grow
 
-    def initialize(self, costmap: Costmap2D) -> None:
+    def initialize(self, costmap: LayeredCostmap) -> None:
         super().initialize(costmap)
         cfg = costmap.config
         grow = self._grow_setting
@@ -212,7 +226,7 @@ class ObstacleLayer(LayerBase):
         return had
 
 
-def _map_distance(costmap: Costmap2D) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+def _map_distance(costmap: LayeredCostmap) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
     """Distance (m) from points to the nearest occupied cell centre of the costmap's source map,
     taken at the cell each point falls in (points off the map take the nearest edge cell)."""
     g = costmap.source
