@@ -276,3 +276,19 @@ def planner_names(text: str) -> tuple[str, ...]:
     if len(set(names)) != len(names):
         raise argparse.ArgumentTypeError(f"a planner is named twice in {text!r}")
     return names
+
+
+def planner_option(text: str) -> tuple[str, str, object]:
+    """``--planner-option PLANNER.NAME=VALUE`` (argparse's type): (planner, option, parsed value)."""
+    from tnapf_sim.planning import parse_option
+
+    planner, dot, rest = text.partition(".")
+    try:
+        if not dot or not planner.strip() or "=" in planner:
+            raise ValueError(text)
+        name, value = parse_option(rest)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected PLANNER.NAME=VALUE, e.g. tnapf.heuristic=octile, got {text!r}"
+        ) from None
+    return planner.strip(), name, value

@@ -19,27 +19,12 @@ from tnapf_sim.cli.common import (
     json_safe,
     parser,
     planner_names,
+    planner_option,
     say,
     worker_count,
 )
 from tnapf_sim.cli.fault_args import fault_setting, load_faults, with_settings
 from tnapf_sim.errors import TnapfError
-
-
-def _planner_option(text: str) -> tuple[str, str, object]:
-    from tnapf_sim.planning import parse_option
-
-    planner, dot, rest = text.partition(".")
-    try:
-        if not dot or not planner.strip() or "=" in planner:
-            raise ValueError(text)
-        name, value = parse_option(rest)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected PLANNER.NAME=VALUE, e.g. tnapf.heuristic=octile, got {text!r}"
-        ) from None
-    return planner.strip(), name, value
-
 
 DESCRIPTION = """\
 The paper's Table 3 in simulation: map a world with gmapping-lite (or load a ROS map with --map),
@@ -89,7 +74,7 @@ def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentPars
     )
     ap.add_argument(
         "--planner-option",
-        type=_planner_option,
+        type=planner_option,
         action="append",
         default=[],
         metavar="PLANNER.NAME=VALUE",
