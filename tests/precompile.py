@@ -21,8 +21,10 @@ GROUPS = ("planners", "stack")
 def _plan_each(names) -> None:
     import numpy as np
 
+    from tnapf_sim.grid.random_maps import random_map
     from tnapf_sim.planning import plan
 
+    random_map((8, 8), 0.2, np.random.default_rng(0), (0, 0), (7, 7))  # the clustered generator's kernel
     blocked = np.zeros((8, 8), bool)
     blocked[2:6, 4] = True
     for name in names:

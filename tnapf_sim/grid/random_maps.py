@@ -7,7 +7,6 @@ import numpy as np
 from tnapf_sim.grid.moves import is_reachable
 
 GENERATORS = ("clustered", "uniform")
-_ORTHOGONAL = ((0, 1), (1, 0), (0, -1), (-1, 0))
 
 
 def _uniform(shape: tuple[int, int], count: int, allowed: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -24,35 +23,10 @@ def _clustered(
     # Blobs grow by attaching a random free cell 4-adjacent to an existing obstacle; a new blob is
     # seeded with probability 1/blob_size, so blob sizes are roughly geometric with that mean and
     # shapes are irregular and often concave (like the paper's Figure 10 maps).
-    h, w = shape
-    blocked = np.zeros(shape, dtype=bool)
-    frontier: list[tuple[int, int]] = []
-    placed = 0
-    p_seed = 1.0 / blob_size
-    free_cells = [tuple(rc) for rc in np.argwhere(allowed)]
-    while placed < count:
-        cell = None
-        if frontier and rng.random() >= p_seed:
-            while frontier and cell is None:
-                j = int(rng.integers(len(frontier)))
-                frontier[j], frontier[-1] = frontier[-1], frontier[j]
-                cand = frontier.pop()
-                if allowed[cand] and not blocked[cand]:
-                    cell = cand
-        if cell is None:
-            while True:
-                cand = free_cells[int(rng.integers(len(free_cells)))]
-                if not blocked[cand]:
-                    cell = cand
-                    break
-        blocked[cell] = True
-        placed += 1
-        r, c = cell
-        for dr, dc in _ORTHOGONAL:
-            nr, nc = r + dr, c + dc
-            if 0 <= nr < h and 0 <= nc < w and allowed[nr, nc] and not blocked[nr, nc]:
-                frontier.append((nr, nc))
-    return blocked
+    from tnapf_sim.grid._random_maps_kernel import grow_clusters
+
+    assert allowed.shape == tuple(shape)
+    return grow_clusters(allowed, int(count), 1.0 / blob_size, rng)
 
 
 def random_map(
