@@ -130,9 +130,9 @@ def test_report_in_a_terminal(tmp_path, corridor_run_dir):
 @pytest.mark.slow
 def test_sweep_in_a_terminal_shows_jobs_rate_and_time_left_and_ctrl_c_is_clean(tmp_path):
     spec = tmp_path / "spec.yaml"
-    # Table 1 chunks of 100 x 100 maps, 8 jobs of about 1.5 s: long enough for the Ctrl-C to land
-    # after the first and well before the last
-    spec.write_text("experiment: table1\nmaps: 80\nchunk: 10\nsize: 100\nratios: [0.25]\nrepeats: 3\n")
+    # 8 jobs of 20 Table 1 maps of 150 x 150, about a second each: long enough for the Ctrl-C to
+    # land after the first and well before the last
+    spec.write_text("experiment: table1\nmaps: 160\nchunk: 20\nsize: 150\nratios: [0.25]\nrepeats: 3\n")
     out = tmp_path / "out"
     args = ["tnapf_sim.cli", "sweep", str(spec), "--out", str(out), "--workers", "2"]
     status, text = run_in_pty(args, ctrl_c_after=b"1/8")
