@@ -13,6 +13,15 @@ ROOT = Path(__file__).resolve().parent.parent
 #: The Moving AI files the tests use, shipped with them (see tests/data/movingai/README.md).
 MOVINGAI = ROOT / "tests" / "data" / "movingai"
 
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # Each test process shares the cores with its siblings, as a sweep's workers do: one compiled
+    # thread and one ray-cast thread each (also in the commands a test launches), or both
+    # processes' threads fight over the same cores. Results are the same on any thread count.
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+    from tnapf_sim.sim.lidar import share_the_cores
+
+    share_the_cores(1)
+
 
 @pytest.fixture(scope="session", autouse=True)
 def generated_worlds_kept_in_the_session(tmp_path_factory):

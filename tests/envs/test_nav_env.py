@@ -10,6 +10,7 @@ from gymnasium.utils.env_checker import check_env
 
 from tnapf_sim.envs import ENV_ID
 from tnapf_sim.envs.classical import ClassicalPolicy, run_episode
+from tnapf_sim.sim import lidar
 
 ACTIONS = [np.array([0.3, 0.2 * np.sin(k / 5)], np.float32) for k in range(40)]
 
@@ -130,6 +131,7 @@ def test_ray_threads_reach_the_lidar_and_leave_the_observations_alone(monkeypatc
         return cast(*args, **kwargs)
 
     monkeypatch.setattr(p, "rayTestBatch", recording)
+    monkeypatch.setattr(lidar, "_EVERY_CORE", 0)  # a test process shares the cores (conftest)
     runs = {}
     for threads in (None, 1, 2):
         env = gym.make(ENV_ID, ray_threads=threads)
@@ -141,6 +143,16 @@ def test_ray_threads_reach_the_lidar_and_leave_the_observations_alone(monkeypatc
         env.close()
     assert all(np.array_equal(a, b) for a, b in zip(runs[None], runs[1], strict=True))
     assert all(np.array_equal(a, b) for a, b in zip(runs[None], runs[2], strict=True))
+    # in a process that shares the cores, "every core" is one thread; a count of its own stays
+    lidar.share_the_cores(1)
+    for threads, expected in ((None, 1), (2, 2)):
+        env = gym.make(ENV_ID, ray_threads=threads)
+        asked.clear()
+        rollout(env, 2)
+        env.close()
+        assert set(asked) == {expected}, threads
+    with pytest.raises(ValueError, match="ray-cast threads must be a whole number"):
+        lidar.share_the_cores(-1)
     for bad in (-1, 1.5, True, "2"):
         with pytest.raises(ValueError, match="ray_threads must be None or a whole number"):
             gym.make(ENV_ID, ray_threads=bad)

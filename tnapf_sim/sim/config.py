@@ -83,7 +83,8 @@ class LidarConfig:
         noise_fraction: standard deviation of the range error as a fraction of the range.
         noise_min: lower bound of that standard deviation (m), the sensor's resolution.
         dropout: probability that a beam returns nothing (reported as NaN).
-        threads: ``rayTestBatch`` threads; 0 uses every core.
+        threads: ``rayTestBatch`` threads; 0 uses every core (one in a process that shares the
+            cores with sibling workers: ``sim.lidar.share_the_cores``).
     """
 
     beams: int = 360

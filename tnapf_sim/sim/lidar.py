@@ -11,6 +11,21 @@ from tnapf_sim.sim.config import LidarConfig
 from tnapf_sim.sim.faults import LidarFaults
 from tnapf_sim.types import Scan
 
+#: The ray-cast threads that ``threads: 0`` ("every core") stands for in this process: 0 (every
+#: core) unless :func:`share_the_cores` said the process is one of several sharing them.
+_EVERY_CORE = 0
+
+
+def share_the_cores(threads: int = 1) -> None:
+    """Make "every core" mean ``threads`` ray-cast threads in this process, for a process that is
+    one of several workers on the same cores (a sweep's Dask worker, a test process): the ray
+    threads of sibling processes fighting over the cores cost more processor time than they save.
+    A lidar configured with a thread count of its own keeps it. The rays are the same either way."""
+    global _EVERY_CORE
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 0:
+        raise ValueError(f"ray-cast threads must be a whole number >= 0 (0: every core), got {threads!r}")
+    _EVERY_CORE = threads
+
 
 def beam_angles(beams: int) -> np.ndarray:
     """Beam angles in the sensor frame: ``beams`` evenly spaced from -pi, counter-clockwise."""
@@ -104,7 +119,7 @@ class Lidar:
             self._ray_to,
             parentObjectUniqueId=self.body,
             parentLinkIndex=self.link,
-            numThreads=self.config.threads,
+            numThreads=self.config.threads or _EVERY_CORE,
             physicsClientId=self.cid,
         )
         frac = np.fromiter((r[2] if r[0] >= 0 else np.inf for r in results), dtype=float, count=len(results))

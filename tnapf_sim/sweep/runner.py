@@ -82,11 +82,15 @@ def execute(job: Job, raise_errors: bool = False, kind: JobKind | None = None) -
 
 
 def execute_on_worker(job: Job, kind: JobKind | None = None) -> dict[str, Any]:
-    """:func:`execute` on a Dask worker: one compiled thread per worker process, as the worker
-    has one task thread (numba's parallel loops give the same results on any thread count)."""
+    """:func:`execute` on a Dask worker: one compiled thread and one ray-cast thread per worker
+    process, as the worker has one task thread and its siblings have the other cores (numba's
+    parallel loops and PyBullet's ray batches give the same results on any thread count)."""
     import numba
 
+    from tnapf_sim.sim.lidar import share_the_cores
+
     numba.set_num_threads(1)
+    share_the_cores(1)
     return execute(job, kind=kind)
 
 
