@@ -16,6 +16,9 @@ Rows, per world:
   async N            gymnasium's AsyncVectorEnv, one worker process per env (default settings:
                      one ray thread per worker)
   async N, all thr   the same with ``ray_threads=0`` in every worker (the old behaviour)
+  N apart            N single envs (one ray thread) in N processes of their own at once, with
+                     nothing between them: the most N processes get out of this machine, the
+                     ceiling any vector env of N works under
 
 Rates are total env steps per second over the N envs. ``x single`` is the rate over the single
 env's; the floor asks async N >= 0.8 x N x single on N idle cores. ``cpu ms/step`` is processor
@@ -93,6 +96,41 @@ def bench_single(world: str, steps: int, ray_threads: int | None) -> tuple[float
     return steps / wall, 1e3 * cpu / steps, resets
 
 
+def _apart_worker(world: str, steps: int, start, out) -> None:
+    env = gym.make(ENV_ID, ray_threads=1, **_env_kwargs(world))
+    env.reset(seed=0)
+    for _ in range(20):
+        env.step(ACTION)
+    start.wait()  # every process starts its clock at once
+    c0, t0 = _cpu_self(), time.perf_counter()
+    done = False
+    for _ in range(steps):
+        if done:
+            env.reset()
+            done = False
+        else:
+            _, _, term, trunc, _ = env.step(ACTION)
+            done = term or trunc
+    out.put((steps / (time.perf_counter() - t0), 1e3 * (_cpu_self() - c0) / steps))
+    env.close()
+
+
+def bench_apart(world: str, steps: int, n: int) -> tuple[float, float, int]:
+    """(env steps/s summed, mean cpu ms per step, resets unknown: -1) of N single envs, each in a
+    process of its own, stepped at the same time and exchanging nothing."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    start, out = ctx.Barrier(n), ctx.Queue()
+    procs = [ctx.Process(target=_apart_worker, args=(world, steps, start, out)) for _ in range(n)]
+    for proc in procs:
+        proc.start()
+    rows = [out.get(timeout=600) for _ in procs]
+    for proc in procs:
+        proc.join()
+    return sum(r[0] for r in rows), sum(r[1] for r in rows) / n, -1
+
+
 def bench_vector(world: str, steps: int, n: int, mode: str, ray_threads: int | None):
     """(env steps/s, cpu ms per env step or None, resets) of N envs in a vector env."""
     kwargs = {"ray_threads": ray_threads, **_env_kwargs(world)}
@@ -150,6 +188,7 @@ def main(argv: list[str] | None = None) -> int:
     cases.append((f"async {n}", "async", None))
     if not args.quick:
         cases.append((f"async {n}, all thr", "async", 0))
+    cases.append((f"{n} apart", "apart", None))
     summary = []
     for world in [w.strip() for w in args.worlds.split(",") if w.strip()]:
         best: dict[str, tuple] = {}
@@ -157,6 +196,8 @@ def main(argv: list[str] | None = None) -> int:
             for label, mode, threads in cases:
                 if mode is None:
                     row = bench_single(world, args.steps, threads)
+                elif mode == "apart":
+                    row = bench_apart(world, args.steps, n)
                 else:
                     row = bench_vector(world, args.steps, n, mode, threads)
                 if label not in best or row[0] > best[label][0]:
@@ -166,17 +207,25 @@ def main(argv: list[str] | None = None) -> int:
         for label, _, _ in cases:
             rate, cpu, resets = best[label]
             cpu_text = "-" if cpu is None else f"{cpu:.2f}"
-            print(f"{world:<14} {label:<22} {rate:>11.0f} {rate / single:>9.2f} {cpu_text:>11} {resets:>6}")
+            reset_text = "-" if resets < 0 else str(resets)
+            ratio = rate / single
+            print(f"{world:<14} {label:<22} {rate:>11.0f} {ratio:>9.2f} {cpu_text:>11} {reset_text:>6}")
         summary.append(
-            (world, best[f"async {n}"][0] / single, best[f"async {n}"][0] / best["single, 1 ray thr"][0])
+            (
+                world,
+                best[f"async {n}"][0] / single,
+                best[f"async {n}"][0] / best["single, 1 ray thr"][0],
+                best[f"{n} apart"][0] / best["single, 1 ray thr"][0],
+            )
         )
         print()
     print(f"async {n} against the floor ({FLOOR} x {n} = {FLOOR * n:.2f}x the single env):")
-    for world, ratio, per_core in summary:
+    for world, ratio, per_core, ceiling in summary:
         verdict = "met" if ratio >= FLOOR * n else "NOT met"
         print(
             f"  {world:<14} {ratio:.2f}x the single env = {ratio / n:.2f} x N x single: {verdict}"
-            f"  ({per_core:.2f}x the single env on one ray thread)"
+            f"  ({per_core:.2f}x the single env on one ray thread; {n} envs apart, this machine's"
+            f" ceiling: {ceiling:.2f}x)"
         )
     if not idle:
         print("(the machine was not idle: take the verdicts again on an idle one)")
