@@ -1,6 +1,6 @@
-"""Every shipped world besides the corridor (whose run is pinned by the golden file), and a
-generated world drawn afresh each run, mapped, planned and driven end to end by the three Table 3
-planners."""
+"""Every shipped world besides the corridor (whose run is pinned by the golden file), and two
+generated worlds of different families drawn afresh each run, mapped, planned and driven end to
+end by the three Table 3 planners, each stopping within the localisation floor."""
 
 from __future__ import annotations
 
@@ -30,25 +30,33 @@ def test_a_world_runs_end_to_end(name, seed):
         assert d.final_position_error_m <= 0.05, planner
 
 
-def drawn_world() -> str:
-    """A generated world drawn afresh each test run (its name is printed and in the test id;
-    TNAPF_DRIVE_WORLD=NAME repeats it), so the drive is not only proven on worlds it was tuned on."""
+FAMILIES = ("barn", "rooms", "clutter")
+
+
+def drawn_worlds(count: int = 2) -> list[str]:
+    """Generated worlds drawn afresh each test run, of ``count`` different families (their names
+    are printed and in the test ids; TNAPF_DRIVE_WORLD=NAME[,NAME] repeats them), so the drive is
+    not only proven on worlds it was tuned on."""
     fixed = os.environ.get("TNAPF_DRIVE_WORLD")
     if fixed:
-        return fixed
+        return [name.strip() for name in fixed.split(",") if name.strip()]
     # xdist's workers collect apart and must agree: they share the run's id, a fresh one per run
     run = os.environ.get("PYTEST_XDIST_TESTRUNUID")
     entropy = int(hashlib.sha256(run.encode()).hexdigest()[:16], 16) if run else None
-    seed = int(np.random.default_rng(entropy).integers(0, 10_000))
-    return f"{('barn', 'rooms', 'clutter')[seed % 3]}:{seed}"
+    rng = np.random.default_rng(entropy)
+    families = rng.permutation(len(FAMILIES))[:count]
+    return [f"{FAMILIES[f]}:{int(rng.integers(0, 10_000))}" for f in families]
 
 
-DRAWN = drawn_world()
-print(f"\ngenerated world for the end-to-end drive: {DRAWN} (repeat with TNAPF_DRIVE_WORLD={DRAWN})")
+DRAWN = drawn_worlds()
+print(
+    f"\ngenerated worlds for the end-to-end drive: {', '.join(DRAWN)} "
+    f"(repeat with TNAPF_DRIVE_WORLD={','.join(DRAWN)})"
+)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [DRAWN])
+@pytest.mark.parametrize("name", DRAWN)
 def test_a_generated_world_runs_end_to_end(name):
     world = load_world(resolve_world(name))
     run = run_world(world, seed=0)
@@ -56,4 +64,7 @@ def test_a_generated_world_runs_end_to_end(name):
         assert entry.success, (name, planner)
         d = entry.drive
         assert d.reached_goal and d.collisions == 0, (name, planner, d.status)
-        assert d.final_position_error_m <= 0.05, (name, planner, d.final_position_error_m)  # as above
+        # not the shipped worlds' 5 cm: over the BARN study's 885 drives to the goal the final
+        # error was 2.7 cm at the median, 8.1 cm at worst, 9 over 5 cm (docs/worlds.md)
+        assert d.final_position_error_m <= 0.10, (name, planner, d.final_position_error_m)
+        assert d.mean_localization_error_m <= 0.10, (name, planner, d.mean_localization_error_m)
