@@ -15,7 +15,7 @@ MOVINGAI = ROOT / "tests" / "data" / "movingai"
 
 if os.environ.get("PYTEST_XDIST_WORKER"):
     # Each test process shares the cores with its siblings, as a sweep's workers do: one compiled
-    # thread and one ray-cast thread each (also in the commands a test launches), or both
+    # thread (the commands a test launches inherit it) and one ray-cast thread each, or both
     # processes' threads fight over the same cores. Results are the same on any thread count.
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     from tnapf_sim.sim.lidar import share_the_cores

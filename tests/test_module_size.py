@@ -1,5 +1,6 @@
 """The design guide's size limits: no module over 400 lines and no function over 100 lines, the
-numba kernels aside (a kernel is one compiled loop; splitting it would cost a call per node)."""
+numba kernels aside (a kernel is one compiled loop; splitting it would cost a call per node): a
+module's kernels do not count towards its 400 lines, the rest of it does."""
 
 import ast
 
@@ -24,13 +25,19 @@ def _modules():
         yield path.relative_to(ROOT), ast.parse(path.read_text(encoding="utf-8"))
 
 
+def _lines_outside_kernels(tree: ast.Module) -> int:
+    """The module's lines less those of its compiled functions (decorators included)."""
+    total = tree.body[-1].end_lineno if tree.body else 0
+    kernels = [n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef) and _is_kernel(n)]
+    first = {n: min([n.lineno, *(d.lineno for d in n.decorator_list)]) for n in kernels}
+    return total - sum(n.end_lineno - first[n] + 1 for n in kernels)
+
+
 def test_no_module_over_the_limit_but_the_kernels():
     over = [
-        f"{path}: {tree.body[-1].end_lineno if tree.body else 0} lines"
+        f"{path}: {_lines_outside_kernels(tree)} lines outside its kernels"
         for path, tree in _modules()
-        if tree.body
-        and tree.body[-1].end_lineno > MODULE_LINES
-        and not any(_is_kernel(node) for node in ast.walk(tree))
+        if _lines_outside_kernels(tree) > MODULE_LINES
     ]
     assert not over, f"modules over {MODULE_LINES} lines: {over}"
 
@@ -55,3 +62,4 @@ def test_the_size_check_sees_a_long_function_and_a_kernel():
     plain, kernel = (n for n in tree.body if isinstance(n, ast.FunctionDef))
     assert plain.end_lineno - plain.lineno + 1 > FUNCTION_LINES and not _is_kernel(plain)
     assert _is_kernel(kernel)
+    assert _lines_outside_kernels(tree) == tree.body[-1].end_lineno - (kernel.end_lineno - kernel.lineno + 2)

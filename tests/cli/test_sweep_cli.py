@@ -163,9 +163,10 @@ def test_a_study_on_a_real_scheduler_and_worker_gives_the_embedded_clusters_resu
 @pytest.mark.slow
 def test_ctrl_c_keeps_the_finished_jobs_and_a_rerun_completes_the_study(tmp_path):
     spec = tmp_path / "spec.yaml"
-    # Table 1 chunks of 150 x 150 maps: about 0.6 s a job
+    # 5 jobs of 20 Table 1 maps of 150 x 150, about a second each on one worker: the Ctrl-C
+    # lands after the first and well before the last
     spec.write_text(
-        yaml.safe_dump({**TABLE1, "maps": 50, "chunk": 10, "size": 150, "ratios": [0.25], "repeats": 3})
+        yaml.safe_dump({**TABLE1, "maps": 100, "chunk": 20, "size": 150, "ratios": [0.25], "repeats": 3})
     )
     out = tmp_path / "out"
     proc = subprocess.Popen(

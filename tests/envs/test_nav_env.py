@@ -149,6 +149,7 @@ def test_ray_threads_reach_the_lidar_and_leave_the_observations_alone(monkeypatc
         env = gym.make(ENV_ID, ray_threads=threads)
         asked.clear()
         rollout(env, 2)
+        assert env.unwrapped.lidar_threads() == expected, threads
         env.close()
         assert set(asked) == {expected}, threads
     with pytest.raises(ValueError, match="ray-cast threads must be a whole number"):

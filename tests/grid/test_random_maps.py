@@ -52,6 +52,20 @@ def test_the_compiled_growth_draws_as_the_rule_in_python():
         assert ours.random() == theirs.random(), i  # the generator is left where the rule leaves it
 
 
+def test_the_compiled_growth_on_masks_with_no_or_one_allowed_cell_and_too_many_asked():
+    from tnapf_sim.grid._random_maps_kernel import grow_clusters
+
+    one = np.zeros((3, 4), bool)
+    one[1, 2] = True
+    for allowed, count in ((np.zeros((3, 4), bool), 0), (one, 0), (one, 1), (np.ones((1, 7), bool), 7)):
+        ours, theirs = np.random.default_rng(2), np.random.default_rng(2)
+        got = grow_clusters(allowed, count, 0.25, ours)
+        assert np.array_equal(got, grown_in_python(allowed, count, 0.25, theirs))
+        assert got.sum() == count and ours.random() == theirs.random()
+    with pytest.raises(ValueError, match="more obstacles asked for than allowed cells"):
+        grow_clusters(one, 2, 0.25, np.random.default_rng(0))
+
+
 @pytest.mark.parametrize("generator", ["clustered", "uniform"])
 def test_a_map_has_its_exact_ratio_free_ends_and_a_path(generator):
     for i in range(50):

@@ -51,6 +51,7 @@ from tnapf_sim.config_tree import ConfigError, build
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.sim import SimConfig, Simulation
 from tnapf_sim.sim.faults import FaultsConfig, check_faults_world
+from tnapf_sim.sim.lidar import every_core_threads
 from tnapf_sim.types import Pose2D, Twist2D, wrap_angle
 from tnapf_sim.world import WorldSpec, load_world, rasterize, resolve_world
 from tnapf_sim.world.generate import WorldName, generate, is_generated, parse_name
@@ -232,7 +233,8 @@ class NavEnv(gym.Env):
         threads = self.sim_config.lidar.threads
         if threads == 0 and multiprocessing.parent_process() is not None:
             return 1
-        return threads
+        # a process that said it shares the cores (sim.lidar.share_the_cores) casts "every core" so
+        return threads or every_core_threads()
 
     def _run_config(self) -> SimConfig:
         """``sim_config`` with the lidar's thread count of :meth:`lidar_threads`."""

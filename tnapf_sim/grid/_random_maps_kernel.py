@@ -23,6 +23,8 @@ def grow_clusters(allowed, count, p_seed, rng):
         for c in range(w):
             if allowed[r, c]:
                 n_free += 1
+    if count > n_free:
+        raise ValueError("more obstacles asked for than allowed cells")
     free_r = np.empty(n_free, np.int64)
     free_c = np.empty(n_free, np.int64)
     k = 0
@@ -51,7 +53,7 @@ def grow_clusters(allowed, count, p_seed, rng):
                 n_front = last
                 if allowed[tr, tc] and not blocked[tr, tc]:
                     cr, cc, found = tr, tc, True
-        while not found:  # a free allowed cell exists while placed < count <= allowed cells
+        while not found:  # a free allowed cell exists while placed < count <= n_free
             j = rng.integers(0, n_free)
             if not blocked[free_r[j], free_c[j]]:
                 cr, cc, found = free_r[j], free_c[j], True

@@ -17,15 +17,12 @@ def _uniform(shape: tuple[int, int], count: int, allowed: np.ndarray, rng: np.ra
     return blocked.reshape(shape)
 
 
-def _clustered(
-    shape: tuple[int, int], count: int, allowed: np.ndarray, rng: np.random.Generator, blob_size: float
-) -> np.ndarray:
+def _clustered(count: int, allowed: np.ndarray, rng: np.random.Generator, blob_size: float) -> np.ndarray:
     # Blobs grow by attaching a random free cell 4-adjacent to an existing obstacle; a new blob is
     # seeded with probability 1/blob_size, so blob sizes are roughly geometric with that mean and
     # shapes are irregular and often concave (like the paper's Figure 10 maps).
     from tnapf_sim.grid._random_maps_kernel import grow_clusters
 
-    assert allowed.shape == tuple(shape)
     return grow_clusters(allowed, int(count), 1.0 / blob_size, rng)
 
 
@@ -64,7 +61,7 @@ def random_map(
         if generator == "uniform":
             blocked = _uniform(shape, count, allowed, rng)
         else:
-            blocked = _clustered(shape, count, allowed, rng, blob_size)
+            blocked = _clustered(count, allowed, rng, blob_size)
         if is_reachable(blocked, start, goal, corner_cutting):
             return blocked, attempt
     raise RuntimeError(f"no solvable {generator} map at ratio {ratio} in {max_attempts} draws")

@@ -27,6 +27,11 @@ def share_the_cores(threads: int = 1) -> None:
     _EVERY_CORE = threads
 
 
+def every_core_threads() -> int:
+    """What ``threads: 0`` casts on in this process: 0 (every core) or what :func:`share_the_cores` set."""
+    return _EVERY_CORE
+
+
 def beam_angles(beams: int) -> np.ndarray:
     """Beam angles in the sensor frame: ``beams`` evenly spaced from -pi, counter-clockwise."""
     return -math.pi + 2.0 * math.pi * np.arange(beams) / beams
