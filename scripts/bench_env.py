@@ -75,60 +75,67 @@ def _env_kwargs(world: str) -> dict:
     return {"world": name, "fresh_worlds": mode == "fresh"}
 
 
-def bench_single(world: str, steps: int, ray_threads: int | None) -> tuple[float, float, int]:
-    """(steps/s, cpu ms per step, resets) of one env in this process."""
-    env = gym.make(ENV_ID, ray_threads=ray_threads, **_env_kwargs(world))
-    env.reset(seed=0)
-    for _ in range(20):
-        env.step(ACTION)
+def _timed_steps(env, steps: int) -> tuple[float, float, float, int]:
+    """(clock at the start, clock at the end, processor seconds, resets) of ``steps`` env steps,
+    ending episodes as gymnasium's vector envs do: the step after an end is a reset."""
     done, resets = False, 0
     c0, t0 = _cpu_self(), time.perf_counter()
     for _ in range(steps):
-        if done:  # as gymnasium's vector envs do: the step after an end is a reset
+        if done:
             env.reset()
             resets += 1
             done = False
         else:
             _, _, term, trunc, _ = env.step(ACTION)
             done = term or trunc
-    wall, cpu = time.perf_counter() - t0, _cpu_self() - c0
-    env.close()
-    return steps / wall, 1e3 * cpu / steps, resets
+    return t0, time.perf_counter(), _cpu_self() - c0, resets
 
 
-def _apart_worker(world: str, steps: int, start, out) -> None:
-    env = gym.make(ENV_ID, ray_threads=1, **_env_kwargs(world))
+def _ready_env(world: str, ray_threads: int | None):
+    env = gym.make(ENV_ID, ray_threads=ray_threads, **_env_kwargs(world))
     env.reset(seed=0)
     for _ in range(20):
         env.step(ACTION)
-    start.wait()  # every process starts its clock at once
-    c0, t0 = _cpu_self(), time.perf_counter()
-    done = False
-    for _ in range(steps):
-        if done:
-            env.reset()
-            done = False
-        else:
-            _, _, term, trunc, _ = env.step(ACTION)
-            done = term or trunc
-    out.put((steps / (time.perf_counter() - t0), 1e3 * (_cpu_self() - c0) / steps))
+    return env
+
+
+def bench_single(world: str, steps: int, ray_threads: int | None) -> tuple[float, float, int]:
+    """(steps/s, cpu ms per step, resets) of one env in this process."""
+    env = _ready_env(world, ray_threads)
+    t0, t1, cpu, resets = _timed_steps(env, steps)
+    env.close()
+    return steps / (t1 - t0), 1e3 * cpu / steps, resets
+
+
+def _apart_worker(world: str, steps: int, start, out) -> None:
+    env = _ready_env(world, 1)
+    start.wait(timeout=300)  # every process starts its clock at once
+    out.put(_timed_steps(env, steps))
     env.close()
 
 
 def bench_apart(world: str, steps: int, n: int) -> tuple[float, float, int]:
-    """(env steps/s summed, mean cpu ms per step, resets unknown: -1) of N single envs, each in a
-    process of its own, stepped at the same time and exchanging nothing."""
+    """(env steps/s, cpu ms per env step, resets) of N single envs, each in a process of its own,
+    stepped at the same time and exchanging nothing: all their steps over the span from the
+    first start to the last end (perf_counter is one clock for every process here)."""
     import multiprocessing as mp
 
     ctx = mp.get_context("spawn")
     start, out = ctx.Barrier(n), ctx.Queue()
-    procs = [ctx.Process(target=_apart_worker, args=(world, steps, start, out)) for _ in range(n)]
-    for proc in procs:
-        proc.start()
-    rows = [out.get(timeout=600) for _ in procs]
-    for proc in procs:
-        proc.join()
-    return sum(r[0] for r in rows), sum(r[1] for r in rows) / n, -1
+    procs = [
+        ctx.Process(target=_apart_worker, args=(world, steps, start, out), daemon=True) for _ in range(n)
+    ]
+    try:
+        for proc in procs:
+            proc.start()
+        rows = [out.get(timeout=900) for _ in procs]  # a worker that died leaves the rest at the barrier
+    finally:
+        for proc in procs:
+            proc.join(timeout=30)
+            if proc.is_alive():
+                proc.terminate()
+    span = max(r[1] for r in rows) - min(r[0] for r in rows)
+    return n * steps / span, 1e3 * sum(r[2] for r in rows) / (n * steps), sum(r[3] for r in rows)
 
 
 def bench_vector(world: str, steps: int, n: int, mode: str, ray_threads: int | None):
@@ -163,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
         default="corridor,barn:3,barn:3+fresh",
         help="comma-separated worlds; NAME+fresh draws a new world of that family at every reset",
     )
-    ap.add_argument("--quick", action="store_true", help="only single, single 1 ray thread and async N")
+    ap.add_argument("--quick", action="store_true", help="only single, single 1 ray thread, async N, N apart")
     ap.add_argument(
         "--repeat", type=int, default=1, help="time every row this many times and keep its best (default 1)"
     )
@@ -192,7 +199,9 @@ def main(argv: list[str] | None = None) -> int:
     summary = []
     for world in [w.strip() for w in args.worlds.split(",") if w.strip()]:
         best: dict[str, tuple] = {}
+        within: list[tuple[float, float, float]] = []  # each repeat's ratios, from rows of that repeat
         for _ in range(args.repeat):  # rows interleaved, so that a burst of other work hits them alike
+            rows: dict[str, tuple] = {}
             for label, mode, threads in cases:
                 if mode is None:
                     row = bench_single(world, args.steps, threads)
@@ -200,24 +209,27 @@ def main(argv: list[str] | None = None) -> int:
                     row = bench_apart(world, args.steps, n)
                 else:
                     row = bench_vector(world, args.steps, n, mode, threads)
+                rows[label] = row
                 if label not in best or row[0] > best[label][0]:
                     best[label] = row
+            one = rows["single, 1 ray thr"][0]
+            within.append(
+                (
+                    rows[f"async {n}"][0] / rows["single"][0],
+                    rows[f"async {n}"][0] / one,
+                    rows[f"{n} apart"][0] / one,
+                )
+            )
         print(header)
         single = best["single"][0]
         for label, _, _ in cases:
             rate, cpu, resets = best[label]
             cpu_text = "-" if cpu is None else f"{cpu:.2f}"
-            reset_text = "-" if resets < 0 else str(resets)
             ratio = rate / single
-            print(f"{world:<14} {label:<22} {rate:>11.0f} {ratio:>9.2f} {cpu_text:>11} {reset_text:>6}")
-        summary.append(
-            (
-                world,
-                best[f"async {n}"][0] / single,
-                best[f"async {n}"][0] / best["single, 1 ray thr"][0],
-                best[f"{n} apart"][0] / best["single, 1 ray thr"][0],
-            )
-        )
+            print(f"{world:<14} {label:<22} {rate:>11.0f} {ratio:>9.2f} {cpu_text:>11} {resets:>6}")
+        # the verdicts from ratios within one repeat (the best one), never across repeats: the
+        # machine's speed may move between them
+        summary.append((world, *max(within)))
         print()
     print(f"async {n} against the floor ({FLOOR} x {n} = {FLOOR * n:.2f}x the single env):")
     for world, ratio, per_core, ceiling in summary:
