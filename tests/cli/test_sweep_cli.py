@@ -184,7 +184,7 @@ def test_ctrl_c_keeps_the_finished_jobs_and_a_rerun_completes_the_study(tmp_path
     assert "interrupted; the" in err and "finished job(s) are kept" in err
     kept = json.loads((out / "summary.json").read_text())["jobs"]["done"]
     assert 1 <= kept < 5
-    assert len(pq.read_table(out / "results.parquet").to_pylist()) == kept * 10 * 4  # maps x planners
+    assert len(pq.read_table(out / "results.parquet").to_pylist()) == kept * 20 * 4  # maps x planners
     finish = sweep(spec, "--out", out, "--workers", "1")
     assert finish.returncode == 0, finish.stderr
     assert f"5 jobs: {5 - kept} done, 0 failed, {kept} skipped" in finish.stdout
