@@ -112,7 +112,9 @@ def test_vector_envs_step_as_single_envs_with_the_same_seeds(mode):
             vec[i].append(_flat(obs, i))
     threads = venv.call("lidar_threads")
     venv.close()
-    assert tuple(threads) == ((1, 1) if mode == "async" else (0, 0))
+    # sync: this process's "every core" (0 alone, 1 in a test process that shares the cores)
+    here = lidar.every_core_threads()
+    assert tuple(threads) == ((1, 1) if mode == "async" else (here, here))
     for i in range(2):
         env = gym.make(ENV_ID)
         single = [_flat(env.reset(seed=3 + i)[0])]
