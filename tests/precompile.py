@@ -21,10 +21,8 @@ GROUPS = ("planners", "stack")
 def _plan_each(names) -> None:
     import numpy as np
 
-    from tnapf_sim.grid.random_maps import random_map
     from tnapf_sim.planning import plan
 
-    random_map((8, 8), 0.2, np.random.default_rng(0), (0, 0), (7, 7))  # the clustered generator's kernel
     blocked = np.zeros((8, 8), bool)
     blocked[2:6, 4] = True
     for name in names:
@@ -70,9 +68,13 @@ def main(argv: list[str]) -> int:
         print(f"usage: python -m tests.precompile {{{','.join(GROUPS)}}}", file=sys.stderr)
         return 2
     if argv[0] == "planners":
+        import numpy as np
+
+        from tnapf_sim.grid.random_maps import random_map
         from tnapf_sim.planning import available_planners
 
         _plan_each(name for name in FIRST if name in available_planners())
+        random_map((8, 8), 0.2, np.random.default_rng(0), (0, 0), (7, 7))  # the clustered generator's kernel
     else:
         _stack()
     return 0

@@ -18,22 +18,10 @@ def grow_clusters(allowed, count, p_seed, rng):
     that is still free (the seed of a new blob)."""
     h, w = allowed.shape
     blocked = np.zeros((h, w), np.bool_)
-    n_free = 0
-    for r in range(h):
-        for c in range(w):
-            if allowed[r, c]:
-                n_free += 1
+    free_r, free_c = np.nonzero(allowed)  # row-major, as np.argwhere lists them
+    n_free = free_r.shape[0]
     if count > n_free:
         raise ValueError("more obstacles asked for than allowed cells")
-    free_r = np.empty(n_free, np.int64)
-    free_c = np.empty(n_free, np.int64)
-    k = 0
-    for r in range(h):  # row-major, as np.argwhere lists them
-        for c in range(w):
-            if allowed[r, c]:
-                free_r[k] = r
-                free_c[k] = c
-                k += 1
     # every obstacle adds at most 4 frontier cells
     front_r = np.empty(4 * count + 4, np.int64)
     front_c = np.empty(4 * count + 4, np.int64)
