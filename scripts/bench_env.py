@@ -27,6 +27,18 @@ less with the machine's load than the rates do (15-30 % between runs on a busy m
 2x for the rates), and what a vector env spends per step over the single env is what its round
 trips and contention cost. The load average before the run says whether the machine was idle:
 wall-clock rates taken while other work runs are noise.
+
+Under each world's table, ``where async N's time goes`` splits the async row's wall time, from a
+clock around every env call in the workers and around every vector step in this process:
+
+  env work       the mean env's time in its step (or reset) per vector step
+  imbalance      the slowest env's time over the mean's: the others wait for it in lockstep (a
+                 scan step against a plain one, a reset against a step)
+  round trips    the vector step's time over the slowest env's: sending the actions, waking the
+                 workers, their replies, waking this process, and gathering the results
+
+and compares the workers' mean env call with the single env's on one ray thread (what two
+processes at once cost each other on the cores, with the round trips' own work in the workers).
 """
 
 from __future__ import annotations
@@ -68,6 +80,45 @@ def _cpu_children(venv) -> float | None:
             return None
         total += c.user + c.system
     return total
+
+
+class _CallClock(gym.Wrapper):
+    """Keeps the start and end of each of the env's steps and resets (for the lockstep's split)."""
+
+    def __init__(self, env):
+        super().__init__(env)
+        self.calls: list[tuple[float, float]] = []
+
+    def step(self, action):
+        t0 = time.perf_counter()
+        out = self.env.step(action)
+        self.calls.append((t0, time.perf_counter()))
+        return out
+
+    def reset(self, **kwargs):
+        t0 = time.perf_counter()
+        out = self.env.reset(**kwargs)
+        self.calls.append((t0, time.perf_counter()))
+        return out
+
+    def call_clock(self) -> list[tuple[float, float]]:
+        return self.calls
+
+
+def lockstep_split(vector_s, env_calls) -> dict[str, float]:
+    """Seconds of env work, imbalance and round trips over the timed vector steps.
+
+    ``vector_s``: each vector step's wall time in this process; ``env_calls``: per env, the
+    (start, end) of its call in each of those steps. Every vector step makes one call per env
+    (a step, or the reset the autoreset makes instead), so the k-th calls belong together."""
+    dur = np.array([[t1 - t0 for t0, t1 in calls] for calls in env_calls])  # (envs, steps)
+    slowest = dur.max(axis=0)
+    return {
+        "env work": float(dur.mean(axis=0).sum()),
+        "imbalance": float((slowest - dur.mean(axis=0)).sum()),
+        "round trips": float(np.sum(np.asarray(vector_s) - slowest)),
+        "mean env call": float(dur.mean()),
+    }
 
 
 def _env_kwargs(world: str) -> dict:
@@ -139,25 +190,49 @@ def bench_apart(world: str, steps: int, n: int) -> tuple[float, float, int]:
 
 
 def bench_vector(world: str, steps: int, n: int, mode: str, ray_threads: int | None):
-    """(env steps/s, cpu ms per env step or None, resets) of N envs in a vector env."""
+    """(env steps/s, cpu ms per env step or None, resets, lockstep split or None) of N envs in a
+    vector env; the split (``lockstep_split``) is measured for the async one."""
     kwargs = {"ray_threads": ray_threads, **_env_kwargs(world)}
-    venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode=mode, **kwargs)
+    clocked = mode == "async"
+    wrappers = [_CallClock] if clocked else None
+    venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode=mode, wrappers=wrappers, **kwargs)
     venv.reset(seed=0)
     actions = np.tile(ACTION, (n, 1))
     for _ in range(20):
         venv.step(actions)
+    before = [len(c) for c in venv.call("call_clock")] if clocked else None
     rounds = max(1, steps // n)
     resets = 0
+    vector_s = np.empty(rounds)
     k0, c0, t0 = _cpu_children(venv), _cpu_self(), time.perf_counter()
-    for _ in range(rounds):
+    for k in range(rounds):
+        ts = time.perf_counter()
         _, _, term, trunc, _ = venv.step(actions)
+        vector_s[k] = time.perf_counter() - ts
         resets += int(np.count_nonzero(term | trunc))
     wall, cpu = time.perf_counter() - t0, _cpu_self() - c0
     k1 = _cpu_children(venv)
+    split = None
+    if clocked:
+        calls = [c[b : b + rounds] for c, b in zip(venv.call("call_clock"), before, strict=True)]
+        split = lockstep_split(vector_s, calls)
     venv.close()
     if mode == "async":
         cpu = None if k0 is None or k1 is None else cpu + (k1 - k0)
-    return n * rounds / wall, None if cpu is None else 1e3 * cpu / (n * rounds), resets
+    return n * rounds / wall, None if cpu is None else 1e3 * cpu / (n * rounds), resets, split
+
+
+def _print_split(n: int, split: dict[str, float], one_rate: float) -> None:
+    parts = ("env work", "imbalance", "round trips")
+    total = sum(split[p] for p in parts)
+    shares = ", ".join(f"{p} {100 * split[p] / total:.0f} %" for p in parts)
+    print(f"where async {n}'s time goes (the best repeat's verdict row): {shares}")
+    slower = split["mean env call"] * one_rate  # a worker's env call over the single env's step
+    print(
+        f"  the workers' mean env call: {1e3 * split['mean env call']:.2f} ms, {slower:.2f}x the single"
+        f" env's {1e3 / one_rate:.2f} ms on one ray thread; with no imbalance and no round trips,"
+        f" async {n} would make {n / slower:.2f}x that single env"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -218,18 +293,22 @@ def main(argv: list[str] | None = None) -> int:
                     rows[f"async {n}"][0] / rows["single"][0],
                     rows[f"async {n}"][0] / one,
                     rows[f"{n} apart"][0] / one,
+                    rows[f"async {n}"][3],
+                    one,
                 )
             )
         print(header)
         single = best["single"][0]
         for label, _, _ in cases:
-            rate, cpu, resets = best[label]
+            rate, cpu, resets = best[label][:3]
             cpu_text = "-" if cpu is None else f"{cpu:.2f}"
             ratio = rate / single
             print(f"{world:<14} {label:<22} {rate:>11.0f} {ratio:>9.2f} {cpu_text:>11} {resets:>6}")
         # the verdicts from ratios within one repeat (the best one), never across repeats: the
         # machine's speed may move between them
-        summary.append((world, *max(within)))
+        chosen = max(within, key=lambda r: r[0])
+        summary.append((world, *chosen[:3]))
+        _print_split(n, chosen[3], chosen[4])
         print()
     print(f"async {n} against the floor ({FLOOR} x {n} = {FLOOR * n:.2f}x the single env):")
     for world, ratio, per_core, ceiling in summary:
