@@ -14,6 +14,12 @@ figures.
 
 The floors asked of the default localiser: worst final position error at most 3 cm and mean
 localisation error at most 2 cm, over 20 seeds, every world and planner.
+
+``--reference`` adds two rows per world that say where the scan matcher's error comes from: the
+same drives (the same built map for the costmap and the planner, the same noise) with the scan
+matcher localising on the world's ground truth instead of the built map, rasterised on the
+map's own cells (``scan_matcher_truth``: what is left is the matcher's and the cells' share) and
+on cells a fifth of the size (``scan_matcher_truth_fine``: nearly the matcher's alone).
 """
 
 from __future__ import annotations
@@ -24,15 +30,37 @@ import sys
 import time
 from collections import defaultdict
 
+import numpy as np
+
 from tnapf_sim.experiments.navigation import run_world
 from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
+from tnapf_sim.grid.occupancy import OccupancyGrid
+from tnapf_sim.localization.map_matcher import MapLocalizer
 from tnapf_sim.nav.config import LOCALIZERS, NavConfig
 from tnapf_sim.nav.mapping_run import run_mapping
 from tnapf_sim.world import load_world, resolve_world
+from tnapf_sim.world.raster import rasterize_like
 
 WORLDS = ("corridor", "office", "u_trap", "warehouse", "maze")
 FINAL_FLOOR_M = 0.03
 MEAN_FLOOR_M = 0.02
+
+
+#: The reference localisers (--reference): the scan matcher on ground truth, on cells this many
+#: times finer than the built map's.
+REFERENCES = {"scan_matcher_truth": 1, "scan_matcher_truth_fine": 5}
+_world_now: dict = {}  # the world being driven, for the reference localisers' ground truth
+
+
+def _on_truth(split: int):
+    def factory(grid: OccupancyGrid, config: NavConfig, seed: int) -> MapLocalizer:
+        h, w = grid.cells.shape
+        template = OccupancyGrid(
+            np.zeros((h * split, w * split), np.uint8), grid.resolution / split, grid.origin
+        )
+        return MapLocalizer(rasterize_like(_world_now["world"], template), config.matcher)
+
+    return factory
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -43,12 +71,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--planners", nargs="+", default=list(DEFAULT_PLANNERS))
     ap.add_argument("--localizers", nargs="+", default=["scan_matcher", "amcl"])
     ap.add_argument("--json", help="write every drive's figures here")
+    ap.add_argument(
+        "--reference",
+        action="store_true",
+        help="also drive with the scan matcher on ground truth (the map's cells and cells 5x finer)",
+    )
     args = ap.parse_args(argv)
+    if args.reference:
+        for name, split in REFERENCES.items():
+            LOCALIZERS.register(name, _on_truth(split))
+            args.localizers.append(name)
     for name in args.localizers:
         LOCALIZERS.get(name)  # an unknown name ends here, before the first mapping run
     drives = []
     for world_name in args.worlds:
         world = load_world(resolve_world(world_name))
+        _world_now["world"] = world
         for seed in range(args.first_seed, args.first_seed + args.seeds):
             grid = run_mapping(world, seed=seed).grid
             for localizer in args.localizers:
@@ -91,7 +129,7 @@ def table(drives: list[dict], args) -> str:
     lines = [
         f"{args.seeds} seeds x planners {', '.join(args.planners)}; floors: final <= {FINAL_FLOOR_M} m, "
         f"mean <= {MEAN_FLOOR_M} m",
-        f"{'world':<10} {'localizer':<13} {'drives':>6} {'reached':>7} {'worst final m':>13} "
+        f"{'world':<10} {'localizer':<23} {'drives':>6} {'reached':>7} {'worst final m':>13} "
         f"{'mean loc m':>10} {'worst mean m':>12} {'wall x':>7}",
     ]
     for (world, localizer), rows in groups.items():
@@ -99,7 +137,7 @@ def table(drives: list[dict], args) -> str:
         ratio = f"{wall / base_wall[world]:.2f}" if base_wall.get(world) else "-"
         mean = sum(d["mean_localization_error_m"] for d in rows) / len(rows)
         lines.append(
-            f"{world:<10} {localizer:<13} {len(rows):>6} {sum(d['reached_goal'] for d in rows):>7} "
+            f"{world:<10} {localizer:<23} {len(rows):>6} {sum(d['reached_goal'] for d in rows):>7} "
             f"{max(d['final_position_error_m'] for d in rows):>13.3f} {mean:>10.3f} "
             f"{max(d['mean_localization_error_m'] for d in rows):>12.3f} {ratio:>7}"
         )
