@@ -89,7 +89,8 @@ def _search(costs, start, goal, options):
     s, t = start[0] * w + start[1], goal[0] * w + goal[1]
     # Smac looks at the clock before its first expansion; that look is made here only when the
     # kernel still has to be compiled (a fresh cache), so that compiling is not counted
-    compiled = bool(smac_2d_slice.signatures)
+    # (``overloads``, not ``signatures``: the latter hashes every type on each call, 17 us here)
+    compiled = bool(smac_2d_slice.overloads)
     multiplier = np.float32(options["cost_travel_multiplier"])
     g, parent, visited, hi, hc, state, best_h, travel = smac_2d_state(
         flat, s, multiplier, options["allow_unknown"], not compiled
