@@ -9,6 +9,9 @@ from typing import Any
 from tnapf_sim.config_tree import require_count, require_non_negative, require_positive
 from tnapf_sim.errors import suggest
 
+#: The published map's models (``GmappingConfig.published_map``).
+PUBLISHED_MAPS = ("logodds", "hit_ratio")
+
 
 @dataclass(frozen=True)
 class GmappingConfig:
@@ -43,6 +46,17 @@ class GmappingConfig:
             occ_thresh applies to its hit-ratio map, which this log-odds map is not.
         p_occ / p_free: inverse sensor model (hit / pass-through probability, as log-odds steps).
         clamp_min / clamp_max: log-odds clamping (OctoMap's -2 / 3.5), so cells stay changeable.
+        speckle_filter_distance: run laser_filters' ScanSpeckleFilter (distance mode, one beam
+            each side) on every scan before the filter sees it: a return stays only if a
+            neighbouring beam's return is within this (m). 0 (the default) passes scans as they
+            come. A false echo is seen by one beam, a solid by several (docs/mapping.md).
+        published_map: how the published map is made from the best particle's trajectory:
+            "logodds" (the default) thresholds the clamped log-odds by occupied_thresh and
+            free_thresh; "hit_ratio" is gmapping's own map: each cell's hits over the beams that
+            reached it (passed through or ended in it), occupied above occ_thresh, free at or
+            below it, unknown where no beam reached. One stray return in a cell crossed by many
+            beams then leaves it free, where one hit after the clamp's floor leaves it unknown.
+        occ_thresh: gmapping's occupancy threshold of the hit-ratio map (its 0.25).
     """
 
     particles: int = 30
@@ -70,6 +84,9 @@ class GmappingConfig:
     p_free: float = 0.4
     clamp_min: float = -2.0
     clamp_max: float = 3.5
+    speckle_filter_distance: float = 0.0
+    published_map: str = "logodds"
+    occ_thresh: float = 0.25
 
     def __post_init__(self) -> None:
         require_count("gmapping", self, "particles", "iterations")
@@ -85,9 +102,15 @@ class GmappingConfig:
             "stt",
             "minimumScore",
             "maxUrange",
+            "speckle_filter_distance",
         )
+        if self.published_map not in PUBLISHED_MAPS:
+            raise ValueError(
+                f"gmapping.published_map must be one of {', '.join(PUBLISHED_MAPS)}, "
+                f"got {self.published_map!r}"
+            )
         require_positive("gmapping", self, "sigma", "lstep", "astep", "lsigma", "ogain", "delta")
-        for name in ("resampleThreshold", "occupied_thresh", "free_thresh", "p_occ", "p_free"):
+        for name in ("resampleThreshold", "occupied_thresh", "free_thresh", "p_occ", "p_free", "occ_thresh"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 < v < 1.0:
                 raise ValueError(f"gmapping.{name} must be a number strictly between 0 and 1, got {v!r}")

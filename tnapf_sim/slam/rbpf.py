@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import tnapf_sim.slam._kernels as K
+from tnapf_sim.grid.obstacle_layer import speckle_filter
 from tnapf_sim.grid.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from tnapf_sim.slam._match import match_particles
 from tnapf_sim.slam.config import GmappingConfig
@@ -217,6 +218,8 @@ class GmappingLite:
     def process(self, scan: Scan, odom: Pose2D) -> UpdateInfo:
         """Take one scan with the odometry pose at which it was taken."""
         cfg = self.config
+        if cfg.speckle_filter_distance > 0:
+            scan = speckle_filter(scan, cfg.speckle_filter_distance)
         if self._last_odom is None:
             # first scan: nothing to match against yet; every particle maps it from the start pose
             self._last_odom = odom
@@ -321,12 +324,36 @@ class GmappingLite:
             self._integrate(logodds, self._no_hits, pose, self._beams(scan))
         return logodds
 
-    def publish(self) -> OccupancyGrid:
-        """The trinary map: occupied above occupied_thresh, free below free_thresh, else unknown."""
+    def hit_counts(self) -> tuple[np.ndarray, np.ndarray]:
+        """(hits, visits) per cell along the best particle's trajectory and every scan used: the
+        beams that ended in a cell, and those that ended in it or passed through it."""
         cfg = self.config
-        logodds = self.logodds_map()
-        prob = 1.0 / (1.0 + np.exp(-logodds.astype(np.float64)))
+        visits = np.zeros(self.shape, dtype=np.float32)
+        hits = np.zeros(self.shape, dtype=np.float32)
+        big = np.float32(np.finfo(np.float32).max)
+        for pose, scan in zip(self.trajectory(), self.scans, strict=True):
+            ranges, angles, _, kinds = self._beams(scan)
+            for counts, on_path in ((visits, 1.0), (hits, 0.0)):
+                K.integrate_scan(
+                    counts, self._no_hits, self.x0, self.y0, cfg.delta, pose[0], pose[1], pose[2],
+                    ranges, angles, kinds, np.float32(1.0), np.float32(on_path), np.float32(-1.0), big,
+                )  # fmt: skip
+        return hits, visits
+
+    def publish(self) -> OccupancyGrid:
+        """The trinary map (``published_map``): by default occupied above occupied_thresh, free
+        below free_thresh, else unknown; or gmapping's hit ratio against occ_thresh."""
+        cfg = self.config
         cells = np.full(self.shape, UNKNOWN, dtype=np.uint8)
-        cells[prob > cfg.occupied_thresh] = OCCUPIED
-        cells[prob < cfg.free_thresh] = FREE
+        if cfg.published_map == "hit_ratio":
+            hits, visits = self.hit_counts()
+            seen = visits > 0
+            ratio = np.divide(hits, visits, out=np.zeros_like(hits), where=seen)
+            cells[seen] = FREE
+            cells[seen & (ratio > cfg.occ_thresh)] = OCCUPIED
+        else:
+            logodds = self.logodds_map()
+            prob = 1.0 / (1.0 + np.exp(-logodds.astype(np.float64)))
+            cells[prob > cfg.occupied_thresh] = OCCUPIED
+            cells[prob < cfg.free_thresh] = FREE
         return OccupancyGrid(cells, cfg.delta, (self.x0, self.y0, 0.0))
