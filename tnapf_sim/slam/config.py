@@ -41,9 +41,9 @@ class GmappingConfig:
         minimumScore: a match scoring below this is rejected and odometry kept.
         maxUrange: beams longer than this (m) only clear free space up to it; 0 = the sensor's range_max.
         delta: map resolution (m).
-        occupied_thresh / free_thresh: a published cell is occupied above, free below these
-            occupancy probabilities, unknown between (map_saver's 0.65 / 0.196). gmapping's own
-            occ_thresh applies to its hit-ratio map, which this log-odds map is not.
+        occupied_thresh / free_thresh: a cell of the published log-odds map is occupied above,
+            free below these occupancy probabilities, unknown between (map_saver's 0.65 / 0.196).
+            gmapping's own occ_thresh applies to its hit-ratio map (``published_map``).
         p_occ / p_free: inverse sensor model (hit / pass-through probability, as log-odds steps).
         clamp_min / clamp_max: log-odds clamping (OctoMap's -2 / 3.5), so cells stay changeable.
         speckle_filter_distance: run laser_filters' ScanSpeckleFilter (distance mode, one beam
