@@ -1,5 +1,6 @@
 import contextlib
 import fcntl
+import importlib.util
 import io
 import json
 import os
@@ -12,6 +13,15 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 #: The Moving AI files the tests use, shipped with them (see tests/data/movingai/README.md).
 MOVINGAI = ROOT / "tests" / "data" / "movingai"
+
+
+def script(name: str):
+    """``scripts/NAME.py`` loaded as a module (the scripts are not a package)."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
 
 if os.environ.get("PYTEST_XDIST_WORKER"):
     # Each test process shares the cores with its siblings, as a sweep's workers do: one compiled

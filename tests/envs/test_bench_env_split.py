@@ -1,18 +1,12 @@
 """scripts/bench_env.py's split of the async vector env's time, on calls worked by hand."""
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.conftest import script
 
 
 def _bench_env():
-    spec = importlib.util.spec_from_file_location("bench_env", ROOT / "scripts" / "bench_env.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return script("bench_env")
 
 
 def test_the_split_adds_up_to_the_vector_steps():

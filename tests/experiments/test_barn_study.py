@@ -5,14 +5,13 @@ scripts/barn_study.py's reductions, difficulty cache and report."""
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
 from collections import Counter
 
 import pytest
 import yaml
 
-from tests.conftest import ROOT
+from tests.conftest import ROOT, script
 from tnapf_sim.control.limits import VelocityLimits
 from tnapf_sim.experiments.barn import (
     LOWER_CLIP,
@@ -30,10 +29,7 @@ SPEC = ROOT / "docs" / "studies" / "barn.yaml"
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("barn_study", ROOT / "scripts" / "barn_study.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return script("barn_study")
 
 
 # -- the score ---------------------------------------------------------------------------------------
