@@ -83,26 +83,24 @@ def _cpu_children(venv) -> float | None:
 
 
 class _CallClock(gym.Wrapper):
-    """Keeps the start and end of each of the env's steps and resets (for the lockstep's split)."""
+    """Keeps the start and end of each of the env's steps and resets in ``calls`` (for the
+    lockstep's split; ``venv.call("calls")`` fetches them from the workers)."""
 
     def __init__(self, env):
         super().__init__(env)
         self.calls: list[tuple[float, float]] = []
 
-    def step(self, action):
+    def _clocked(self, call, *args, **kwargs):
         t0 = time.perf_counter()
-        out = self.env.step(action)
+        out = call(*args, **kwargs)
         self.calls.append((t0, time.perf_counter()))
         return out
+
+    def step(self, action):
+        return self._clocked(self.env.step, action)
 
     def reset(self, **kwargs):
-        t0 = time.perf_counter()
-        out = self.env.reset(**kwargs)
-        self.calls.append((t0, time.perf_counter()))
-        return out
-
-    def call_clock(self) -> list[tuple[float, float]]:
-        return self.calls
+        return self._clocked(self.env.reset, **kwargs)
 
 
 def lockstep_split(vector_s, env_calls) -> dict[str, float]:
@@ -112,10 +110,10 @@ def lockstep_split(vector_s, env_calls) -> dict[str, float]:
     (start, end) of its call in each of those steps. Every vector step makes one call per env
     (a step, or the reset the autoreset makes instead), so the k-th calls belong together."""
     dur = np.array([[t1 - t0 for t0, t1 in calls] for calls in env_calls])  # (envs, steps)
-    slowest = dur.max(axis=0)
+    slowest, mean = dur.max(axis=0), dur.mean(axis=0)
     return {
-        "env work": float(dur.mean(axis=0).sum()),
-        "imbalance": float((slowest - dur.mean(axis=0)).sum()),
+        "env work": float(mean.sum()),
+        "imbalance": float((slowest - mean).sum()),
         "round trips": float(np.sum(np.asarray(vector_s) - slowest)),
         "mean env call": float(dur.mean()),
     }
@@ -200,7 +198,7 @@ def bench_vector(world: str, steps: int, n: int, mode: str, ray_threads: int | N
     actions = np.tile(ACTION, (n, 1))
     for _ in range(20):
         venv.step(actions)
-    before = [len(c) for c in venv.call("call_clock")] if clocked else None
+    before = [len(c) for c in venv.call("calls")] if clocked else None
     rounds = max(1, steps // n)
     resets = 0
     vector_s = np.empty(rounds)
@@ -214,7 +212,7 @@ def bench_vector(world: str, steps: int, n: int, mode: str, ray_threads: int | N
     k1 = _cpu_children(venv)
     split = None
     if clocked:
-        calls = [c[b : b + rounds] for c, b in zip(venv.call("call_clock"), before, strict=True)]
+        calls = [c[b : b + rounds] for c, b in zip(venv.call("calls"), before, strict=True)]
         split = lockstep_split(vector_s, calls)
     venv.close()
     if mode == "async":

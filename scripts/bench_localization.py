@@ -49,16 +49,17 @@ MEAN_FLOOR_M = 0.02
 #: The reference localisers (--reference): the scan matcher on ground truth, on cells this many
 #: times finer than the built map's.
 REFERENCES = {"scan_matcher_truth": 1, "scan_matcher_truth_fine": 5}
-_world_now: dict = {}  # the world being driven, for the reference localisers' ground truth
 
 
-def _on_truth(split: int):
+def _on_truth(world, split: int):
+    """A localiser factory: the scan matcher on ``world``'s ground truth, ``split`` x finer cells."""
+
     def factory(grid: OccupancyGrid, config: NavConfig, seed: int) -> MapLocalizer:
         h, w = grid.cells.shape
         template = OccupancyGrid(
             np.zeros((h * split, w * split), np.uint8), grid.resolution / split, grid.origin
         )
-        return MapLocalizer(rasterize_like(_world_now["world"], template), config.matcher)
+        return MapLocalizer(rasterize_like(world, template), config.matcher)
 
     return factory
 
@@ -78,15 +79,16 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = ap.parse_args(argv)
     if args.reference:
-        for name, split in REFERENCES.items():
-            LOCALIZERS.register(name, _on_truth(split))
-            args.localizers.append(name)
+        args.localizers += list(REFERENCES)
     for name in args.localizers:
-        LOCALIZERS.get(name)  # an unknown name ends here, before the first mapping run
+        if name not in REFERENCES:
+            LOCALIZERS.get(name)  # an unknown name ends here, before the first mapping run
     drives = []
     for world_name in args.worlds:
         world = load_world(resolve_world(world_name))
-        _world_now["world"] = world
+        if args.reference:  # the reference localisers localise on this world's ground truth
+            for name, split in REFERENCES.items():
+                LOCALIZERS.register(name, _on_truth(world, split))
         for seed in range(args.first_seed, args.first_seed + args.seeds):
             grid = run_mapping(world, seed=seed).grid
             for localizer in args.localizers:
