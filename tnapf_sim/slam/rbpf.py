@@ -328,17 +328,18 @@ class GmappingLite:
         """(hits, visits) per cell along the best particle's trajectory and every scan used: the
         beams that ended in a cell, and those that ended in it or passed through it."""
         cfg = self.config
+        # one pass of the mapping kernel with unit steps and no clamp counts the visits, and its
+        # hit accumulator's third channel counts the hits
         visits = np.zeros(self.shape, dtype=np.float32)
-        hits = np.zeros(self.shape, dtype=np.float32)
-        big = np.float32(np.finfo(np.float32).max)
+        sums = np.zeros((*self.shape, 3), dtype=np.float32)
+        one, big = np.float32(1.0), np.float32(np.finfo(np.float32).max)
         for pose, scan in zip(self.trajectory(), self.scans, strict=True):
             ranges, angles, _, kinds = self._beams(scan)
-            for counts, on_path in ((visits, 1.0), (hits, 0.0)):
-                K.integrate_scan(
-                    counts, self._no_hits, self.x0, self.y0, cfg.delta, pose[0], pose[1], pose[2],
-                    ranges, angles, kinds, np.float32(1.0), np.float32(on_path), np.float32(-1.0), big,
-                )  # fmt: skip
-        return hits, visits
+            K.integrate_scan(
+                visits, sums, self.x0, self.y0, cfg.delta, pose[0], pose[1], pose[2], ranges, angles,
+                kinds, one, one, np.float32(-1.0), big,
+            )  # fmt: skip
+        return sums[..., 2].copy(), visits
 
     def publish(self) -> OccupancyGrid:
         """The trinary map (``published_map``): by default occupied above occupied_thresh, free
