@@ -35,8 +35,8 @@ def _framed(blocked):
     for r in range(h):
         row = (r + 1) * fw + 1
         for c in range(w):
-            if blocked[r, c] == 0:
-                free[row + c] = 1
+            # without a branch, as in the A* kernel: on a random map half of them mispredict
+            free[row + c] = blocked[r, c] == 0
     return free
 
 

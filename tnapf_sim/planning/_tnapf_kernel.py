@@ -335,8 +335,8 @@ def tnapf_kernel(
     # temporaries in the wrapper).
     for r in range(h):
         for c in range(w):
-            if work[r, c] != 0:
-                switching[r, c] = False
+            # without a branch: on a dense random map half of them mispredict
+            switching[r, c] &= work[r, c] == 0
     if status != FOUND:
         return (status, np.empty((0, 2), np.int64), np.inf, evals, 0, virtual, switching, counters)
     # link and mark are free now: the loop cuts keep each cell's place in the path there
