@@ -1,0 +1,53 @@
+"""scripts/bench_radish.py's summary over seeds and its table, on rows made up by hand: the
+ATE's median, 90th percentile and worst, the other figures' medians, and the floor judged on the
+worst seed rather than on one draw."""
+
+import pytest
+
+from tests.conftest import script
+
+
+@pytest.fixture(scope="module")
+def bench():
+    return script("bench_radish")
+
+
+def _row(seed, ate, update_ms, rpe=0.05):
+    return {
+        "log": "aces", "seed": seed, "scans": 440, "updates": 423, "ate_m": ate,
+        "odometry_ate_m": 100.0 + seed, "rpe_translation_rmse_m": rpe, "rpe_rotation_rmse_deg": 0.4,
+        "odometry_rpe_rotation_rmse_deg": 3.4,
+        "update_ms_median": update_ms,
+    }  # fmt: skip
+
+
+def test_summary_takes_the_ate_distribution_and_the_other_medians(bench):
+    rows = [_row(0, 0.10, 30.0), _row(1, 0.40, 50.0, rpe=0.07), _row(2, 0.12, 40.0), _row(3, 0.20, 90.0)]
+    s = bench.summary(rows)
+    assert s["seeds"] == 4
+    assert s["ate_median_m"] == pytest.approx(0.16)  # (0.12 + 0.20) / 2
+    # numpy's linear 90th percentile of 0.10, 0.12, 0.20, 0.40: rank 0.9 * 3 = 2.7
+    assert s["ate_p90_m"] == pytest.approx(0.20 + 0.7 * 0.20)
+    assert s["ate_worst_m"] == 0.40
+    assert s["update_ms_median"] == 45.0
+    assert s["rpe_translation_rmse_m"] == pytest.approx(0.05)
+    assert s["odometry_ate_m"] == 101.5
+
+
+def test_the_floor_is_judged_on_the_worst_seed(bench):
+    good = bench.summary([_row(0, 0.10, 30.0), _row(1, 0.14, 30.0)])
+    bad = bench.summary([_row(0, 0.10, 30.0), _row(1, 0.16, 130.0)])
+    text = bench.table([good, bad], base=20.0)
+    first, second = text.splitlines()[2:4]
+    assert first.endswith("| met | met |")
+    assert "| 0.120 / 0.136 / 0.140 |" in first
+    assert "| 1.50 |" in first  # 30 ms over the baseline's 20
+    # the median seed (0.13) is under the floor, the worst is not; the median update is 80 ms
+    assert second.endswith("| NOT met | met |")
+
+
+def test_a_count_of_no_seeds_is_refused(bench, capsys):
+    with pytest.raises(SystemExit) as stop:
+        bench.main(["--seeds", "0", "--no-baseline", "--out", "unused"])
+    assert stop.value.code == 2
+    assert "--seeds: expected a positive count, got 0" in capsys.readouterr().err
