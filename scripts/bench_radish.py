@@ -81,9 +81,10 @@ def run_log(name: str, seed: int, particles: int, out: Path, figure: bool = True
             resolution=result.grid.resolution, estimate=result.estimate, odometry=result.odometry,
             reference=bench.reference,
         )  # fmt: skip
-    keys = ("scans", "updates", "resamples", "ate_m", "odometry_ate_m", "rpe_translation_rmse_m",
-            "rpe_rotation_rmse_deg", "odometry_rpe_translation_rmse_m", "odometry_rpe_rotation_rmse_deg",
-            "update_ms_median", "update_ms_p90", "extent", "stretches")  # fmt: skip
+    keys = ("scans", "updates", "resamples", "ate_m", "ate_aligned_m", "odometry_ate_m",
+            "rpe_translation_rmse_m", "rpe_rotation_rmse_deg", "odometry_rpe_translation_rmse_m",
+            "odometry_rpe_rotation_rmse_deg", "update_ms_median", "update_ms_p90", "extent",
+            "stretches")  # fmt: skip
     row = {k: r[k] for k in keys if k in r}
     row.update(log=name, seed=seed, wall_s=wall, stretches=len(recorded.stretches))
     return row
@@ -96,6 +97,8 @@ def summary(rows: list[dict]) -> dict:
     out = {"log": rows[0]["log"], "seeds": len(rows), "scans": rows[0]["scans"]}
     out.update(ate_median_m=float(np.median(ate)), ate_p90_m=float(np.percentile(ate, 90)),
                ate_worst_m=float(ate.max()))  # fmt: skip
+    aligned = np.array([r["ate_aligned_m"] for r in rows])
+    out.update(ate_aligned_median_m=float(np.median(aligned)), ate_aligned_worst_m=float(aligned.max()))
     for key in ("updates", "odometry_ate_m", "rpe_translation_rmse_m", "rpe_rotation_rmse_deg",
                 "odometry_rpe_rotation_rmse_deg", "update_ms_median"):  # fmt: skip
         out[key] = float(np.median([r[key] for r in rows]))
@@ -103,12 +106,13 @@ def summary(rows: list[dict]) -> dict:
 
 
 def table(rows: list[dict], base: float | None) -> str:
-    """The Markdown table of :func:`summary` rows, with the floors judged (ATE on the worst seed)."""
+    """The Markdown table of :func:`summary` rows, with the floors judged (ATE on the worst seed,
+    start-anchored and aligned)."""
     head = (
-        "| log | seeds | scans | updates | ATE median / p90 / worst (m) | odometry ATE (m) | RPE/m trans (m) "
-        "| RPE/m rot (deg) | odometry RPE/m rot (deg) | median update (ms) | / baseline | ATE <= 0.15 m "
-        "| update <= 100 ms |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+        "| log | seeds | scans | updates | ATE median / p90 / worst (m) | aligned ATE median / worst (m) "
+        "| odometry ATE (m) | RPE/m trans (m) | RPE/m rot (deg) | odometry RPE/m rot (deg) "
+        "| median update (ms) | / baseline | ATE <= 0.15 m (anchored / aligned) | update <= 100 ms |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
     for r in rows:
@@ -116,10 +120,12 @@ def table(rows: list[dict], base: float | None) -> str:
         lines.append(
             f"| {r['log']} | {r['seeds']} | {r['scans']} | {r['updates']:.0f} "
             f"| {r['ate_median_m']:.3f} / {r['ate_p90_m']:.3f} / {r['ate_worst_m']:.3f} "
+            f"| {r['ate_aligned_median_m']:.3f} / {r['ate_aligned_worst_m']:.3f} "
             f"| {r['odometry_ate_m']:.2f} | {r['rpe_translation_rmse_m']:.3f} "
             f"| {r['rpe_rotation_rmse_deg']:.2f} "
             f"| {r['odometry_rpe_rotation_rmse_deg']:.2f} | {r['update_ms_median']:.0f} | {ratio} "
-            f"| {'met' if r['ate_worst_m'] <= ATE_FLOOR_M else 'NOT met'} "
+            f"| {'met' if r['ate_worst_m'] <= ATE_FLOOR_M else 'NOT met'} / "
+            f"{'met' if r['ate_aligned_worst_m'] <= ATE_FLOOR_M else 'NOT met'} "
             f"| {'met' if r['update_ms_median'] <= UPDATE_FLOOR_MS else 'NOT met'} |"
         )
     return head + "\n".join(lines) + "\n"

@@ -1,5 +1,6 @@
 """tnapf-sim mapping on a route too short for any filter update: figures it cannot give are n/a."""
 
+import copy
 import json
 
 from tests.conftest import ROOT
@@ -117,6 +118,14 @@ def test_a_corrected_log_with_perturbed_odometry_reports_ate_and_rpe_as_evo_does
         ape = metrics.APE(metrics.PoseRelation.translation_part)
         ape.process_data((r, e))
         assert q[f"{prefix}ate_m"] == pytest.approx(ape.get_statistic(metrics.StatisticsType.rmse), abs=1e-3)
+        aligned = copy.deepcopy(e)
+        aligned.align(r, correct_scale=False)  # evo_ape --align
+        ape = metrics.APE(metrics.PoseRelation.translation_part)
+        ape.process_data((r, aligned))
+        assert q[f"{prefix}ate_aligned_m"] == pytest.approx(
+            ape.get_statistic(metrics.StatisticsType.rmse), abs=1e-3
+        )
+        assert q[f"{prefix}ate_aligned_m"] < q[f"{prefix}ate_m"]
         for relation, key in (
             (metrics.PoseRelation.translation_part, "rpe_translation_rmse_m"),
             (metrics.PoseRelation.rotation_angle_deg, "rpe_rotation_rmse_deg"),

@@ -12,9 +12,10 @@ def bench():
     return script("bench_radish")
 
 
-def _row(seed, ate, update_ms, rpe=0.05):
+def _row(seed, ate, update_ms, rpe=0.05, aligned=None):
     return {
         "log": "aces", "seed": seed, "scans": 440, "updates": 423, "ate_m": ate,
+        "ate_aligned_m": 0.5 * ate if aligned is None else aligned,
         "odometry_ate_m": 100.0 + seed, "rpe_translation_rmse_m": rpe, "rpe_rotation_rmse_deg": 0.4,
         "odometry_rpe_rotation_rmse_deg": 3.4,
         "update_ms_median": update_ms,
@@ -29,6 +30,7 @@ def test_summary_takes_the_ate_distribution_and_the_other_medians(bench):
     # numpy's linear 90th percentile of 0.10, 0.12, 0.20, 0.40: rank 0.9 * 3 = 2.7
     assert s["ate_p90_m"] == pytest.approx(0.20 + 0.7 * 0.20)
     assert s["ate_worst_m"] == 0.40
+    assert s["ate_aligned_median_m"] == pytest.approx(0.08) and s["ate_aligned_worst_m"] == 0.20
     assert s["update_ms_median"] == 45.0
     assert s["rpe_translation_rmse_m"] == pytest.approx(0.05)
     assert s["odometry_ate_m"] == 101.5
@@ -37,13 +39,16 @@ def test_summary_takes_the_ate_distribution_and_the_other_medians(bench):
 def test_the_floor_is_judged_on_the_worst_seed(bench):
     good = bench.summary([_row(0, 0.10, 30.0), _row(1, 0.14, 30.0)])
     bad = bench.summary([_row(0, 0.10, 30.0), _row(1, 0.16, 130.0)])
-    text = bench.table([good, bad], base=20.0)
-    first, second = text.splitlines()[2:4]
-    assert first.endswith("| met | met |")
-    assert "| 0.120 / 0.136 / 0.140 |" in first
+    worse = bench.summary([_row(0, 0.10, 30.0, aligned=0.05), _row(1, 0.30, 30.0, aligned=0.16)])
+    text = bench.table([good, bad, worse], base=20.0)
+    first, second, third = text.splitlines()[2:5]
+    assert first.endswith("| met / met | met |")
+    assert "| 0.120 / 0.136 / 0.140 | 0.060 / 0.070 |" in first
     assert "| 1.50 |" in first  # 30 ms over the baseline's 20
-    # the median seed (0.13) is under the floor, the worst is not; the median update is 80 ms
-    assert second.endswith("| NOT met | met |")
+    # the median seed (0.13) is under the floor, the worst is not, aligned (0.08) it is; the
+    # median update is 80 ms
+    assert second.endswith("| NOT met / met | met |")
+    assert third.endswith("| NOT met / NOT met | met |")
 
 
 def test_a_count_of_no_seeds_is_refused(bench, capsys):

@@ -1,6 +1,7 @@
 """The Radish logs as a benchmark: odometry made from corrected poses, and ATE / RPE as evo has
 them (evo's own API is the oracle)."""
 
+import copy
 import math
 from pathlib import Path
 
@@ -8,10 +9,11 @@ import numpy as np
 import pytest
 from evo.core import metrics
 from evo.core.trajectory import PoseTrajectory3D
+from scipy.optimize import minimize
 from scipy.spatial.transform import Rotation
 
 from tnapf_sim.logs.carmen import read_carmen
-from tnapf_sim.slam.quality import ate_rmse, rpe
+from tnapf_sim.slam.quality import ate_aligned_rmse, ate_rmse, rpe
 from tnapf_sim.slam.recorded import OdometryNoise, Recording, perturb_odometry
 from tnapf_sim.types import Pose2D, Scan
 
@@ -71,6 +73,57 @@ def test_ate_and_rpe_per_metre_agree_with_evo_on_a_perturbed_log():
     rpe_t = evo_value(metrics.RPE(metrics.PoseRelation.translation_part, **per_m), r, e)
     rpe_r = evo_value(metrics.RPE(metrics.PoseRelation.rotation_angle_deg, **per_m), r, e)
     assert ate_rmse(est, ref) == pytest.approx(ape, abs=1e-3)
+    # evo_ape --align fits a 3-D rigid motion, which may turn a planar trajectory over: the
+    # mirror image of this far-drifted odometry fits better (31.85 against 31.99 m), and evo
+    # takes it. A planar robot cannot be mirrored, so ours fits a turn in the plane only.
+    mirrored = est * [1.0, -1.0, -1.0]
+    assert ate_aligned_rmse(mirrored, ref) == pytest.approx(evo_aligned(r, e), abs=1e-3)
+    assert ate_aligned_rmse(est, ref) > evo_aligned(r, e) + 0.1
     assert ours["rpe_translation_rmse_m"] == pytest.approx(rpe_t, abs=1e-3)
     assert ours["rpe_rotation_rmse_deg"] == pytest.approx(rpe_r, abs=1e-3)
     assert ape > 0.5 and rpe_r > 1.0  # the drift shows: a test that could fail
+
+
+def evo_aligned(ref, est) -> float:
+    aligned = copy.deepcopy(est)
+    aligned.align(ref, correct_scale=False)  # evo_ape --align
+    return evo_value(metrics.APE(metrics.PoseRelation.translation_part), ref, aligned)
+
+
+def test_the_aligned_ate_agrees_with_evo_where_no_mirror_fits_better():
+    rec = read_carmen(DATA / "radish" / "intel-corrected.log.gz")
+    rec = perturb_odometry(rec, OdometryNoise(0.02, 0.02, 0.5), seed=0)
+    est = np.array([p.as_array() for p in rec.odometry])[::3]
+    ref, times = rec.reference[::3], rec.reference_times[::3]
+    r, e = evo_trajectory(ref, times), evo_trajectory(est, times)
+    ours = ate_aligned_rmse(est, ref)
+    assert ours == pytest.approx(evo_aligned(r, e), abs=1e-3)
+    assert ours < 0.7 * ate_rmse(est, ref)  # part of the drift's error is a turn of the whole
+    assert ate_aligned_rmse(est * [1.0, -1.0, -1.0], ref) > ours
+
+
+def test_the_aligned_ate_forgives_a_rigid_motion_of_the_whole_and_nothing_else():
+    ref = np.array([[0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [4.0, 3.0, 0.0], [0.0, 3.0, 0.0]])
+    a = math.radians(30.0)
+    turn = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+    moved = ref.copy()
+    moved[:, :2] = ref[:, :2] @ turn.T + [5.0, -2.0]
+    assert ate_aligned_rmse(moved, ref) == pytest.approx(0.0, abs=1e-12)
+    assert ate_rmse(moved, ref) > 4.0
+    # one corner 0.4 m off: the best rigid fit spreads the error over the four, below the
+    # translation-only fit's 0.4 * sqrt(3) / 4; scipy's search over (turn, shift) is the oracle
+    bent = ref.copy()
+    bent[2, 0] += 0.4
+
+    def rmse(q):
+        c, s = math.cos(q[0]), math.sin(q[0])
+        xy = bent[:, :2] @ np.array([[c, s], [-s, c]]) + q[1:]
+        return math.sqrt(np.mean(np.sum((xy - ref[:, :2]) ** 2, axis=1)))
+
+    best = minimize(rmse, np.zeros(3), method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-12})
+    fit = ate_aligned_rmse(bent, ref)
+    assert fit == pytest.approx(best.fun, abs=1e-6)
+    assert fit < 0.4 * math.sqrt(3) / 4 < ate_rmse(bent, ref) == pytest.approx(0.2)
+    mirror = ref.copy()
+    mirror[:, 0] = -ref[:, 0]  # no rotation lays a mirror image on the original
+    assert ate_aligned_rmse(mirror, ref) > 1.0

@@ -247,7 +247,8 @@ def _map_input(args) -> int:
             progress.close()
     r = result.report
     ate = (
-        f", ATE {100 * r['ate_m']:.1f} cm (odometry {100 * r['odometry_ate_m']:.1f} cm), RPE per "
+        f", ATE {100 * r['ate_m']:.1f} cm (aligned {100 * r['ate_aligned_m']:.1f} cm; odometry "
+        f"{100 * r['odometry_ate_m']:.1f} cm), RPE per "
         f"{r['rpe_delta_m']:g} m {100 * r['rpe_translation_rmse_m']:.1f} cm / "
         f"{r['rpe_rotation_rmse_deg']:.2f} deg"
         if "ate_m" in r

@@ -81,6 +81,25 @@ def ate_rmse(estimate: np.ndarray, truth: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum((est - ref) ** 2, axis=1))))
 
 
+def ate_aligned_rmse(estimate: np.ndarray, truth: np.ndarray) -> float:
+    """ATE after the rigid motion (rotation and translation, no scale) that best lays the
+    estimate's positions on the reference's: the benchmark's ATE (evo_ape ``--align``, the TUM
+    benchmark's definition, Horn / Umeyama alignment) and not :func:`ate_rmse`'s start-anchored
+    one. Aligning forgives an error shared by the whole trajectory (a heading error at the start
+    turns every later pose about it), so it is never larger than :func:`ate_rmse`.
+    """
+    est = np.asarray(estimate, dtype=float)[:, :2]
+    ref = np.asarray(truth, dtype=float)[:, :2]
+    if est.shape != ref.shape or len(est) == 0:
+        raise ValueError(f"trajectories must be non-empty and paired, got {est.shape} and {ref.shape}")
+    e0, r0 = est - est.mean(axis=0), ref - ref.mean(axis=0)
+    u, _, vt = np.linalg.svd(e0.T @ r0)
+    d = np.sign(np.linalg.det(vt.T @ u.T)) or 1.0  # a rotation, never a reflection
+    rot = vt.T @ np.diag([1.0, d]) @ u.T
+    moved = e0 @ rot.T + ref.mean(axis=0)
+    return float(np.sqrt(np.mean(np.sum((moved - ref) ** 2, axis=1))))
+
+
 def _pair_ids_by_path(xy: np.ndarray, delta: float) -> list[tuple[int, int]]:
     """Consecutive pose pairs about ``delta`` metres of path apart (evo's filter_pairs_by_path,
     consecutive mode): a pair ends where the path walked since its start first reaches ``delta``."""

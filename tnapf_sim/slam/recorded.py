@@ -20,7 +20,7 @@ import numpy as np
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.slam.config import GmappingConfig
-from tnapf_sim.slam.quality import ate_rmse, rpe
+from tnapf_sim.slam.quality import ate_aligned_rmse, ate_rmse, rpe
 from tnapf_sim.slam.rbpf import GmappingLite, MapExtent
 from tnapf_sim.types import Pose2D, Scan
 
@@ -127,7 +127,9 @@ def map_recording(
     if recording.reference is not None and len(recording.reference):
         ref = _reference_at(recording, times_arr)
         report["ate_m"] = ate_rmse(estimate, ref)
+        report["ate_aligned_m"] = ate_aligned_rmse(estimate, ref)
         report["odometry_ate_m"] = ate_rmse(np.array(odometry), ref)
+        report["odometry_ate_aligned_m"] = ate_aligned_rmse(np.array(odometry), ref)
         report.update(rpe(estimate, ref))
         report.update(
             {f"odometry_{k}": v for k, v in rpe(np.array(odometry), ref).items() if k != "rpe_delta_m"}
