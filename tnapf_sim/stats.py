@@ -5,7 +5,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import stats
+
+# the Student-t quantile from scipy.special (which scipy.ndimage loads anyway), not scipy.stats:
+# the same function (stats.t.ppf calls it) without the 1.5 s it takes to import the distributions
+from scipy.special import stdtrit
 
 
 def mean_ci(values, confidence: float = 0.95) -> dict[str, float]:
@@ -16,5 +19,5 @@ def mean_ci(values, confidence: float = 0.95) -> dict[str, float]:
         return {"mean": math.nan, "ci": math.nan, "n": 0}
     if x.size == 1:
         return {"mean": float(x[0]), "ci": 0.0, "n": 1}
-    half = stats.t.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size)
+    half = stdtrit(x.size - 1, 0.5 + confidence / 2) * x.std(ddof=1) / math.sqrt(x.size)
     return {"mean": float(x.mean()), "ci": float(half), "n": int(x.size)}
