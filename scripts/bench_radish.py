@@ -68,7 +68,8 @@ def run_log(name: str, seed: int, particles: int, out: Path, figure: bool = True
         picture = ROOT / "docs" / "figures" / "radish" / f"{name}-corrected.png"
         caption = (
             f"{r['scans']} scans, {r['updates']} updates, {particles} particles, seed {seed}; ATE "
-            f"{100 * r['ate_m']:.1f} cm (odometry {100 * r['odometry_ate_m']:.0f} cm), RPE per m "
+            f"{100 * r['ate_m']:.1f} cm, aligned {100 * r['ate_aligned_m']:.1f} cm (odometry "
+            f"{100 * r['odometry_ate_m']:.0f} cm), RPE per m "
             f"{100 * r['rpe_translation_rmse_m']:.1f} cm / {r['rpe_rotation_rmse_deg']:.2f} deg"
         )
         png = radish_figure(
