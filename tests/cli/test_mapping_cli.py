@@ -27,6 +27,7 @@ def test_a_route_with_no_filter_update_prints_na_not_a_traceback(tmp_path, tnapf
 import pytest  # noqa: E402
 
 from tnapf_sim.cli.mapping import main  # noqa: E402
+from tnapf_sim.slam.quality import ate_aligned_rmse  # noqa: E402
 
 
 @pytest.fixture
@@ -125,7 +126,10 @@ def test_a_corrected_log_with_perturbed_odometry_reports_ate_and_rpe_as_evo_does
         assert q[f"{prefix}ate_aligned_m"] == pytest.approx(
             ape.get_statistic(metrics.StatisticsType.rmse), abs=1e-3
         )
-        assert q[f"{prefix}ate_aligned_m"] < q[f"{prefix}ate_m"]
+        # evo fits a 3-D motion, which may mirror a planar trajectory (tests/slam/test_radish.py):
+        # the agreement above means no mirror image fits better here
+        mirrored = aligned.positions_xyz[:, :2] * [1.0, -1.0]
+        assert ate_aligned_rmse(mirrored, r.positions_xyz[:, :2]) > q[f"{prefix}ate_aligned_m"]
         for relation, key in (
             (metrics.PoseRelation.translation_part, "rpe_translation_rmse_m"),
             (metrics.PoseRelation.rotation_angle_deg, "rpe_rotation_rmse_deg"),

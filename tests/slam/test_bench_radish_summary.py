@@ -49,6 +49,11 @@ def test_the_floor_is_judged_on_the_worst_seed(bench):
     # median update is 80 ms
     assert second.endswith("| NOT met / met | met |")
     assert third.endswith("| NOT met / NOT met | met |")
+    # ten seeds, one bad: the 90th percentile (0.10 + 0.1 * 0.5 = 0.15) is within the floor and
+    # the worst is not, so a floor judged on the percentile would pass it
+    ten = bench.summary([_row(k, 0.10, 30.0) for k in range(9)] + [_row(9, 0.60, 30.0)])
+    assert ten["ate_p90_m"] == pytest.approx(0.15) and ten["ate_worst_m"] == 0.60
+    assert bench.table([ten], base=None).splitlines()[2].endswith("| NOT met / NOT met | met |")
 
 
 def test_a_count_of_no_seeds_is_refused(bench, capsys):

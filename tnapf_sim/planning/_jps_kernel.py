@@ -35,7 +35,7 @@ def _framed(blocked):
     for r in range(h):
         row = (r + 1) * fw + 1
         for c in range(w):
-            # without a branch, as in the A* kernel: on a random map half of them mispredict
+            # without a branch, as in the A* kernel: on a random map the processor mispredicts many
             free[row + c] = blocked[r, c] == 0
     return free
 

@@ -335,7 +335,7 @@ def tnapf_kernel(
     # temporaries in the wrapper).
     for r in range(h):
         for c in range(w):
-            # without a branch: on a dense random map half of them mispredict
+            # without a branch: on a random map the processor mispredicts many of them
             switching[r, c] &= work[r, c] == 0
     if status != FOUND:
         return (status, np.empty((0, 2), np.int64), np.inf, evals, 0, virtual, switching, counters)
