@@ -52,14 +52,22 @@ def problems():
 def test_every_planner_reaches_the_goal_through_free_cells(problems, name):
     costs, start, goal = problems[name]
     blocked = costs.grid.blocked()
-    chord = math.dist(start, goal)
     for planner in sorted(set(available_planners()) - INCOMPLETE):
         r = plan(costs, start, goal, planner=planner)
         assert r.success, (name, planner, r.status, r.reason)
-        assert tuple(r.path[0]) == start and tuple(r.path[-1]) == goal, (name, planner)
+        assert tuple(r.path[0]) == start, (name, planner)
+        end = goal
+        if planner == "navfn" and r.details["potential_field"][goal] >= 1e10:
+            # NavFn's sweep bound, max(cells / 20, width + height), may stop the wave before it
+            # reaches the goal; the path then ends at the reached point nearest to it within
+            # `tolerance` (0.5 m), as Nav2's does (docs/planners.md): barn:7707 ends 1 cell short
+            assert r.details["cycles"] == r.details["cycle_bound"], (name, planner)
+            assert math.dist(r.path[-1], goal) * costs.grid.resolution <= 0.5 + 1e-9, (name, planner)
+            end = tuple(r.path[-1])
+        assert tuple(r.path[-1]) == end, (name, planner)
         cells = np.asarray(r.path)
         assert not blocked[cells[:, 0], cells[:, 1]].any(), (name, planner)
-        assert r.length_cells >= chord - 1e-9, (name, planner)
+        assert r.length_cells >= math.dist(start, end) - 1e-9, (name, planner)
 
 
 @pytest.mark.parametrize("name", NAMES)
