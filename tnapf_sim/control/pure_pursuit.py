@@ -56,11 +56,14 @@ class PurePursuitConfig:
             raise ValueError("controller.min_lookahead_dist must not exceed max_lookahead_dist")
 
 
-def _closest_on_segment(p, a, b) -> tuple[np.ndarray, float]:
+def _closest_on_segments(p, a, b) -> tuple[np.ndarray, np.ndarray]:
+    """The points of segments ``a[k]``-``b[k]`` (``(K, 2)``) nearest to ``p``, and their distances,
+    in one numpy pass: a call per segment cost 1.4 ms a control step."""
     ab = b - a
-    t = float(np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0))
-    q = a + t * ab
-    return q, float(np.hypot(*(p - q)))
+    ap = p - a
+    t = (ap[:, 0] * ab[:, 0] + ap[:, 1] * ab[:, 1]) / np.maximum(ab[:, 0] ** 2 + ab[:, 1] ** 2, 1e-12)
+    q = a + np.clip(t, 0.0, 1.0)[:, None] * ab
+    return q, np.hypot(p[0] - q[:, 0], p[1] - q[:, 1])
 
 
 class RegulatedPurePursuit:
@@ -102,7 +105,7 @@ class RegulatedPurePursuit:
         """Path length (m) from the point closest to the robot to the end."""
         p = np.array([pose.x, pose.y])
         i = self._progress
-        q, _ = _closest_on_segment(p, self.path[i], self.path[i + 1])
+        q = _closest_on_segments(p, self.path[i : i + 1], self.path[i + 1 : i + 2])[0][0]
         rest = np.sum(np.hypot(*np.diff(self.path[i + 1 :], axis=0).T)) if i + 2 < len(self.path) else 0.0
         return float(np.hypot(*(self.path[i + 1] - q)) + rest)
 
@@ -113,13 +116,9 @@ class RegulatedPurePursuit:
         hi = min(len(self.path) - 1, lo + 50)
         if hi <= lo:
             return
-        # the segments' distances in one pass: a call per segment cost 1.4 ms a control step
-        a, ab = self.path[lo:hi], self.path[lo + 1 : hi + 1] - self.path[lo:hi]
-        ap = p - a
-        t = (ap[:, 0] * ab[:, 0] + ap[:, 1] * ab[:, 1]) / np.maximum(ab[:, 0] ** 2 + ab[:, 1] ** 2, 1e-12)
-        q = a + np.clip(t, 0.0, 1.0)[:, None] * ab
+        _, dists = _closest_on_segments(p, self.path[lo:hi], self.path[lo + 1 : hi + 1])
         best_i, best_d = lo, math.inf
-        for i, d in enumerate(np.hypot(p[0] - q[:, 0], p[1] - q[:, 1]).tolist(), start=lo):
+        for i, d in enumerate(dists.tolist(), start=lo):
             if d < best_d - 1e-9:
                 best_i, best_d = i, d
         self._progress = best_i

@@ -74,11 +74,16 @@ def ate_rmse(estimate: np.ndarray, truth: np.ndarray) -> float:
 
     No alignment is applied: the map and odom frames both start at the true start pose.
     """
+    est, ref = _paired_positions(estimate, truth)
+    return float(np.sqrt(np.mean(np.sum((est - ref) ** 2, axis=1))))
+
+
+def _paired_positions(estimate: np.ndarray, truth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     est = np.asarray(estimate, dtype=float)[:, :2]
     ref = np.asarray(truth, dtype=float)[:, :2]
     if est.shape != ref.shape or len(est) == 0:
         raise ValueError(f"trajectories must be non-empty and paired, got {est.shape} and {ref.shape}")
-    return float(np.sqrt(np.mean(np.sum((est - ref) ** 2, axis=1))))
+    return est, ref
 
 
 def ate_aligned_rmse(estimate: np.ndarray, truth: np.ndarray) -> float:
@@ -88,10 +93,7 @@ def ate_aligned_rmse(estimate: np.ndarray, truth: np.ndarray) -> float:
     one. Aligning forgives an error shared by the whole trajectory (a heading error at the start
     turns every later pose about it), so it is never larger than :func:`ate_rmse`.
     """
-    est = np.asarray(estimate, dtype=float)[:, :2]
-    ref = np.asarray(truth, dtype=float)[:, :2]
-    if est.shape != ref.shape or len(est) == 0:
-        raise ValueError(f"trajectories must be non-empty and paired, got {est.shape} and {ref.shape}")
+    est, ref = _paired_positions(estimate, truth)
     e0, r0 = est - est.mean(axis=0), ref - ref.mean(axis=0)
     u, _, vt = np.linalg.svd(e0.T @ r0)
     d = np.sign(np.linalg.det(vt.T @ u.T)) or 1.0  # a rotation, never a reflection
