@@ -18,7 +18,7 @@ LAYERS = [
     ("values", {"", "types", "errors", "yaml_reader", "config_tree", "defaults", "atomic", "resources",
                 "plugins", "stats", "kernel_cache"}),
     ("grid, world, control", {"grid", "world", "control"}),
-    ("algorithms and simulator", {"planning", "localization", "slam", "sim"}),
+    ("algorithms and simulator", {"planning", "localization", "slam", "sim", "precompile"}),
     ("navigation", {"nav"}),
     ("sweep engine", {"sweep"}),
     ("experiments", {"experiments"}),

@@ -1,5 +1,6 @@
 """A plain (non-editable) wheel carries robots/, worlds/ and campaigns/ and finds them from anywhere."""
 
+import os
 import subprocess
 import sys
 import zipfile
@@ -9,13 +10,17 @@ from tests.conftest import ROOT
 
 def test_wheel_ships_data_and_finds_it_outside_the_checkout(tmp_path):
     wheels = tmp_path / "wheels"
+    # without the precompiled kernels (a minute of compiling; tests/test_build_hook.py and
+    # tests/test_precompile.py check that part), which the switch leaves out
     subprocess.run(
         [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(ROOT)],
         check=True,
         capture_output=True,
+        env={**os.environ, "TNAPF_SIM_PRECOMPILE": "0"},
     )
     (wheel,) = wheels.glob("tnapf_sim-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
+    assert not [p for p in names if p.endswith((".nbi", ".nbc"))]
     for d in ("robots", "worlds", "campaigns"):
         shipped = {p.split(f"_data/{d}/", 1)[1] for p in names if f"tnapf_sim/_data/{d}/" in p}
         expected = {str(p.relative_to(ROOT / d)) for p in (ROOT / d).rglob("*") if p.is_file()}

@@ -293,21 +293,6 @@ def _output_files(out: Path, world, cfg, first, metrics: dict) -> dict:
     return files
 
 
-def _say_if_compiling() -> None:
-    """One line before a wait a newcomer would not expect: the first run after an install (or an
-    edit of a kernel file) compiles the numba kernels it calls, which no later run repeats."""
-    from tnapf_sim.kernel_cache import uncompiled_directories
-
-    cold = uncompiled_directories()
-    if cold:
-        names = ", ".join(p.name for p in cold)
-        print(
-            f"run: compiling the {names} kernels for numba's cache first (once; later runs load them)",
-            file=sys.stderr,
-            flush=True,
-        )
-
-
 def _main(args) -> int:
     recorder = None
     log = None
@@ -348,7 +333,9 @@ def _main(args) -> int:
             from tnapf_sim.logs.mcap_log import McapRunLog
 
             log = McapRunLog(args.log, cfg.sim.scan_steps / cfg.sim.physics_hz)
-        _say_if_compiling()
+        from tnapf_sim.precompile import compile_if_cold
+
+        compile_if_cold("run")  # on a cold cache: one line, and the main job's kernels compiled first
         progress = Progress("run")
         # the first seed runs here, typed in and out: it feeds the video, the log and the figures
         first = run_table3(request, cfg.planner_options, observing(progress, recorder, log))

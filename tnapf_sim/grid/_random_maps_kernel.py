@@ -6,8 +6,16 @@ Python)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from numba import njit
+
+from tnapf_sim.grid import KERNEL_SOURCES
+from tnapf_sim.kernel_cache import key_cache_on_content
+
+# keyed on the content of the grid package's kernel files (see KERNEL_SOURCES)
+key_cache_on_content(Path(__file__).resolve().parent, KERNEL_SOURCES)
 
 
 @njit(cache=True)

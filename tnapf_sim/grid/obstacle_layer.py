@@ -15,13 +15,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 from numba import njit
 from scipy import ndimage
 
+from tnapf_sim.grid import KERNEL_SOURCES
 from tnapf_sim.grid.occupancy import OccupancyGrid
+from tnapf_sim.kernel_cache import key_cache_on_content
 from tnapf_sim.types import Pose2D, Scan
+
+# keyed on the content of the grid package's kernel files (see KERNEL_SOURCES)
+key_cache_on_content(Path(__file__).resolve().parent, KERNEL_SOURCES)
 
 
 @njit(cache=True)

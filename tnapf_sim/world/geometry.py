@@ -9,9 +9,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from numba import njit
+
+from tnapf_sim.kernel_cache import key_cache_on_content
+
+# numba's cache of this file's kernel is keyed on the file's content, not its modification time,
+# so that a cache compiled in another tree (a wheel's build, tnapf_sim.precompile) is valid here
+key_cache_on_content(Path(__file__).resolve().parent, (Path(__file__).resolve(),))
 
 _EPS = 1e-9
 

@@ -1,0 +1,78 @@
+"""Wheel build step: compile the main job's numba kernels and ship numba's cache in the wheel.
+
+A fresh install's first ``tnapf-sim run`` would otherwise spend about 80 s of one core compiling
+(``tnapf_sim/precompile.py`` says which kernels, and why a cache built here is valid in the
+installed tree). The package is copied to a scratch folder, ``python -m tnapf_sim.precompile``
+compiles there in two processes with numba's default cache location (``__pycache__`` beside each
+module), and the cache files are added to the wheel at the same places.
+
+Only the standard wheel (``pip install .``) does this; an editable install (``pip install -e``)
+compiles on first use in the checkout, where the test suite compiles everything it needs anyway
+(tests/conftest.py). ``TNAPF_SIM_PRECOMPILE=0`` skips it. If compiling fails the wheel is built
+without the cache, with a warning: numba then compiles on first use, as it always could.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from hatchling.builders.hooks.plugin.interface import BuildHookInterface
+
+#: What compiling needs besides the standard library: numba itself and what the kernel modules
+#: import (the versions the runtime dependencies ask for; pyproject.toml).
+COMPILE_REQUIRES = ["numpy>=1.26", "numba>=0.59", "scipy>=1.11", "pyyaml>=6.0"]
+
+
+def _wanted() -> bool:
+    return os.environ.get("TNAPF_SIM_PRECOMPILE", "1") != "0"
+
+
+class PrecompileHook(BuildHookInterface):
+    PLUGIN_NAME = "custom"
+
+    def dependencies(self) -> list[str]:
+        # An editable build compiles nothing (initialize), so its build environment is spared
+        # numba and scipy; the PEP 517 hook asked for reaches here without the build's version,
+        # but pip's hook runner (pyproject_hooks) names it on its helper process's command line.
+        if not _wanted() or any("editable" in arg for arg in sys.argv):
+            return []
+        return COMPILE_REQUIRES
+
+    def initialize(self, version: str, build_data: dict) -> None:
+        self._scratch = None
+        if version != "standard" or not _wanted():
+            return
+        root = Path(self.root)
+        self._scratch = Path(tempfile.mkdtemp(prefix="tnapf_sim_precompile_"))
+        tree = self._scratch / "tnapf_sim"
+        shutil.copytree(root / "tnapf_sim", tree, ignore=shutil.ignore_patterns("__pycache__"))
+        env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_CACHE")}
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (str(self._scratch), env.get("PYTHONPATH")) if p)
+        self.app.display_info("tnapf_sim: compiling the main job's numba kernels for the wheel (a minute)")
+        try:
+            done = subprocess.run(
+                [sys.executable, "-m", "tnapf_sim.precompile", "--jobs", "2"],
+                cwd=self._scratch, env=env, capture_output=True, text=True, timeout=3600,
+            )  # fmt: skip
+        except (OSError, subprocess.TimeoutExpired) as exc:
+            self._skip(str(exc))
+            return
+        if done.returncode != 0:
+            tail = (done.stderr or done.stdout).strip().splitlines()[-1:] or ["no output"]
+            self._skip(tail[0])
+            return
+        for path in sorted(tree.rglob("__pycache__/*.nb[ic]")):
+            build_data["force_include"][str(path)] = str(path.relative_to(self._scratch))
+
+    def _skip(self, why: str) -> None:
+        self.app.display_warning(f"tnapf_sim: kernels not precompiled ({why}); they compile on first use")
+
+    def finalize(self, version: str, build_data: dict, artifact_path: str) -> None:
+        scratch = getattr(self, "_scratch", None)
+        if scratch is not None:
+            shutil.rmtree(scratch, ignore_errors=True)
