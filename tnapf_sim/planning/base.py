@@ -6,7 +6,6 @@ create_planner, the registry and plugins)."""
 from __future__ import annotations
 
 import time
-from dataclasses import replace
 from typing import Any
 
 from tnapf_sim.planning.options import (  # noqa: F401  (re-exported)
@@ -42,6 +41,7 @@ from tnapf_sim.planning.results import (  # noqa: F401  (re-exported)
     PlanStatus,
     kernel_result,
     path_shape,
+    replaced,
     status_of_error,
 )
 
@@ -70,4 +70,4 @@ def plan(costmap: Costmap, start: Cell, goal: Cell, planner: str = "astar", **op
     if isinstance(configured, FunctionPlanner):
         return configured.plan_since(costmap, start, goal, t0)
     result = configured.plan(costmap, start, goal)
-    return replace(result, planner=planner, time_s=time.perf_counter() - t0)
+    return replaced(result, planner=planner, time_s=time.perf_counter() - t0)

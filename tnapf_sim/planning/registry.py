@@ -39,13 +39,13 @@ import importlib.metadata
 import inspect
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 from tnapf_sim.errors import PluginError, UnknownOptionError, UnknownPlannerError, suggest
 from tnapf_sim.planning.options import Option, check_options
 from tnapf_sim.planning.problem import Cell, Costmap, PlanningProblem, make_problem
-from tnapf_sim.planning.results import PlanResult, path_shape
+from tnapf_sim.planning.results import PlanResult, path_shape, replaced
 
 #: The entry-point group other packages add planners to.
 ENTRY_POINT_GROUP = "tnapf_sim.planners"
@@ -219,7 +219,30 @@ class FunctionPlanner:
         problem: PlanningProblem = make_problem(costmap, start, goal)
         result = self._func(problem, **self.options)
         shape = path_shape(result, problem.start, problem.goal)
-        return replace(result, planner=self.name, time_s=time.perf_counter() - t0, **shape)
+        return replaced(result, planner=self.name, time_s=time.perf_counter() - t0, **shape)
+
+
+#: (id of the spec, the options as given) -> (the spec, the options checked and converted). Every
+#: plan() call configures its planner anew, and checking the same options again took about a
+#: tenth of a small map's plan(). Keyed on each value's type too (1 and True are equal keys, but a
+#: converter may take one and refuse the other); options that cannot be hashed are not kept.
+_RESOLVED: dict[tuple, tuple[PlannerSpec, dict[str, Any]]] = {}
+_RESOLVED_MAX = 256
+
+
+def _resolved_for_function(spec: PlannerSpec, options: Mapping[str, Any]) -> dict[str, Any]:
+    key = (id(spec), tuple((k, type(v), v) for k, v in options.items()))
+    try:
+        kept = _RESOLVED.get(key)
+    except TypeError:  # an unhashable value (a list): checked every time
+        return resolve_options(spec.name, options)
+    if kept is not None and kept[0] is spec:
+        return kept[1]
+    resolved = resolve_options(spec.name, options)
+    if len(_RESOLVED) >= _RESOLVED_MAX:
+        _RESOLVED.clear()
+    _RESOLVED[key] = (spec, resolved)
+    return resolved
 
 
 def create_planner(name: str, **options: Any) -> GlobalPlanner:
@@ -229,9 +252,9 @@ def create_planner(name: str, **options: Any) -> GlobalPlanner:
         UnknownPlannerError, UnknownOptionError, PluginError.
     """
     spec = _spec(name)
-    resolved = resolve_options(name, options)
     if spec.factory is None:
-        return FunctionPlanner(spec, resolved)
+        return FunctionPlanner(spec, _resolved_for_function(spec, options))
+    resolved = resolve_options(name, options)
     try:
         return spec.factory(**resolved)
     except (TypeError, ValueError) as exc:

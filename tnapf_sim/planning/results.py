@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -102,6 +102,35 @@ class PlanResult:
         return np.asarray(self.path if self.polyline is None else self.polyline, dtype=float)
 
 
+_FIELDS = frozenset(f.name for f in fields(PlanResult))
+#: the fields with a plain default (details, whose default is a new dict, is always given)
+_DEFAULTS = {f.name: f.default for f in fields(PlanResult) if f.default is not MISSING}
+
+
+def _fresh_result(**values: Any) -> PlanResult:
+    """``PlanResult(**values)`` for every required field and ``details``, without the frozen
+    ``__init__``'s one ``object.__setattr__`` per field (see :func:`replaced`)."""
+    new = object.__new__(PlanResult)
+    new.__dict__.update(_DEFAULTS)
+    new.__dict__.update(values)
+    return new
+
+
+def replaced(result: PlanResult, **changes: Any) -> PlanResult:
+    """``dataclasses.replace(result, **changes)`` without the frozen ``__init__`` (one
+    ``object.__setattr__`` per field, and replace's own field walk): :func:`plan` fills in the
+    planner's name, the total time and the step counts of every result this way, and on a small
+    map replace took a third of the Python around the search. A new object, so a result a plugin
+    keeps is never changed."""
+    unknown = changes.keys() - _FIELDS
+    if unknown:
+        raise TypeError(f"PlanResult has no field {sorted(unknown)[0]!r}")
+    new = object.__new__(type(result))
+    new.__dict__.update(result.__dict__)
+    new.__dict__.update(changes)
+    return new
+
+
 _STATUS_OF_CODE = {FOUND: PlanStatus.OK, BOUND_HIT: PlanStatus.ITERATION_BOUND}
 REASONS = {
     PlanStatus.OK: "",
@@ -120,7 +149,7 @@ def kernel_result(
     total time, step counts)."""
     ok = status == FOUND
     code = _STATUS_OF_CODE.get(status, PlanStatus.NO_PATH)
-    return PlanResult(
+    return _fresh_result(
         success=ok,
         path=path,
         length_m=float(length_cells) * resolution if ok else float("inf"),

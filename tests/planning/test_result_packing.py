@@ -1,0 +1,64 @@
+"""plan()'s cheaper result packing and option checks behave as dataclasses.replace and a fresh
+check would: new objects, every field kept, a bad option refused on every call."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from tnapf_sim.errors import UnknownOptionError
+from tnapf_sim.planning import PlanResult, plan
+from tnapf_sim.planning.results import kernel_result, replaced
+
+
+def _result() -> PlanResult:
+    blocked = np.zeros((6, 6), bool)
+    blocked[1:5, 3] = True
+    return plan(blocked, (0, 0), (5, 5), planner="astar", heuristic="octile")
+
+
+def test_replaced_is_dataclasses_replace_on_a_new_object():
+    r = _result()
+    ours = replaced(r, planner="x", time_s=1.5)
+    theirs = dataclasses.replace(r, planner="x", time_s=1.5)
+    assert ours is not r and type(ours) is PlanResult
+    for f in dataclasses.fields(PlanResult):
+        a, b = getattr(ours, f.name), getattr(theirs, f.name)
+        assert np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b, f.name
+    assert r.planner == "astar" and r.time_s != 1.5  # the original kept
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        ours.planner = "y"  # still frozen
+    with pytest.raises(TypeError, match="no field 'plannr'"):
+        replaced(r, plannr="x")
+
+
+def test_kernel_result_sets_every_field_as_the_constructor_would():
+    path = np.array([[0, 0], [1, 1]], np.int64)
+    evals = np.zeros((2, 2), np.int32)
+    evals[1, 1] = 1
+    ours = kernel_result(0, path, 2**0.5, evals, 2, 0.1, 1e-6, {"k": 1}, 8)
+    assert set(vars(ours)) == {f.name for f in dataclasses.fields(PlanResult)}
+    built = PlanResult(
+        success=ours.success, path=path, length_m=ours.length_m, length_cells=ours.length_cells,
+        nodes_searched=1, nodes_expanded=2, time_s=0.0, planner="", reason=ours.reason,
+        search_counts=evals, details={"k": 1}, search_time_s=1e-6, nodes_paper=8, status=ours.status,
+    )  # fmt: skip
+    for f in dataclasses.fields(PlanResult):
+        a, b = getattr(ours, f.name), getattr(built, f.name)
+        assert np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b, f.name
+
+
+def test_options_already_checked_are_still_refused_when_bad_and_told_apart_by_type():
+    blocked = np.zeros((6, 6), bool)
+    plan(blocked, (0, 0), (5, 5), planner="tnapf", rectangles=True)
+    for _ in range(2):  # a refused value is never kept as checked
+        with pytest.raises(UnknownOptionError, match="expected true or false, got 1"):
+            plan(blocked, (0, 0), (5, 5), planner="tnapf", rectangles=1)  # equal to True as a key
+        with pytest.raises(UnknownOptionError, match="no option 'heuristc'"):
+            plan(blocked, (0, 0), (5, 5), planner="astar", heuristc="octile")
+    # an unhashable value is checked each time rather than kept
+    with pytest.raises(UnknownOptionError):
+        plan(blocked, (0, 0), (5, 5), planner="astar", heuristic=["octile"])
+    a = plan(blocked, (0, 0), (5, 5), planner="astar", heuristic="octile")
+    b = plan(blocked, (0, 0), (5, 5), planner="astar", heuristic="octile")
+    assert a.details == b.details == {"heuristic": "octile"} and a is not b
