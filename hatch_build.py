@@ -1,6 +1,6 @@
 """Wheel build step: compile the main job's numba kernels and ship numba's cache in the wheel.
 
-A fresh install's first ``tnapf-sim run`` would otherwise spend about 80 s of one core compiling
+A fresh install's first ``tnapf-sim run`` would otherwise spend 60-95 s of one core compiling
 (``tnapf_sim/precompile.py`` says which kernels, and why a cache built here is valid in the
 installed tree). The package is copied to a scratch folder, ``python -m tnapf_sim.precompile``
 compiles there in two processes with numba's default cache location (``__pycache__`` beside each
@@ -32,6 +32,26 @@ def _wanted() -> bool:
     return os.environ.get("TNAPF_SIM_PRECOMPILE", "1") != "0"
 
 
+def _entry_kernels(tree: Path) -> list[tuple[str, str]]:
+    """``(module, kernel)`` of every entry the precompile lists, read from the scratch copy."""
+    sys.path.insert(0, str(tree.parent))
+    try:
+        import importlib
+
+        listed = importlib.import_module("tnapf_sim.precompile").ENTRIES
+    except Exception:  # noqa: BLE001 - a build hook must not fail the build over a check
+        return []
+    finally:
+        sys.path.remove(str(tree.parent))
+    return sorted({(module, kernel) for module, kernel, _ in listed})
+
+
+def _has_index(tree: Path, module: str, kernel: str) -> bool:
+    parts = module.split(".")
+    cache = tree.parent.joinpath(*parts[:-1], "__pycache__")
+    return any(cache.glob(f"{parts[-1]}.{kernel}-*.nbi"))
+
+
 class PrecompileHook(BuildHookInterface):
     PLUGIN_NAME = "custom"
 
@@ -39,7 +59,7 @@ class PrecompileHook(BuildHookInterface):
         # An editable build compiles nothing (initialize), so its build environment is spared
         # numba and scipy; the PEP 517 hook asked for reaches here without the build's version,
         # but pip's hook runner (pyproject_hooks) names it on its helper process's command line.
-        if not _wanted() or any("editable" in arg for arg in sys.argv):
+        if not _wanted() or "get_requires_for_build_editable" in sys.argv:
             return []
         return COMPILE_REQUIRES
 
@@ -51,7 +71,9 @@ class PrecompileHook(BuildHookInterface):
         self._scratch = Path(tempfile.mkdtemp(prefix="tnapf_sim_precompile_"))
         tree = self._scratch / "tnapf_sim"
         shutil.copytree(root / "tnapf_sim", tree, ignore=shutil.ignore_patterns("__pycache__"))
-        env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_CACHE")}
+        # numba's defaults: its cache beside the modules, and no setting of the builder's shell
+        # (NUMBA_OPT, NUMBA_BOUNDSCHECK, ...) compiled into kernels that every later run loads
+        env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
         env["PYTHONPATH"] = os.pathsep.join(p for p in (str(self._scratch), env.get("PYTHONPATH")) if p)
         self.app.display_info("tnapf_sim: compiling the main job's numba kernels for the wheel (a minute)")
         try:
@@ -68,6 +90,9 @@ class PrecompileHook(BuildHookInterface):
             return
         for path in sorted(tree.rglob("__pycache__/*.nb[ic]")):
             build_data["force_include"][str(path)] = str(path.relative_to(self._scratch))
+        missing = [f"{m}.{k}" for m, k in _entry_kernels(tree) if not _has_index(tree, m, k)]
+        if missing:
+            self._skip(f"no cache written for {', '.join(missing)}; those compile on first use")
 
     def _skip(self, why: str) -> None:
         self.app.display_warning(f"tnapf_sim: kernels not precompiled ({why}); they compile on first use")

@@ -15,6 +15,7 @@ from tests.conftest import ROOT
 
 sys.path.insert(0, str(ROOT))
 import hatch_build  # noqa: E402  (hatchling comes with the test extra)
+from tnapf_sim import precompile  # noqa: E402
 
 
 class _App:
@@ -34,12 +35,20 @@ def _hook(tmp_path):
     return hook, app
 
 
-def _fake_compile(returncode, seen):
+def _fake_compile(returncode, seen, entries=None):
+    """A compiling process that writes an index for each of ``entries`` (default: every kernel
+    tnapf_sim.precompile lists) and one compiled file for A*'s kernel."""
+    listed = sorted({(m, k) for m, k, _ in precompile.ENTRIES}) if entries is None else entries
+
     def run(command, cwd, env, **kwargs):
         seen.update(command=command, cwd=Path(cwd), env=env)
+        for module, kernel in listed:
+            parts = module.split(".")
+            cache = Path(cwd).joinpath(*parts[:-1], "__pycache__")
+            cache.mkdir(parents=True, exist_ok=True)
+            (cache / f"{parts[-1]}.{kernel}-1.py311.nbi").write_bytes(b"index")
         cache = Path(cwd) / "tnapf_sim" / "planning" / "__pycache__"
         cache.mkdir(parents=True, exist_ok=True)
-        (cache / "_astar_kernel.astar_kernel-62.py311.nbi").write_bytes(b"index")
         (cache / "_astar_kernel.astar_kernel-62.py311.1.nbc").write_bytes(b"code")
         return subprocess.CompletedProcess(command, returncode, "", "precompile: failed here\n")
 
@@ -50,25 +59,38 @@ def test_a_standard_wheel_ships_the_cache_the_compile_wrote(tmp_path, monkeypatc
     seen = {}
     monkeypatch.setattr(hatch_build.subprocess, "run", _fake_compile(0, seen))
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "elsewhere"))
+    monkeypatch.setenv("NUMBA_OPT", "0")
     hook, app = _hook(tmp_path)
     build_data = {"force_include": {}}
     hook.initialize("standard", build_data)
     scratch = seen["cwd"]
     assert seen["command"][1:] == ["-m", "tnapf_sim.precompile", "--jobs", "2"]
-    assert "NUMBA_CACHE_DIR" not in seen["env"]  # numba's default: beside the modules
+    assert not [k for k in seen["env"] if k.startswith("NUMBA_")]  # numba's defaults, no builder's setting
     assert seen["env"]["PYTHONPATH"].split(":")[0] == str(scratch)
     assert (scratch / "tnapf_sim" / "planning" / "_astar_kernel.py").is_file()  # the copy compiles
-    assert build_data["force_include"] == {
-        str(scratch / "tnapf_sim/planning/__pycache__/_astar_kernel.astar_kernel-62.py311.1.nbc"): (
-            "tnapf_sim/planning/__pycache__/_astar_kernel.astar_kernel-62.py311.1.nbc"
-        ),
-        str(scratch / "tnapf_sim/planning/__pycache__/_astar_kernel.astar_kernel-62.py311.nbi"): (
-            "tnapf_sim/planning/__pycache__/_astar_kernel.astar_kernel-62.py311.nbi"
-        ),
-    }
+    written = sorted(scratch.rglob("__pycache__/*.nb[ic]"))
+    assert len(written) == len({(m, k) for m, k, _ in precompile.ENTRIES}) + 1
+    assert build_data["force_include"] == {str(p): str(p.relative_to(scratch)) for p in written}
+    assert "tnapf_sim/planning/__pycache__/_astar_kernel.astar_kernel-62.py311.1.nbc" in (
+        build_data["force_include"].values()
+    )
     assert [kind for kind, _ in app.said] == ["info"]
     hook.finalize("standard", build_data, str(tmp_path / "x.whl"))
     assert not scratch.exists()
+
+
+def test_a_kernel_left_uncached_is_said(tmp_path, monkeypatch):
+    seen = {}
+    only = [("tnapf_sim.planning._astar_kernel", "astar_kernel")]
+    monkeypatch.setattr(hatch_build.subprocess, "run", _fake_compile(0, seen, only))
+    hook, app = _hook(tmp_path)
+    build_data = {"force_include": {}}
+    hook.initialize("standard", build_data)
+    assert len(build_data["force_include"]) == 2  # what was written still ships
+    kind, text = app.said[-1]
+    assert kind == "warning" and "tnapf_sim.planning._tnapf_kernel.tnapf_kernel" in text
+    assert "astar_kernel," not in text and "no cache written for" in text
+    hook.finalize("standard", build_data, str(tmp_path / "x.whl"))
 
 
 def test_a_failed_compile_builds_the_wheel_without_the_cache_and_says_so(tmp_path, monkeypatch):

@@ -4,6 +4,7 @@ a wheel's cache does in site-packages)."""
 
 import inspect
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -13,6 +14,7 @@ import pytest
 
 from tests.conftest import ROOT
 from tnapf_sim import precompile
+from tnapf_sim.nav.map_store import MAP_CACHE_ENV
 
 # Runs the main job with every call from Python that needed a kernel's dispatch (a compile or a
 # cache load: in-kernel calls never pass here) recorded, and prints those kernels' signatures.
@@ -48,9 +50,11 @@ def test_every_entry_names_a_cached_kernel_and_parses_to_its_arity():
 
 
 def test_the_main_job_calls_exactly_the_precompiled_main_job_kernels(tmp_path):
+    # as a user's first run: mapping too, not a map the suite's cache already holds
+    env = {k: v for k, v in os.environ.items() if k != MAP_CACHE_ENV}
     done = subprocess.run(
         [sys.executable, "-c", _RECORD_MAIN_JOB, str(tmp_path / "out")],
-        cwd=ROOT, capture_output=True, text=True, timeout=900,
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=900,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]
     report = json.loads(done.stdout.strip().splitlines()[-1])
@@ -129,3 +133,14 @@ def test_a_cold_cache_is_said_in_one_line_and_compiled_in_two_processes(monkeypa
     assert capsys.readouterr().err == (
         "run: compiling the planning, slam kernels for numba's cache first (once; later runs load them)\n"
     )
+
+
+@pytest.mark.parametrize("jobs", [1, 2, 3])
+def test_the_groups_cover_every_entry_once(jobs):
+    split = precompile.groups(jobs)
+    assert len(split) == min(jobs, 2)
+    flat = [entry for group in split for entry in group]
+    assert sorted(flat) == sorted(precompile.ENTRIES)
+    if jobs > 1:  # TNAPF's kernel, the slowest to compile, apart from the main job's others
+        assert ("tnapf_sim.planning._tnapf_kernel", "tnapf_kernel") in [e[:2] for e in split[0]]
+        assert all(e in precompile.MAIN_JOB_KERNELS for e in split[1])

@@ -94,13 +94,25 @@ def _cache_dir_of(py_file: Path) -> Path | None:
     return None
 
 
+def _magic_tuple() -> tuple:
+    """The target numba keys each cached kernel on (triple, processor name, its features): a
+    cache written on another processor (a wheel built elsewhere) holds no kernel for this one."""
+    from numba.core.registry import cpu_target
+
+    return cpu_target.target_context.codegen().magic_tuple()
+
+
 def _fresh_index(index: Path, stamp: str) -> bool:
     try:
         with open(index, "rb") as f:
             version = pickle.load(f)
             data = f.read()
-        return version == numba.__version__ and pickle.loads(data)[0] == stamp
-    except (OSError, EOFError, pickle.UnpicklingError, ValueError, IndexError, TypeError):
+        if version != numba.__version__:
+            return False
+        saved_stamp, overloads = pickle.loads(data)
+        magic = _magic_tuple()
+        return saved_stamp == stamp and any(key[1] == magic for key in overloads)
+    except (OSError, EOFError, pickle.UnpicklingError, ValueError, IndexError, TypeError, AttributeError):
         return False
 
 

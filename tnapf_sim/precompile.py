@@ -2,7 +2,7 @@
 
 ``tnapf-sim run --world corridor`` calls 13 compiled entry kernels (planning, the particle
 filter, the scan matcher, the obstacle layer, the world's distance). Compiled on first use they
-take about 80 s of one core; loaded from numba's cache, well under a second. A wheel built from
+take 60-95 s of one core; loaded from numba's cache, well under a second. A wheel built from
 this project (``pip install .``) compiles them at build time, two processes at once
 (``hatch_build.py`` runs ``python -m tnapf_sim.precompile``), and ships the cache files beside
 the modules, where numba looks for them. The cache of every package here is keyed on the content
@@ -25,6 +25,7 @@ import importlib
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 #: ``(module, kernel, signature)`` for every entry kernel the main job calls from Python, in
 #: compile order within a group. Helpers the kernels call are compiled (and cached) with them.
@@ -233,7 +234,7 @@ def compile_entries(entries) -> list[str]:
 def compile_if_cold(prog: str) -> None:
     """On a cold numba cache (an editable install, a new ``NUMBA_CACHE_DIR``, an edit of a kernel
     file; a wheel ships the cache): one line saying why the wait, then :data:`ENTRIES` compiled in
-    two processes at once, about 45-50 s on this project's 2-core machine instead of the 60-70 s
+    two processes at once, 43-52 s on this project's 2-core machine instead of the 60-95 s
     of compiling them one by one as the job calls them. Kernels not among them (another planner,
     AMCL) still compile on first use; if compiling here fails, the job compiles what it calls."""
     from tnapf_sim.kernel_cache import uncompiled_directories
@@ -271,12 +272,16 @@ def main(argv: list[str] | None = None) -> int:
         compile_entries(split[0])
     else:
         command = [sys.executable, "-m", "tnapf_sim.precompile", "--jobs", str(args.jobs), "--group"]
-        runs = [subprocess.Popen([*command, str(i)]) for i in range(len(split))]
+        # from the folder holding this copy of the package, so that "-m" finds this copy and not
+        # one in the caller's working directory (a checkout beside an installed wheel)
+        here = Path(__file__).resolve().parents[1]
+        runs = [subprocess.Popen([*command, str(i)], cwd=here) for i in range(len(split))]
         try:
             codes = [run.wait(timeout=TIMEOUT_S) for run in runs]
         except subprocess.TimeoutExpired:
             for run in runs:
                 run.kill()
+                run.wait()
             print(f"precompile: compiling took over {TIMEOUT_S} s; stopped", file=sys.stderr)
             return 1
         if any(codes):

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from tnapf_sim.errors import UnknownOptionError
-from tnapf_sim.planning import PlanResult, plan
+from tnapf_sim.planning import PlanResult, PlanStatus, plan
+from tnapf_sim.planning._kernel_codes import FOUND
 from tnapf_sim.planning.results import kernel_result, replaced
 
 
@@ -36,12 +37,12 @@ def test_kernel_result_sets_every_field_as_the_constructor_would():
     path = np.array([[0, 0], [1, 1]], np.int64)
     evals = np.zeros((2, 2), np.int32)
     evals[1, 1] = 1
-    ours = kernel_result(0, path, 2**0.5, evals, 2, 0.1, 1e-6, {"k": 1}, 8)
+    ours = kernel_result(FOUND, path, 2**0.5, evals, 2, 0.1, 1e-6, {"k": 1}, 8)
     assert set(vars(ours)) == {f.name for f in dataclasses.fields(PlanResult)}
     built = PlanResult(
-        success=ours.success, path=path, length_m=ours.length_m, length_cells=ours.length_cells,
-        nodes_searched=1, nodes_expanded=2, time_s=0.0, planner="", reason=ours.reason,
-        search_counts=evals, details={"k": 1}, search_time_s=1e-6, nodes_paper=8, status=ours.status,
+        success=True, path=path, length_m=0.1 * 2**0.5, length_cells=2**0.5, nodes_searched=1,
+        nodes_expanded=2, time_s=0.0, planner="", reason="", search_counts=evals, details={"k": 1},
+        search_time_s=1e-6, nodes_paper=8, status=PlanStatus.OK,
     )  # fmt: skip
     for f in dataclasses.fields(PlanResult):
         a, b = getattr(ours, f.name), getattr(built, f.name)
