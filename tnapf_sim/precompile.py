@@ -275,7 +275,12 @@ def main(argv: list[str] | None = None) -> int:
         # from the folder holding this copy of the package, so that "-m" finds this copy and not
         # one in the caller's working directory (a checkout beside an installed wheel)
         here = Path(__file__).resolve().parents[1]
-        runs = [subprocess.Popen([*command, str(i)], cwd=here) for i in range(len(split))]
+        # their stdout holds nothing but colorama's reset codes at exit (numba imports it) in a
+        # terminal; errors go to stderr, which stays the caller's
+        runs = [
+            subprocess.Popen([*command, str(i)], cwd=here, stdout=subprocess.DEVNULL)
+            for i in range(len(split))
+        ]
         try:
             codes = [run.wait(timeout=TIMEOUT_S) for run in runs]
         except subprocess.TimeoutExpired:
