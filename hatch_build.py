@@ -92,7 +92,8 @@ class PrecompileHook(BuildHookInterface):
             build_data["force_include"][str(path)] = str(path.relative_to(self._scratch))
         missing = [f"{m}.{k}" for m, k in _entry_kernels(tree) if not _has_index(tree, m, k)]
         if missing:
-            self._skip(f"no cache written for {', '.join(missing)}; those compile on first use")
+            listed = ", ".join(missing)
+            self.app.display_warning(f"tnapf_sim: no cache written for {listed}; those compile on first use")
 
     def _skip(self, why: str) -> None:
         self.app.display_warning(f"tnapf_sim: kernels not precompiled ({why}); they compile on first use")

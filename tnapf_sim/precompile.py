@@ -11,8 +11,8 @@ is fresh in the installed tree as long as the numba version and the processor ar
 they differ, numba compiles on first use as it would without it.
 
 The signatures are the ones the main job's calls have (argument types, array layouts), written as
-numba prints them. ``tests/test_precompile.py`` runs the main job after this and fails, printing
-the list to put here, if it compiled any entry kernel or signature not listed.
+numba prints them. ``tests/test_precompile.py`` runs the main job and fails, printing the list to
+put here, if it called any entry kernel or signature not listed (or no longer calls one listed).
 
 Pure numba and numpy (and what the kernel modules import): no simulator, so the build needs
 neither PyBullet nor a display.
