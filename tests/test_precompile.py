@@ -144,3 +144,34 @@ def test_the_groups_cover_every_entry_once(jobs):
     if jobs > 1:  # TNAPF's kernel, the slowest to compile, apart from the main job's others
         assert ("tnapf_sim.planning._tnapf_kernel", "tnapf_kernel") in [e[:2] for e in split[0]]
         assert all(e in precompile.MAIN_JOB_KERNELS for e in split[1])
+
+
+def test_the_kernels_compile_with_only_what_the_wheel_build_installs():
+    """The wheel's build environment has numba, numpy, scipy and PyYAML only (hatch_build.py):
+    an import of anything else on the way to an entry kernel would leave every wheel without its
+    cache. Every other third-party import is refused here."""
+    sys.path.insert(0, str(ROOT))
+    import hatch_build
+
+    allowed = {req.split(">=")[0] for req in hatch_build.COMPILE_REQUIRES} | {"llvmlite", "tnapf_sim"}
+    allowed = {"yaml" if name == "pyyaml" else name for name in allowed}
+    code = textwrap.dedent(
+        f"""
+        import importlib, importlib.abc, sys
+        ALLOWED = {sorted(allowed)!r}
+        class Block(importlib.abc.MetaPathFinder):
+            def find_spec(self, name, path=None, target=None):
+                top = name.split(".")[0]
+                if top not in ALLOWED and top not in sys.stdlib_module_names and not top.startswith("_"):
+                    raise ImportError(f"{{name}} is not in the wheel's build environment")
+                return None
+        sys.meta_path.insert(0, Block())
+        from tnapf_sim import precompile
+        for module, name, signature in precompile.ENTRIES:
+            getattr(importlib.import_module(module), name)
+            precompile.parse_signature(signature)
+        print("ok")
+        """
+    )
+    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and done.stdout.strip().endswith("ok"), done.stderr[-2000:]
