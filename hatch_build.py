@@ -70,7 +70,12 @@ class PrecompileHook(BuildHookInterface):
         root = Path(self.root)
         self._scratch = Path(tempfile.mkdtemp(prefix="tnapf_sim_precompile_"))
         tree = self._scratch / "tnapf_sim"
-        shutil.copytree(root / "tnapf_sim", tree, ignore=shutil.ignore_patterns("__pycache__"))
+        shipped = self._package_files()
+        if shipped is None:
+            shutil.copytree(root / "tnapf_sim", tree, ignore=shutil.ignore_patterns("__pycache__"))
+        for source, inside in shipped or ():
+            (self._scratch / inside).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, self._scratch / inside)
         # numba's defaults: its cache beside the modules, and no setting of the builder's shell
         # (NUMBA_OPT, NUMBA_BOUNDSCHECK, ...) compiled into kernels that every later run loads
         env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
@@ -94,6 +99,17 @@ class PrecompileHook(BuildHookInterface):
         if missing:
             listed = ", ".join(missing)
             self.app.display_warning(f"tnapf_sim: no cache written for {listed}; those compile on first use")
+
+    def _package_files(self) -> list[tuple[str, str]] | None:
+        """``(source, path in the wheel)`` of the package's files, as hatchling selects them for
+        the wheel (git-ignored files left out), so that the compiled tree hashes to the content
+        stamp the installed tree will have; None where hatchling's walk cannot be had."""
+        try:
+            selected = self.build_config.builder.recurse_selected_project_files()
+            files = [(f.path, f.distribution_path) for f in selected]
+        except Exception:  # noqa: BLE001 - then the whole folder is copied instead
+            return None
+        return [(path, inside) for path, inside in files if inside.startswith("tnapf_sim/")] or None
 
     def _skip(self, why: str) -> None:
         self.app.display_warning(f"tnapf_sim: kernels not precompiled ({why}); they compile on first use")

@@ -135,3 +135,30 @@ def test_a_standard_build_asks_for_what_compiling_imports(tmp_path, monkeypatch)
     assert {req.split(">=")[0] for req in asked} == {"numpy", "numba", "scipy", "pyyaml"}
     runtime = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
     assert set(asked) <= set(runtime)  # the same versions the installed package asks for
+
+
+def test_the_scratch_copy_is_the_package_as_the_wheel_ships_it(tmp_path, monkeypatch):
+    """hatchling's own walk picks the files, so the copy's content stamps are the installed
+    tree's (a git-ignored file in the checkout stays out of both)."""
+    from hatchling.builders.wheel import WheelBuilder
+
+    builder = WheelBuilder(str(ROOT))
+    seen: dict = {}
+    copied: dict = {}
+
+    def run(command, cwd, env, **kwargs):
+        seen["cwd"] = Path(cwd)
+        files = {str(p.relative_to(cwd)) for p in Path(cwd).rglob("*") if p.is_file()}
+        copied["files"] = files
+        return subprocess.CompletedProcess(command, 1, "", "stop here\n")
+
+    monkeypatch.setattr(hatch_build.subprocess, "run", run)
+    config, metadata = builder.config, builder.metadata
+    hook = hatch_build.PrecompileHook(str(ROOT), {}, config, metadata, str(tmp_path), "wheel", _App())
+    hook.initialize("standard", {"force_include": {}})
+    shipped = {inside for _, inside in hook._package_files()}
+    assert copied["files"] == shipped
+    assert "tnapf_sim/planning/_astar_kernel.py" in shipped and "tnapf_sim/precompile.py" in shipped
+    assert not [p for p in shipped if "__pycache__" in p or not p.startswith("tnapf_sim/")]
+    hook.finalize("standard", {}, str(tmp_path / "x.whl"))
+    assert not seen["cwd"].exists()
