@@ -29,7 +29,7 @@ _RECORD_MAIN_JOB = textwrap.dedent(
         return original(self, *args, **kws)
     dispatcher.Dispatcher._compile_for_args = recording
     from tnapf_sim.cli import main
-    code = main(["run", "--world", "corridor", "--out", sys.argv[1]])
+    code = main(["run", "--world", "corridor", "--out", *sys.argv[1:]])
     seen = sorted({(d.py_func.__module__, d.py_func.__name__, str(s)) for d in called for s in d.signatures})
     print(json.dumps({"code": code, "kernels": seen}))
     """
@@ -63,6 +63,25 @@ def test_the_main_job_calls_exactly_the_precompiled_main_job_kernels(tmp_path):
     listed = set(precompile.MAIN_JOB_KERNELS)
     assert called == listed, (
         "tnapf_sim/precompile.py's MAIN_JOB_KERNELS is out of date; the main job called:\n"
+        + "\n".join(map(repr, sorted(called)))
+    )
+
+
+@pytest.mark.parametrize("controller, module", [("dwb", "_dwb_kernel"), ("mppi", "_mppi_kernel")])
+def test_a_drive_with_nav2s_controllers_calls_exactly_their_precompiled_kernels(tmp_path, controller, module):
+    config = tmp_path / "run.yaml"
+    config.write_text(f"navigation:\n  controller_plugin: {controller}\n")
+    argv = [str(tmp_path / "out"), "--planners", "tnapf", "--config", str(config)]
+    done = subprocess.run(
+        [sys.executable, "-c", _RECORD_MAIN_JOB, *argv], cwd=ROOT, capture_output=True, text=True, timeout=900
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    report = json.loads(done.stdout.strip().splitlines()[-1])
+    # the run's own exit code says whether the drive arrived, which is not this test's subject
+    called = {tuple(k) for k in report["kernels"] if k[0].startswith("tnapf_sim.control.")}
+    listed = {e for e in precompile.CONTROLLER_KERNELS if e[0] == f"tnapf_sim.control.{module}"}
+    assert called == listed and listed, (
+        "tnapf_sim/precompile.py's CONTROLLER_KERNELS is out of date; the drive called:\n"
         + "\n".join(map(repr, sorted(called)))
     )
 
