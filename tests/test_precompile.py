@@ -36,6 +36,18 @@ _RECORD_MAIN_JOB = textwrap.dedent(
 )
 
 
+def _kernels_called(argv, env=None) -> tuple[int, set[tuple[str, str, str]]]:
+    """The exit code of ``tnapf-sim run --world corridor --out ARGV...``, run in a subprocess with
+    ``_RECORD_MAIN_JOB``, and ``(module, kernel, signature)`` of every entry kernel it called."""
+    done = subprocess.run(
+        [sys.executable, "-c", _RECORD_MAIN_JOB, *argv],
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=900,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    report = json.loads(done.stdout.strip().splitlines()[-1])
+    return report["code"], {tuple(k) for k in report["kernels"]}
+
+
 def test_every_entry_names_a_cached_kernel_and_parses_to_its_arity():
     import numba.core.registry
 
@@ -52,14 +64,8 @@ def test_every_entry_names_a_cached_kernel_and_parses_to_its_arity():
 def test_the_main_job_calls_exactly_the_precompiled_main_job_kernels(tmp_path):
     # as a user's first run: mapping too, not a map the suite's cache already holds
     env = {k: v for k, v in os.environ.items() if k != MAP_CACHE_ENV}
-    done = subprocess.run(
-        [sys.executable, "-c", _RECORD_MAIN_JOB, str(tmp_path / "out")],
-        cwd=ROOT, env=env, capture_output=True, text=True, timeout=900,
-    )  # fmt: skip
-    assert done.returncode == 0, done.stderr[-3000:]
-    report = json.loads(done.stdout.strip().splitlines()[-1])
-    assert report["code"] == 0
-    called = {tuple(k) for k in report["kernels"]}
+    code, called = _kernels_called([str(tmp_path / "out")], env)
+    assert code == 0
     listed = set(precompile.MAIN_JOB_KERNELS)
     assert called == listed, (
         "tnapf_sim/precompile.py's MAIN_JOB_KERNELS is out of date; the main job called:\n"
@@ -72,13 +78,9 @@ def test_a_drive_with_nav2s_controllers_calls_exactly_their_precompiled_kernels(
     config = tmp_path / "run.yaml"
     config.write_text(f"navigation:\n  controller_plugin: {controller}\n")
     argv = [str(tmp_path / "out"), "--planners", "tnapf", "--config", str(config)]
-    done = subprocess.run(
-        [sys.executable, "-c", _RECORD_MAIN_JOB, *argv], cwd=ROOT, capture_output=True, text=True, timeout=900
-    )
-    assert done.returncode == 0, done.stderr[-3000:]
-    report = json.loads(done.stdout.strip().splitlines()[-1])
     # the run's own exit code says whether the drive arrived, which is not this test's subject
-    called = {tuple(k) for k in report["kernels"] if k[0].startswith("tnapf_sim.control.")}
+    _, called = _kernels_called(argv)
+    called = {k for k in called if k[0].startswith("tnapf_sim.control.")}
     listed = {e for e in precompile.CONTROLLER_KERNELS if e[0] == f"tnapf_sim.control.{module}"}
     assert called == listed and listed, (
         "tnapf_sim/precompile.py's CONTROLLER_KERNELS is out of date; the drive called:\n"

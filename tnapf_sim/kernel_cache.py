@@ -102,7 +102,7 @@ def _magic_tuple() -> tuple:
     return cpu_target.target_context.codegen().magic_tuple()
 
 
-def _fresh_index(index: Path, stamp: str) -> bool:
+def _fresh_index(index: Path, stamp: str, magic: tuple) -> bool:
     try:
         with open(index, "rb") as f:
             version = pickle.load(f)
@@ -110,7 +110,6 @@ def _fresh_index(index: Path, stamp: str) -> bool:
         if version != numba.__version__:
             return False
         saved_stamp, overloads = pickle.loads(data)
-        magic = _magic_tuple()
         return saved_stamp == stamp and any(key[1] == magic for key in overloads)
     except (OSError, EOFError, pickle.UnpicklingError, ValueError, IndexError, TypeError, AttributeError):
         return False
@@ -123,12 +122,13 @@ def uncompiled_directories() -> list[Path]:
     directory, so after an edit or on a fresh install all of its kernels are stale together.
     Reads numba's small index files only, newest first, until a fresh one is found."""
     cold = []
+    magic = _magic_tuple()
     for directory, sources in ContentKeyedLocator.sources.items():
         stamp = ContentKeyedLocator.stamps[directory]
         own = [p for p in sources if os.path.dirname(os.path.realpath(p)) == directory]
         where = _cache_dir_of(own[0]) if own else None
         indexes = sorted(where.glob("*.nbi"), key=_mtime, reverse=True) if where is not None else []
-        if not any(_fresh_index(index, stamp) for index in indexes):
+        if not any(_fresh_index(index, stamp, magic) for index in indexes):
             cold.append(Path(directory))
     return cold
 
