@@ -13,19 +13,27 @@ from tnapf_sim.types import Pose2D, Twist2D, wrap_angle
 class GoalChecker:
     """Arrival: within ``xy_goal_tolerance`` of the goal (and ``yaw_goal_tolerance`` of its heading
     when ``check_yaw``). Nav2's SimpleGoalChecker defaults are 0.25 m / 0.25 rad; the paper's
-    figures need better, so the xy default here is 0.01 m."""
+    figures need better, so the xy default here is 0.01 m.
+
+    ``stateful`` is Nav2's parameter of that name, with its default: once the position is within
+    tolerance, the navigator keeps it as reached while the robot turns to the goal's heading, until
+    the path changes. Without it, a turn on the spot that moves the estimate by a centimetre (the
+    scan matcher's correction, the wheels' slip) throws the robot back to driving towards a goal
+    it is on, and at a 1 cm tolerance it can dither there for seconds."""
 
     xy_goal_tolerance: float = 0.01
     yaw_goal_tolerance: float = 0.25
     check_yaw: bool = True
+    stateful: bool = True
 
     def position_reached(self, pose: Pose2D, goal: Pose2D) -> bool:
         return math.hypot(goal.x - pose.x, goal.y - pose.y) <= self.xy_goal_tolerance
 
-    def reached(self, pose: Pose2D, goal: Pose2D) -> bool:
-        if not self.position_reached(pose, goal):
-            return False
+    def heading_reached(self, pose: Pose2D, goal: Pose2D) -> bool:
         return not self.check_yaw or abs(wrap_angle(goal.yaw - pose.yaw)) <= self.yaw_goal_tolerance
+
+    def reached(self, pose: Pose2D, goal: Pose2D) -> bool:
+        return self.position_reached(pose, goal) and self.heading_reached(pose, goal)
 
 
 @dataclass(frozen=True)

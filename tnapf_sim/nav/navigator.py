@@ -123,6 +123,8 @@ class Navigator:
         self._shared_costs = None
         self._share_costmap()
         self.goal_checker = make_goal_checker(config)
+        self.stateful_goal = bool(getattr(self.goal_checker, "stateful", False))
+        self.at_goal_position = False
         self.progress = make_progress_checker(config)
         self.rotate = RotateToGoal()
         self.planned = np.asarray(waypoints, dtype=float)
@@ -177,6 +179,7 @@ class Navigator:
 
     def _set_path(self, waypoints) -> None:
         self.controller.set_path(waypoints)
+        self.at_goal_position = False  # Nav2's controller server resets its goal checker with each path
         self.path = FollowedPath(self.costmap, waypoints)
         # what was blocked when the path was made: only cells blocked since count against it
         # (global_planner's polyline may clip the corner of a cell its planner saw blocked)
@@ -221,8 +224,16 @@ class Navigator:
         self.stale_since = None
         if self.state is NavigatorState.RECOVER:
             return self._recover(estimate)
-        if self.goal_checker.position_reached(estimate, self.goal):
-            if self.goal_checker.reached(estimate, self.goal):
+        if self.at_goal_position or self.goal_checker.position_reached(estimate, self.goal):
+            # a stateful checker (Nav2's default) holds the position as reached and asks for
+            # the heading alone until the path changes; another asks for both every step
+            self.at_goal_position = self.stateful_goal
+            done = (
+                self.goal_checker.heading_reached(estimate, self.goal)
+                if self.at_goal_position
+                else self.goal_checker.reached(estimate, self.goal)
+            )
+            if done:
                 self.status = DriveStatus.REACHED
                 return None
             return self.rotate.compute_command(estimate, self.goal)
