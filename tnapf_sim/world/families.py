@@ -81,8 +81,13 @@ def build_barn(p: dict, rng: np.random.Generator) -> WorldSpec:
     # start and goal on a row of the channel drawn at random, as BARN draws them on its open ends
     margin = 2
     y_start, y_goal = ((rng.integers(margin, rows - margin) + 0.5) * pitch for _ in range(2))
-    start = Pose2D(lead / 2.0, float(y_start), 0.0)
-    goal = Pose2D(width - lead / 2.0, float(y_goal), 0.0)
+    # each in the middle of its strip's free length, between the end wall's face (one pitch in)
+    # and the field: 0.425 m from both with the defaults. At the strip's middle (0.35 m from the
+    # wall) a built map's wall drawn one 0.05 m cell nearer put the goal inside the robot's
+    # inscribed radius on the 0.1 m costmap, and no planner could reach it (barn:7151)
+    x_in = (pitch + lead) / 2.0
+    start = Pose2D(x_in, float(y_start), 0.0)
+    goal = Pose2D(width - x_in, float(y_goal), 0.0)
     return WorldSpec("barn", Bounds(0.0, 0.0, width, height), start, goal, walls, obstacles)
 
 
