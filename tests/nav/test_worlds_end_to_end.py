@@ -48,6 +48,11 @@ def drawn_worlds(count: int = 2) -> list[str]:
     return [f"{FAMILIES[f]}:{int(rng.integers(0, 10_000))}" for f in families]
 
 
+#: What the mapping drive of a freshly drawn world may end off by: above the worst of the 700
+#: measured, which was 8.9 cm (rooms). What the mapping aims at is far tighter and not met
+#: (docs/mapping.md); this guards the end-to-end run against a map gone wrong.
+MAP_ERROR_BOUND_M = 0.15
+
 DRAWN = drawn_worlds()
 print(
     f"\ngenerated worlds for the end-to-end drive: {', '.join(DRAWN)} "
@@ -60,11 +65,16 @@ print(
 def test_a_generated_world_runs_end_to_end(name):
     world = load_world(resolve_world(name))
     run = run_world(world, seed=0)
+    # over 700 generated worlds (seed 0) the mapping drive ended 2.4-2.7 cm off at the median,
+    # 8.9 cm at worst (rooms), 6.2 cm (barn), 6.0 cm (clutter); rooms:1991 9.1 cm (docs/worlds.md)
+    map_error = run.mapping.quality["final_error_m"]
+    assert map_error <= MAP_ERROR_BOUND_M, (name, map_error)
     for planner, entry in run.metrics.planners.items():
         assert entry.success, (name, planner)
         d = entry.drive
         assert d.reached_goal and d.collisions == 0, (name, planner, d.status)
-        # not the shipped worlds' 5 cm: over the BARN study's 885 drives to the goal the final
-        # error was 2.7 cm at the median, 8.1 cm at worst, 9 over 5 cm (docs/worlds.md)
-        assert d.final_position_error_m <= 0.10, (name, planner, d.final_position_error_m)
+        # the drive stops where its map puts the goal, within the shipped worlds' 5 cm; what
+        # the map itself is off by there (its mapping drive's error at the goal) comes on top
+        final = d.final_position_error_m
+        assert final <= map_error + 0.05, (name, planner, final, map_error)
         assert d.mean_localization_error_m <= 0.10, (name, planner, d.mean_localization_error_m)
