@@ -67,6 +67,13 @@ def _outer_wall(width: float, height: float, thickness: float, wall_height: floa
     return Wall(corners, thickness, wall_height, closed=True)
 
 
+#: The least distance (m) from a BARN world's start and goal to the side walls' faces. The rows
+#: next but one to a wall were 0.225 m from it (always redrawn, since the mapping route needs
+#: 0.3 m); those two further in 0.375 m, where a built map one cell off can put the goal inside
+#: the robot's inscribed radius on the 0.1 m costmap. With the 0.15 m pitch: 0.525 m.
+SIDE_CLEARANCE_M = 0.4
+
+
 def build_barn(p: dict, rng: np.random.Generator) -> WorldSpec:
     """A BARN field between two lead-in strips, walls round it all (see the module docstring)."""
     rows, cols, pitch, lead = p["rows"], p["cols"], p["diameter"], p["lead"]
@@ -78,9 +85,14 @@ def build_barn(p: dict, rng: np.random.Generator) -> WorldSpec:
     obstacles = tuple(
         Cylinder((lead + (c + 0.5) * pitch, (r + 0.5) * pitch), pitch / 2.0, p["height"]) for r, c in inner
     )
-    # start and goal on a row of the channel drawn at random, as BARN draws them on its open ends
-    margin = 2
-    y_start, y_goal = ((rng.integers(margin, rows - margin) + 0.5) * pitch for _ in range(2))
+    # start and goal on rows of the channel drawn at random, as BARN draws them on its open ends,
+    # whose centres keep SIDE_CLEARANCE_M from the side walls' faces (the middle row of a channel
+    # too narrow for that)
+    lo = math.ceil(SIDE_CLEARANCE_M / pitch + 0.5 - 1e-9)
+    hi = rows - lo
+    if hi <= lo:
+        lo, hi = rows // 2, rows // 2 + 1
+    y_start, y_goal = ((rng.integers(lo, hi) + 0.5) * pitch for _ in range(2))
     # each in the middle of its strip's free length, between the end wall's face (one pitch in)
     # and the field: 0.425 m from both with the defaults. At the strip's middle (0.35 m from the
     # wall) a built map's wall drawn one 0.05 m cell nearer put the goal inside the robot's
