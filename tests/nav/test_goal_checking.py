@@ -5,15 +5,16 @@ centimetre off by the turn does not send the robot driving again; a new path let
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from tnapf_sim.control.goal_checker import GoalChecker
+from tnapf_sim.errors import PluginError
 from tnapf_sim.grid.costmap_2d import Costmap2D
 from tnapf_sim.grid.occupancy import FREE, OccupancyGrid
+from tnapf_sim.nav import controllers
 from tnapf_sim.nav.config import NavConfig
 from tnapf_sim.nav.navigator import Navigator
 from tnapf_sim.nav.outcome import DriveStatus
@@ -74,9 +75,36 @@ def test_a_new_path_lets_go_of_the_reached_position():
     assert command(nav, GOAL.x - 0.3, 0.0) is not None and nav.status is not DriveStatus.REACHED
 
 
-def test_a_plugin_checker_without_the_stateful_attribute_is_asked_every_step():
-    nav = navigator(stateful=True)
-    nav.goal_checker = replace(GoalChecker(), stateful=False)
-    nav.stateful_goal = False
+class PlainChecker:
+    """A plugin's checker as the protocol had it before ``stateful``: asked for both every step."""
+
+    def __init__(self, config):
+        self.inner = GoalChecker(stateful=False)
+
+    def position_reached(self, pose, goal):
+        return self.inner.position_reached(pose, goal)
+
+    def reached(self, pose, goal):
+        return self.inner.reached(pose, goal)
+
+
+class StatefulWithoutHeading(PlainChecker):
+    stateful = True
+
+
+def plugin(monkeypatch, factory) -> None:
+    monkeypatch.setattr(controllers.GOAL_CHECKERS, "get", lambda name: factory)
+
+
+def test_a_plugin_checker_without_the_stateful_attribute_is_asked_every_step(monkeypatch):
+    plugin(monkeypatch, PlainChecker)
+    nav = navigator(stateful=True)  # the config's own checker is not the one used
+    assert isinstance(nav.goal_checker, PlainChecker)
     command(nav, GOAL.x, FACING_AWAY)
-    assert not nav.at_goal_position
+    assert command(nav, GOAL.x - 0.03, 0.1) is not None and nav.status is not DriveStatus.REACHED
+
+
+def test_a_stateful_plugin_checker_without_heading_reached_is_refused_when_made(monkeypatch):
+    plugin(monkeypatch, StatefulWithoutHeading)
+    with pytest.raises(PluginError, match=r"has no heading_reached\(\)"):
+        navigator(stateful=True)

@@ -177,6 +177,10 @@ def check_controller_params(config: NavConfig) -> None:
 
 
 class GoalCheckerPlugin(Protocol):
+    """``stateful`` (optional, false when absent) and ``heading_reached`` (needed when it is true):
+    once the position is reached, the navigator asks ``heading_reached`` alone until the path
+    changes, as Nav2's stateful SimpleGoalChecker does."""
+
     def position_reached(self, pose: Pose2D, goal: Pose2D) -> bool: ...
 
     def reached(self, pose: Pose2D, goal: Pose2D) -> bool: ...
@@ -259,7 +263,11 @@ def make_goal_checker(config: NavConfig):
     """The configured goal checker, made for one drive."""
     name = config.goal_checker_plugin
     checker = GOAL_CHECKERS.get(name)(config)
-    return _checked("goal checker", name, checker, ("position_reached", "reached"))
+    # a stateful checker is asked for the heading alone once the position is reached
+    needs = ("position_reached", "reached")
+    if getattr(checker, "stateful", False):
+        needs += ("heading_reached",)
+    return _checked("goal checker", name, checker, needs)
 
 
 def make_progress_checker(config: NavConfig):
