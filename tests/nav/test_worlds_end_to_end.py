@@ -65,8 +65,9 @@ print(
 def test_a_generated_world_runs_end_to_end(name):
     world = load_world(resolve_world(name))
     run = run_world(world, seed=0)
-    # over 700 generated worlds (seed 0) the mapping drive ended 2.4-2.7 cm off at the median,
-    # 8.9 cm at worst (rooms), 6.2 cm (barn), 6.0 cm (clutter); rooms:1991 9.1 cm (docs/worlds.md)
+    # the filter's error at its last update, within 0.5 m of the goal: about what the map is off
+    # by there. Over 700 fresh generated worlds (seed 0) 2.4-2.7 cm at the median per family and
+    # 8.9 cm at worst (rooms); rooms:1991 9.1 cm (docs/worlds.md, scripts/mapping_accuracy.py)
     map_error = run.mapping.quality["final_error_m"]
     assert map_error <= MAP_ERROR_BOUND_M, (name, map_error)
     for planner, entry in run.metrics.planners.items():
@@ -74,7 +75,7 @@ def test_a_generated_world_runs_end_to_end(name):
         d = entry.drive
         assert d.reached_goal and d.collisions == 0, (name, planner, d.status)
         # the drive stops where its map puts the goal, within the shipped worlds' 5 cm; what
-        # the map itself is off by there (its mapping drive's error at the goal) comes on top
+        # the map itself is off by there comes on top
         final = d.final_position_error_m
         assert final <= map_error + 0.05, (name, planner, final, map_error)
         assert d.mean_localization_error_m <= 0.10, (name, planner, d.mean_localization_error_m)
