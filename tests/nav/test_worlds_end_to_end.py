@@ -66,7 +66,7 @@ def test_a_generated_world_runs_end_to_end(name):
     world = load_world(resolve_world(name))
     run = run_world(world, seed=0)
     # the filter's error at its last update, within 0.5 m of the goal: about what the map is off
-    # by there. Over 700 fresh generated worlds (seed 0) 2.4-2.7 cm at the median per family and
+    # by there. Over 700 fresh generated worlds (seed 0) 2.3-2.7 cm at the median per family and
     # 8.9 cm at worst (rooms); rooms:1991 9.1 cm (docs/worlds.md, scripts/mapping_accuracy.py)
     map_error = run.mapping.quality["final_error_m"]
     assert map_error <= MAP_ERROR_BOUND_M, (name, map_error)
