@@ -60,7 +60,8 @@ def test_every_planner_reaches_the_goal_through_free_cells(problems, name):
         if planner == "navfn" and r.details["potential_field"][goal] >= 1e10:
             # NavFn's sweep bound, max(cells / 20, width + height), may stop the wave before it
             # reaches the goal; the path then ends at the reached point nearest to it within
-            # `tolerance` (0.5 m), as Nav2's does (docs/planners.md): barn:7707 ends 1 cell short
+            # `tolerance` (0.5 m), as Nav2's does (docs/planners.md): barn:7707 ended 1 cell short
+            # (drawn before BARN's start and goal were moved off the walls)
             assert r.details["cycles"] == r.details["cycle_bound"], (name, planner)
             assert math.dist(r.path[-1], goal) * costs.grid.resolution <= 0.5 + 1e-9, (name, planner)
             end = tuple(r.path[-1])
