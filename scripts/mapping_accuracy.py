@@ -86,10 +86,11 @@ def main(argv: list[str] | None = None) -> int:
         rows = pool.map(map_one, tasks, chunksize=4)
     print(f"mapping's error, {len(seeds)} worlds per family: median / p90 / p99 / worst (worst world)")
     for family in families:
-        mine = [r for r in rows if r["world"].split(":")[0] == family and "error" not in r]
-        for r in rows:
-            if r["world"].split(":")[0] == family and "error" in r:
+        own = [r for r in rows if r["world"].split(":")[0] == family]
+        for r in own:
+            if "error" in r:
                 print(f"  {family:8s} {r['world']} not mapped: {r['error']}")
+        mine = [r for r in own if "error" not in r]
         if not mine:
             continue
         print(f"  {family:8s} final pose: {summary(mine, 'final_error_m')}")
