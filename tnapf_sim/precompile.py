@@ -45,7 +45,7 @@ MAIN_JOB_KERNELS: tuple[tuple[str, str, str], ...] = (
         "tnapf_sim.planning._astar_kernel",
         "astar_kernel",
         "(Array(uint8, 2, 'C', False, aligned=True), int64, int64, int64, int64, int64, int64,"
-        " int64, float64, int64)",
+        " int64, float64, int64, Array(uint8, 1, 'C', False, aligned=True))",
     ),
     (
         "tnapf_sim.planning._global_planner_kernel",

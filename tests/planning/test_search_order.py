@@ -85,7 +85,7 @@ def test_band_lists_reuse_dead_entries_without_changing_the_search():
     # search allocates 540-570 list entries on these maps (measured); with 400 it must drop dead
     # entries from the lists to go on, and the work is still the same, cell for cell. With 4
     # entries its open cells cannot fit, and the kernel says so instead of writing past its pool.
-    from tnapf_sim.planning._astar_kernel import _BANDED_CELLS, astar_kernel
+    from tnapf_sim.planning._astar_kernel import _BANDED_CELLS, astar
 
     assert 152 * 152 > _BANDED_CELLS
     for i in range(3):
@@ -94,9 +94,9 @@ def test_band_lists_reuse_dead_entries_without_changing_the_search():
         blocked[0, 0] = blocked[-1, -1] = 0
         for heur in (1, 2):
             args = (blocked, 0, 0, 149, 149, heur, 0, 10**9, np.sqrt(2.0))
-            full, reused = astar_kernel(*args, 0), astar_kernel(*args, 400)
+            full, reused = astar(*args, 0), astar(*args, 400)
             assert full[0] == reused[0] and full[4] == reused[4] and full[2] == reused[2]
             assert np.array_equal(full[1], reused[1]) and np.array_equal(full[3], reused[3])
             if heur == 2:
                 with pytest.raises(ValueError, match="pool exhausted"):
-                    astar_kernel(*args, 4)
+                    astar(*args, 4)

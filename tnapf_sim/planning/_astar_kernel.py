@@ -16,6 +16,7 @@ from tnapf_sim.planning._kernels_common import (
     heuristic,
     parent_chain,
 )
+from tnapf_sim.planning._workspace import buffer
 
 # Cell states on the framed grid. g, parent and slot are read only for open cells, so the arrays
 # start uninitialised: on Boston_0_256 filling them took 8 % of the search.
@@ -26,9 +27,11 @@ _OPEN = 3
 
 
 # The open list on maps of more than this many cells (frame included) is a heap of the lowest F
-# band and unsorted lists of the later ones; on smaller maps the bands' bookkeeping cost more than
-# it saved (3-10 % slower on Table 1's 20 x 20 maps), so there the heap holds every open cell.
-_BANDED_CELLS = 16384
+# band and unsorted lists of the later ones; on smaller maps one heap holds every open cell. The
+# bands once cost 3-10 % on Table 1's 20 x 20 maps, when their pool was allocated on every call;
+# from the kept buffer they cost nothing there, and on den312d (81 x 65) they took the search
+# from 1.03x to 0.85-0.93x pyastar2d's time, on arena (49 x 49) from 0.42x to 0.37-0.40x.
+_BANDED_CELLS = 1024
 # Bands per unit of F: 16 to 64 were within 5 % of each other on Boston_0_256 and the random map.
 _BANDS_PER_CELL = 32.0
 
@@ -59,8 +62,32 @@ def _drop_dead(head, pn, pnext):
     return free_e
 
 
+def pool_capacity(h, w, pool_entries):
+    """Entries in the bands' pool: one per framed cell unless ``pool_entries`` says fewer, and
+    none to speak of on a map small enough for a single heap."""
+    n = (h + 2) * (w + 2)
+    if n <= _BANDED_CELLS:
+        return 1
+    return pool_entries if pool_entries > 0 else n
+
+
+def work_bytes(h, w, pool_entries):
+    """The scratch :func:`astar_kernel` carves from its ``work`` buffer on an ``h`` x ``w`` map."""
+    n = (h + 2) * (w + 2)
+    return 8 * n + 24 * h * w + 32 * pool_capacity(h, w, pool_entries) + 9 * n
+
+
+def astar(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal_cost, pool_entries=0):
+    """:func:`astar_kernel` with this thread's kept scratch buffer."""
+    h, w = blocked.shape
+    work = buffer("astar", work_bytes(h, w, pool_entries))
+    return astar_kernel(
+        blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal_cost, pool_entries, work
+    )
+
+
 @njit(cache=True)
-def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal_cost, pool_entries):
+def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal_cost, pool_entries, work):
     """Search from (sr, sc) to (gr, gc) on a uint8 mask (non-zero = blocked).
 
     A closed cell is never reopened: with the consistent heuristics (zero, octile, euclidean) the
@@ -69,57 +96,83 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
 
     The open list pops in the one strict order (lower F, then lower H, then lower cell index), so
     its structure changes the time, never the cells expanded. ``pool_entries`` sizes the bands'
-    entry pool (0: one per cell, always enough; tests pass less to exercise its reuse).
+    entry pool (0: one per cell, always enough; tests pass less to exercise its reuse). ``work``
+    is a uint8 buffer of at least :func:`work_bytes` bytes, whatever it holds: every array carved
+    from it is written before it is read.
 
     Returns:
-        (status, path (L, 2), length in cells, evaluations per cell (H, W), cells expanded)
+        (status, path (L, 2), length in cells, evaluations per cell (H, W), cells expanded,
+        cells evaluated at least once: the start is opened, never evaluated)
     """
     h, w = blocked.shape
     # The grid gets a frame of blocked cells, so a neighbour needs no bounds test, and is flat, so
     # a neighbour is one add. Flat indices keep the row-major order, so ties break as on the grid.
     fw = w + 2
     n = (h + 2) * fw
+    m = h * w
     inv_fw = 1.0 / fw
-    state = np.full(n, _BLOCKED, np.uint8)
+    rise = max(1.0, diagonal_cost) + 2.0
+    kb = min(_BANDS_PER_CELL, 4096.0 / rise) if n > _BANDED_CELLS else 0.0
+    cap = (pool_entries if pool_entries > 0 else n) if kb > 0 else 1
+    # The scratch, from the kept buffer (see work_bytes): the 8-byte arrays first, so every view is
+    # aligned to its item.
+    if work.size < 8 * n + 24 * m + 32 * cap + 9 * n:
+        raise ValueError("A* work buffer smaller than work_bytes()")
+    o = 0
+    g = work[o : o + 8 * n].view(np.float64)
+    o += 8 * n
+    # The heap: slots (F, H, cell) in three arrays, and each open cell's slot. An improved cell
+    # moves up in place (decrease-key), so the heap never holds stale entries: lazy deletion popped
+    # about 0.6 stale entries per expansion on Boston_0_256.
+    hf = work[o : o + 8 * m].view(np.float64)
+    o += 8 * m
+    hh = work[o : o + 8 * m].view(np.float64)
+    o += 8 * m
+    hn = work[o : o + 8 * m].view(np.int64)
+    o += 8 * m
+    # The lists' entries (F, H, cell, next); an improved cell leaves its old entry dead (cell -1),
+    # and entries are reused once their band is heaped.
+    pf = work[o : o + 8 * cap].view(np.float64)
+    o += 8 * cap
+    ph = work[o : o + 8 * cap].view(np.float64)
+    o += 8 * cap
+    pn = work[o : o + 8 * cap].view(np.int64)
+    o += 8 * cap
+    pnext = work[o : o + 8 * cap].view(np.int64)
+    o += 8 * cap
+    parent = work[o : o + 4 * n].view(np.int32)
+    o += 4 * n
+    # slot >= 0: the cell's heap slot; slot < 0: -(entry + 1), its entry in a band's list.
+    slot = work[o : o + 4 * n].view(np.int32)
+    o += 4 * n
+    state = work[o : o + n]
+    state[: fw + 1] = _BLOCKED
     for r in range(h):
         row = (r + 1) * fw + 1
         for c in range(w):
             # without a branch: 0.07 ms instead of 0.64 ms on a 1024 x 1024 grid
             state[row + c] = _BLOCKED if blocked[r, c] != 0 else _FREE
+        state[row + w] = _BLOCKED  # this row's right frame cell and the next row's left one
+        state[row + w + 1] = _BLOCKED
+    state[n - fw :] = _BLOCKED
     offset = np.empty(8, np.int64)
+    uoffset = np.empty(8, np.int64)
     for k in range(8):
         offset[k] = DR[k] * fw + DC[k]
-    g = np.empty(n)
-    parent = np.empty(n, np.int32)
-    evals = np.zeros(n, np.int32)
-    # The heap: slots (F, H, cell) in three arrays, and each open cell's slot. An improved cell
-    # moves up in place (decrease-key), so the heap never holds stale entries: lazy deletion popped
-    # about 0.6 stale entries per expansion on Boston_0_256.
-    hf = np.empty(h * w, np.float64)
-    hh = np.empty(h * w, np.float64)
-    hn = np.empty(h * w, np.int64)
-    # slot >= 0: the cell's heap slot; slot < 0: -(entry + 1), its entry in a band's list.
-    slot = np.empty(n, np.int32)
+        uoffset[k] = DR[k] * w + DC[k]
+    # Counted on the map without its frame, so it is returned as it is.
+    evals = np.zeros(m, np.int32)
     # The heap holds the open cells of the bands up to ``cur`` only; each later band of F (width
     # 1 / kb) is an unsorted list in a ring of bands, to be heaped when the heap runs dry. One
     # step raises F by at most rise (its cost plus the heuristic's change, 2 at most), so the ring
     # spans every band a cell can be put in. The heap is smaller, and a cell that waits in a list
     # costs a push instead of a sift: 0.77x the time of one heap on Boston_0_256, 0.87x on the
     # 1024 x 1024 random map, the same expansions.
-    rise = max(1.0, diagonal_cost) + 2.0
-    kb = min(_BANDS_PER_CELL, 4096.0 / rise) if n > _BANDED_CELLS else 0.0
     nb = 1
     while nb < int(rise * kb) + 3:
         nb *= 2
     mask = nb - 1
     head = np.full(nb, -1, np.int64)
-    # The lists' entries (F, H, cell, next); an improved cell leaves its old entry dead (cell -1),
-    # and entries are reused once their band is heaped.
-    cap = (pool_entries if pool_entries > 0 else n) if kb > 0 else 1
-    pf = np.empty(cap, np.float64)
-    ph = np.empty(cap, np.float64)
-    pn = np.empty(cap, np.int64)
-    pnext = np.empty(cap, np.int64)
     used = 0
     free_e = -1
     listed = 0
@@ -136,6 +189,7 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
     state[start] = _OPEN
     size = 0
     expanded = 0
+    opened = 0  # a cell is evaluated first when it is opened, so these are the cells evaluated
     status = NO_PATH
     # The best new cell of the last expansion waits outside the heap: when it beats the heap's
     # top it is the next cell expanded anyway, and it skips a sift to the root and back down.
@@ -266,6 +320,7 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
         ur = int((u + 0.5) * inv_fw) - 1
         uc = u - (ur + 1) * fw - 1
         gu = g[u]
+        uu = ur * w + uc  # u on the unframed map
         for k in range(8):
             v = u + offset[k]
             sv = state[v]
@@ -281,7 +336,7 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
                 ng = gu + diagonal_cost
             else:
                 ng = gu + 1.0
-            evals[v] += 1
+            evals[uu + uoffset[k]] += 1
             if sv == _FREE or ng < g[v]:
                 g[v] = ng
                 parent[v] = u
@@ -289,6 +344,7 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
                 fv = ng + hv
                 if sv == _FREE:
                     state[v] = _OPEN
+                    opened += 1
                     if not has_c:
                         cf = fv
                         ch = hv
@@ -343,7 +399,7 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
                 hn[i] = v
                 slot[v] = i
 
-    cell_evals = evals.reshape(h + 2, fw)[1:-1, 1:-1].copy()
+    cell_evals = evals.reshape(h, w)
     if status != FOUND:
-        return status, np.empty((0, 2), np.int64), np.inf, cell_evals, expanded
-    return status, parent_chain(parent, start, goal, fw, 1), g[goal], cell_evals, expanded
+        return status, np.empty((0, 2), np.int64), np.inf, cell_evals, expanded, opened
+    return status, parent_chain(parent, start, goal, fw, 1), g[goal], cell_evals, expanded, opened

@@ -11,7 +11,7 @@ import numpy as np
 from tnapf_sim.errors import UnknownOptionError
 from tnapf_sim.grid.costmap import FREE_SPACE, LETHAL_OBSTACLE, CostGrid
 from tnapf_sim.grid.occupancy import OccupancyGrid
-from tnapf_sim.planning._astar_kernel import astar_kernel
+from tnapf_sim.planning._astar_kernel import astar as astar_search
 from tnapf_sim.planning._global_planner_kernel import (
     POT_HIGH,
     astar_potentials,
@@ -62,7 +62,7 @@ _BOUND = Option(
 def _astar(problem, heuristic, corner_cutting, max_expansions, diagonal_cost):
     blocked, start, goal, resolution = problem.blocked, problem.start, problem.goal, problem.resolution
     t0 = time.perf_counter()
-    status, path, length, evals, expanded = astar_kernel(
+    status, path, length, evals, expanded, searched = astar_search(
         blocked,
         start[0],
         start[1],
@@ -79,7 +79,16 @@ def _astar(problem, heuristic, corner_cutting, max_expansions, diagonal_cost):
     # costed, so the paper's Figure 4 counts three expansions, 24 nodes, from [3,2] to [3,5].
     costed = expanded - 1 if status in (FOUND, BOUND_HIT) and expanded > 0 else expanded
     return kernel_result(
-        status, path, length, evals, expanded, resolution, elapsed, {"heuristic": heuristic}, 8 * costed
+        status,
+        path,
+        length,
+        evals,
+        expanded,
+        resolution,
+        elapsed,
+        {"heuristic": heuristic},
+        8 * costed,
+        searched,
     )
 
 

@@ -65,6 +65,10 @@ def as_blocked(grid: CostGrid | OccupancyGrid | np.ndarray) -> tuple[np.ndarray,
 
 def as_cell(name: str, cell: Any, shape: tuple[int, int], blocked: np.ndarray) -> Cell:
     """``cell`` as a free in-grid ``(row, col)``; raises naming ``name`` ("start" or "goal")."""
+    if type(cell) is tuple and len(cell) == 2 and type(cell[0]) is int and type(cell[1]) is int:
+        r_i, c_i = cell  # the common case, without the conversions (a fifth of a small plan's checks)
+        if 0 <= r_i < shape[0] and 0 <= c_i < shape[1] and not blocked[r_i, c_i]:
+            return cell
     try:
         r, c = cell
         if isinstance(r, (bool, np.bool_)) or isinstance(c, (bool, np.bool_)):
@@ -88,4 +92,7 @@ def make_problem(costmap: Costmap, start: Any, goal: Any) -> PlanningProblem:
     blocked, resolution = as_blocked(costmap)
     s = as_cell("start", start, blocked.shape, blocked)
     g = as_cell("goal", goal, blocked.shape, blocked)
-    return PlanningProblem(blocked, s, g, resolution, costmap)
+    # the frozen __init__'s one object.__setattr__ a field, skipped: its values are checked above
+    problem = object.__new__(PlanningProblem)
+    problem.__dict__.update(blocked=blocked, start=s, goal=g, resolution=resolution, costmap=costmap)
+    return problem

@@ -45,7 +45,7 @@ from typing import Any, Protocol, runtime_checkable
 from tnapf_sim.errors import PluginError, UnknownOptionError, UnknownPlannerError, suggest
 from tnapf_sim.planning.options import Option, check_options
 from tnapf_sim.planning.problem import Cell, Costmap, PlanningProblem, make_problem
-from tnapf_sim.planning.results import PlanResult, path_shape, replaced
+from tnapf_sim.planning.results import PlanResult, finished
 
 #: The entry-point group other packages add planners to.
 ENTRY_POINT_GROUP = "tnapf_sim.planners"
@@ -218,8 +218,7 @@ class FunctionPlanner:
         """:meth:`plan`, with ``time_s`` counted from ``t0`` (:func:`plan` includes option checks)."""
         problem: PlanningProblem = make_problem(costmap, start, goal)
         result = self._func(problem, **self.options)
-        shape = path_shape(result, problem.start, problem.goal)
-        return replaced(result, planner=self.name, time_s=time.perf_counter() - t0, **shape)
+        return finished(result, self.name, t0, problem.start, problem.goal)
 
 
 #: (id of the spec, the options as given) -> (the spec, the options checked and converted). Every

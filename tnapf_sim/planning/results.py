@@ -4,6 +4,7 @@ result from a search kernel's output that every built-in planner uses (:func:`ke
 from __future__ import annotations
 
 import enum
+import time
 from collections.abc import Mapping
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
@@ -140,13 +141,23 @@ REASONS = {
 
 
 def kernel_result(
-    status, path, length_cells, evals, expanded, resolution, search_time, details=None, nodes_paper=None
+    status,
+    path,
+    length_cells,
+    evals,
+    expanded,
+    resolution,
+    search_time,
+    details=None,
+    nodes_paper=None,
+    searched=None,
 ) -> PlanResult:
     """A :class:`PlanResult` from what a search kernel returned: its status code (FOUND, NO_PATH,
     BOUND_HIT), the path cells, the length in cells, the per-cell evaluation counts, the number of
-    expansions; ``resolution`` (m per cell), the search's wall time, the planner's ``details`` and
-    its paper-style node count. :func:`~tnapf_sim.planning.plan` fills in the rest (planner name,
-    total time, step counts)."""
+    expansions; ``resolution`` (m per cell), the search's wall time, the planner's ``details``, its
+    paper-style node count and, from a kernel that counts them, the cells evaluated (else counted
+    here from ``evals``: 0.15 ms on a 1024 x 1024 map). :func:`~tnapf_sim.planning.plan` fills in
+    the rest (planner name, total time, step counts)."""
     ok = status == FOUND
     code = _STATUS_OF_CODE.get(status, PlanStatus.NO_PATH)
     return _fresh_result(
@@ -154,7 +165,7 @@ def kernel_result(
         path=path,
         length_m=float(length_cells) * resolution if ok else float("inf"),
         length_cells=float(length_cells) if ok else float("inf"),
-        nodes_searched=int(np.count_nonzero(evals)),
+        nodes_searched=int(np.count_nonzero(evals) if searched is None else searched),
         nodes_expanded=int(expanded),
         nodes_paper=int(nodes_paper),
         time_s=0.0,
@@ -165,6 +176,25 @@ def kernel_result(
         details=details or {},
         search_time_s=search_time,
     )
+
+
+def finished(result: PlanResult, planner: str, t0: float, start, goal) -> PlanResult:
+    """:func:`replaced` with the planner's name, the time since ``t0`` and :func:`path_shape`, as
+    :func:`~tnapf_sim.planning.plan` ends every call: the common case (a cell path) without the
+    dictionaries between them, which on a small map cost a tenth of the call."""
+    new = object.__new__(type(result))
+    values = new.__dict__
+    values.update(result.__dict__)
+    values["planner"] = planner
+    if result.success and result.polyline is None and result.path.dtype.kind == "i":
+        straight, diagonal, monotone = cell_path_shape(result.path, start[0], start[1], goal[0], goal[1])
+        values["straight_steps"] = int(straight)
+        values["diagonal_steps"] = int(diagonal)
+        values["monotone"] = bool(monotone)
+    else:
+        values.update(path_shape(result, start, goal))
+    values["time_s"] = time.perf_counter() - t0
+    return new
 
 
 def path_shape(result: PlanResult, start: tuple[int, int], goal: tuple[int, int]) -> dict[str, Any]:
