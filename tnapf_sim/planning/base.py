@@ -29,6 +29,7 @@ from tnapf_sim.planning.registry import (  # noqa: F401  (re-exported)
     PlannerSpec,
     available_planners,
     create_planner,
+    planner_for_plan,
     planner_options,
     planner_spec,
     register_planner,
@@ -66,7 +67,7 @@ def plan(costmap: Costmap, start: Cell, goal: Cell, planner: str = "astar", **op
         OccupiedCellError.
     """
     t0 = time.perf_counter()
-    configured = create_planner(planner, **options)
+    configured = planner_for_plan(planner, options)
     if isinstance(configured, FunctionPlanner):
         return configured.plan_since(costmap, start, goal, t0)
     result = configured.plan(costmap, start, goal)

@@ -47,6 +47,14 @@ class PlanningProblem:
 
 def as_blocked(grid: CostGrid | OccupancyGrid | np.ndarray) -> tuple[np.ndarray, float]:
     """The uint8 blocked mask and the resolution of a map."""
+    if (
+        type(grid) is np.ndarray
+        and grid.dtype == bool
+        and grid.ndim == 2
+        and grid.size
+        and grid.flags.c_contiguous
+    ):
+        return grid.view(np.uint8), 1.0  # the common case first (see below)
     if isinstance(grid, CostGrid):
         grid = grid.grid
     if isinstance(grid, OccupancyGrid):
@@ -87,7 +95,11 @@ def as_cell(name: str, cell: Any, shape: tuple[int, int], blocked: np.ndarray) -
 
 def make_problem(costmap: Costmap, start: Any, goal: Any) -> PlanningProblem:
     """Check a request. Raises GridError, OutOfBoundsError, OccupiedCellError, PlanningError."""
-    if not isinstance(costmap, (CostGrid, OccupancyGrid, np.ndarray)) and isinstance(costmap, CostGridSource):
+    if (
+        type(costmap) is not np.ndarray
+        and not isinstance(costmap, (CostGrid, OccupancyGrid, np.ndarray))
+        and isinstance(costmap, CostGridSource)
+    ):
         costmap = costmap.cost_grid()
     blocked, resolution = as_blocked(costmap)
     s = as_cell("start", start, blocked.shape, blocked)

@@ -221,27 +221,38 @@ class FunctionPlanner:
         return finished(result, self.name, t0, problem.start, problem.goal)
 
 
-#: (id of the spec, the options as given) -> (the spec, the options checked and converted). Every
-#: plan() call configures its planner anew, and checking the same options again took about a
-#: tenth of a small map's plan(). Keyed on each value's type too (1 and True are equal keys, but a
-#: converter may take one and refuse the other); options that cannot be hashed are not kept.
-_RESOLVED: dict[tuple, tuple[PlannerSpec, dict[str, Any]]] = {}
+#: (id of the spec, the options as given) -> (the spec, the options checked and converted, a planner
+#: configured with them). Every plan() call configures its planner anew, and checking the same
+#: options again took about a tenth of a small map's plan(). Keyed on each value's type too (1 and
+#: True are equal keys, but a converter may take one and refuse the other); options that cannot be
+#: hashed are not kept.
+_RESOLVED: dict[tuple, tuple[PlannerSpec, dict[str, Any], FunctionPlanner]] = {}
 _RESOLVED_MAX = 256
 
 
-def _resolved_for_function(spec: PlannerSpec, options: Mapping[str, Any]) -> dict[str, Any]:
+def _kept_function_planner(spec: PlannerSpec, options: Mapping[str, Any]) -> FunctionPlanner:
     key = (id(spec), tuple((k, type(v), v) for k, v in options.items()))
     try:
         kept = _RESOLVED.get(key)
     except TypeError:  # an unhashable value (a list): checked every time
-        return resolve_options(spec.name, options)
+        return FunctionPlanner(spec, resolve_options(spec.name, options))
     if kept is not None and kept[0] is spec:
-        return kept[1]
+        return kept[2]
     resolved = resolve_options(spec.name, options)
     if len(_RESOLVED) >= _RESOLVED_MAX:
         _RESOLVED.clear()
-    _RESOLVED[key] = (spec, resolved)
-    return resolved
+    planner = FunctionPlanner(spec, resolved)
+    _RESOLVED[key] = (spec, resolved, planner)
+    return planner
+
+
+def planner_for_plan(name: str, options: Mapping[str, Any]) -> GlobalPlanner:
+    """:func:`create_planner` for :func:`~tnapf_sim.planning.plan`, which never hands its planner
+    out: a function planner is configured once per set of options and kept."""
+    spec = _spec(name)
+    if spec.factory is None:
+        return _kept_function_planner(spec, options)
+    return create_planner(name, **options)
 
 
 def create_planner(name: str, **options: Any) -> GlobalPlanner:
@@ -252,7 +263,8 @@ def create_planner(name: str, **options: Any) -> GlobalPlanner:
     """
     spec = _spec(name)
     if spec.factory is None:
-        return FunctionPlanner(spec, _resolved_for_function(spec, options))
+        kept = _kept_function_planner(spec, options)
+        return FunctionPlanner(spec, kept.options)  # its own, since the caller may change it
     resolved = resolve_options(name, options)
     try:
         return spec.factory(**resolved)

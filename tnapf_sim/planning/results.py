@@ -132,12 +132,18 @@ def replaced(result: PlanResult, **changes: Any) -> PlanResult:
     return new
 
 
-_STATUS_OF_CODE = {FOUND: PlanStatus.OK, BOUND_HIT: PlanStatus.ITERATION_BOUND}
 REASONS = {
     PlanStatus.OK: "",
     PlanStatus.NO_PATH: "no path joins start and goal",
     PlanStatus.ITERATION_BOUND: "the iteration bound was reached before the goal",
 }
+# a kernel's status code -> (status, reason), looked up by the int: hashing an enum member runs
+# Python code, a measurable part of a small map's plan()
+_CODE_AND_REASON = {
+    FOUND: (PlanStatus.OK, REASONS[PlanStatus.OK]),
+    BOUND_HIT: (PlanStatus.ITERATION_BOUND, REASONS[PlanStatus.ITERATION_BOUND]),
+}
+_NO_PATH_AND_REASON = (PlanStatus.NO_PATH, REASONS[PlanStatus.NO_PATH])
 
 
 def kernel_result(
@@ -159,7 +165,7 @@ def kernel_result(
     here from ``evals``: 0.15 ms on a 1024 x 1024 map). :func:`~tnapf_sim.planning.plan` fills in
     the rest (planner name, total time, step counts)."""
     ok = status == FOUND
-    code = _STATUS_OF_CODE.get(status, PlanStatus.NO_PATH)
+    code, reason = _CODE_AND_REASON.get(status, _NO_PATH_AND_REASON)
     return _fresh_result(
         success=ok,
         path=path,
@@ -170,7 +176,7 @@ def kernel_result(
         nodes_paper=int(nodes_paper),
         time_s=0.0,
         planner="",
-        reason=REASONS[code],
+        reason=reason,
         status=code,
         search_counts=evals,
         details=details or {},
