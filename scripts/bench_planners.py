@@ -392,7 +392,9 @@ def bench_random(args) -> int:
             blocked, (s, g), pocket, (us, ug) = draw_random_problem(rng, size, density, mi % 2 == 1)
             for kind, grid, (qs, qg) in (("reachable", blocked, (s, g)), ("unreachable", pocket, (us, ug))):
                 weights = np.where(grid, np.inf, 1.0).astype(np.float32)
-                repeats = 3 if size <= 512 else 1
+                # at least two calls each: a kernel keeps its scratch between calls on maps of one
+                # size, so the first call on a map whose size differs from the last pays the pages
+                repeats = 3 if size <= 512 else 2
                 # the baseline before and after the contenders, so a slow spell of the machine
                 # during the query shows in both; the faster of the two is the baseline
                 tb, rb = _best(grid, qs, qg, "astar_octile", None, repeats)
@@ -731,7 +733,7 @@ def _instrumented_kernel():
             )
         texts[name] = texts[name].replace(anchor, before + anchor)
     texts["_tnapf_kernel.py"] = texts["_tnapf_kernel.py"].replace(
-        "    max_iter,\n):", "    max_iter,\n    T,\n):", 1
+        "    max_iter,\n    scratch,\n):", "    max_iter,\n    scratch,\n    T,\n):", 1
     )
     texts["_tnapf_kernel.py"] = texts["_tnapf_kernel.py"].replace("wit, witness,\n", "wit, witness, T,\n", 1)
     texts["_tnapf_regions.py"] = texts["_tnapf_regions.py"].replace(
@@ -753,6 +755,7 @@ def bench_table1_split(maps: int, repeats: int) -> None:
     """Per query on Table 1 maps: plan()'s time, the compiled kernel's, the Python around it, and the
     kernel's cycles by part (medians over the maps; shares are means), TNAPF beside Manhattan A*."""
     from tnapf_sim.planning._kernel_codes import WHOLE_REGIONS
+    from tnapf_sim.planning._tnapf_kernel import work_bytes
 
     kernel = _instrumented_kernel()
     cfg = Table1Config(maps=maps)
@@ -780,6 +783,7 @@ def bench_table1_split(maps: int, repeats: int) -> None:
                 True,
                 True,
                 n * (36 * n + 1),
+                np.empty(work_bytes(*b.shape, True), np.uint8),
             )
             counts = []
             for _ in range(repeats + 1):

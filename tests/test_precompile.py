@@ -58,7 +58,7 @@ def test_every_entry_names_a_cached_kernel_and_parses_to_its_arity():
         assert type(kernel._cache).__name__ != "NullCache", f"{module}.{name} is not cached"
         args = precompile.parse_signature(signature)
         assert len(args) == len(inspect.signature(kernel.py_func).parameters), (module, name)
-        assert str(tuple(args)).replace(",)", ")") == signature, (module, name)
+        assert str(tuple(args)) == signature, (module, name)  # as numba prints it: "(int64,)" for one
 
 
 def test_the_main_job_calls_exactly_the_precompiled_main_job_kernels(tmp_path):

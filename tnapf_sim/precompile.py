@@ -34,8 +34,10 @@ MAIN_JOB_KERNELS: tuple[tuple[str, str, str], ...] = (
         "tnapf_sim.planning._tnapf_kernel",
         "tnapf_kernel",
         "(Array(uint8, 2, 'C', False, aligned=True), int64, int64, int64, int64, int64, int64,"
-        " int64, int64, bool, bool, bool, bool, bool, bool, int64)",
+        " int64, int64, bool, bool, bool, bool, bool, bool, int64,"
+        " Array(uint8, 1, 'C', False, aligned=True))",
     ),
+    ("tnapf_sim.planning._workspace", "_allocate", "(int64,)"),
     (
         "tnapf_sim.planning._kernels_common",
         "cell_path_shape",

@@ -29,7 +29,8 @@ from tnapf_sim.planning._kernel_codes import (
     NO_PATH,
     WHOLE_REGIONS,
 )
-from tnapf_sim.planning._tnapf_kernel import tnapf_kernel
+from tnapf_sim.planning._tnapf_kernel import tnapf_kernel, work_bytes
+from tnapf_sim.planning._workspace import buffer
 from tnapf_sim.planning.options import (
     Option,
     boolean,
@@ -208,6 +209,7 @@ def tnapf_search(
         exit_nearer,
         loops == "adjacent",
         bound,
+        buffer("tnapf", work_bytes(*blocked.shape, local_search == "chain")),
     )
     elapsed = time.perf_counter() - t0
     details = {name: int(v) for name, v in zip(COUNTERS, counters, strict=True)}
