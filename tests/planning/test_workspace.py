@@ -1,4 +1,4 @@
-"""The scratch buffers A* and TNAPF keep between calls (tnapf_sim/planning/_workspace.py): what a
+"""The scratch buffers A*, JPS and TNAPF keep between calls (tnapf_sim/planning/_workspace.py): what a
 buffer held before never shows in a result, no result shares memory with one, and a thread never
 sees another's."""
 
@@ -13,6 +13,8 @@ from tnapf_sim.planning import _workspace as workspace
 from tnapf_sim.planning import plan
 from tnapf_sim.planning._astar_kernel import astar_kernel
 from tnapf_sim.planning._astar_kernel import work_bytes as astar_bytes
+from tnapf_sim.planning._jps_kernel import jps_kernel
+from tnapf_sim.planning._jps_kernel import work_bytes as jps_bytes
 from tnapf_sim.planning._kernel_codes import WHOLE_REGIONS
 from tnapf_sim.planning._tnapf_kernel import tnapf_kernel
 from tnapf_sim.planning._tnapf_kernel import work_bytes as tnapf_bytes
@@ -49,6 +51,18 @@ def test_astar_is_the_same_whatever_its_buffer_held(size):
         astar_kernel(*args, np.zeros(nbytes - 1, np.uint8))
 
 
+def test_jps_is_the_same_whatever_its_buffer_held():
+    for seed, policy in ((0, 0), (1, 1), (2, 2)):
+        blocked = _map(200 + seed, size=60, density=0.2).astype(np.uint8)
+        args = (blocked, 0, 0, 59, 59, policy, 10**9)
+        nbytes = jps_bytes(60, 60)
+        clean = jps_kernel(*args, np.zeros(nbytes, np.uint8))
+        garbage = jps_kernel(*args, np.random.default_rng(seed).integers(0, 256, nbytes, dtype=np.uint8))
+        _same(clean, garbage)
+    with pytest.raises(ValueError, match="work buffer"):
+        jps_kernel(*args, np.zeros(nbytes - 1, np.uint8))
+
+
 @pytest.mark.parametrize("chain", [True, False])
 def test_tnapf_is_the_same_whatever_its_buffer_held(chain):
     for seed in range(4):
@@ -83,7 +97,7 @@ def test_tnapf_is_the_same_whatever_its_buffer_held(chain):
         tnapf_kernel(*args, np.zeros(nbytes - 1, np.uint8))
 
 
-@pytest.mark.parametrize("planner", ["astar", "tnapf"])
+@pytest.mark.parametrize("planner", ["astar", "tnapf", "jps"])
 def test_a_result_keeps_its_arrays_when_the_next_plan_reuses_the_buffer(planner):
     first_map, second_map = _map(1), _map(2)
     first = plan(first_map, (0, 0), (47, 47), planner=planner)

@@ -18,7 +18,7 @@ from numba import njit
 from tnapf_sim.planning._kernel_codes import CORNER_ALLOW_ONE, CORNER_FORBID, NO_CELL
 from tnapf_sim.planning._kernels_common import BOUND_HIT, DC, DR, FOUND, NO_PATH, heap_before, parent_chain
 
-# Cells on the framed flat grid (see _framed): a frame of blocked cells round the map, so that no
+# Cells on the framed flat grid (see _frame_into): a frame of blocked cells round the map, so that no
 # neighbour needs a bounds test, and one index per cell, so that a step is one add. Every jump loop
 # below is written out with no call per cell: a call that takes arrays pays atomic reference-count
 # updates on each, which made the first version (a call per scanned cell) slower than A*.
@@ -28,16 +28,25 @@ _CLOSED = 2
 
 
 @njit(cache=True)
-def _framed(blocked):
+def _frame_into(blocked, free):
+    """``free`` (the framed flat grid, whatever it held) set to 1 on the map's free cells and 0 on
+    its blocked cells and the frame."""
     h, w = blocked.shape
     fw = w + 2
-    free = np.zeros((h + 2) * fw, np.uint8)
+    free[: fw + 1] = 0
     for r in range(h):
         row = (r + 1) * fw + 1
         for c in range(w):
             # without a branch, as in the A* kernel: on a random map the processor mispredicts many
             free[row + c] = blocked[r, c] == 0
-    return free
+        free[row + w] = 0  # this row's right frame cell and the next row's left one
+        free[row + w + 1] = 0
+    free[free.size - fw :] = 0
+
+
+def work_bytes(h, w):
+    """The scratch :func:`jps_kernel` carves from its ``work`` buffer on an ``h`` x ``w`` map."""
+    return 22 * (h + 2) * (w + 2)
 
 
 @njit(cache=True)
@@ -150,9 +159,10 @@ def _octile(a, b):
 
 
 @njit(cache=True)
-def jps_kernel(blocked, sr, sc, gr, gc, policy, max_expansions):
+def jps_kernel(blocked, sr, sc, gr, gc, policy, max_expansions, work):
     """Jump point search from (sr, sc) to (gr, gc), octile H; the open list orders as every
-    search's (lower F, then lower H, then lower cell index).
+    search's (lower F, then lower H, then lower cell index). ``work``: a uint8 buffer of at least
+    :func:`work_bytes` bytes, whatever it holds (kept between calls: see planning/_workspace.py).
 
     Returns (status, cell path (N, 2) int64 from start to goal with every cell between jump points,
     length in cells, per-cell scan counts, jump points expanded, jump points generated).
@@ -161,11 +171,16 @@ def jps_kernel(blocked, sr, sc, gr, gc, policy, max_expansions):
     fw = w + 2
     n = (h + 2) * fw
     inv_fw = 1.0 / fw
-    free = _framed(blocked)
-    state = np.zeros(n, np.uint8)
-    g = np.empty(n)
-    parent = np.empty(n, np.int64)
-    scanned = np.zeros(n, np.int32)
+    if work.size < 22 * n:
+        raise ValueError("JPS work buffer smaller than work_bytes()")
+    g = work[: 8 * n].view(np.float64)
+    parent = work[8 * n : 16 * n].view(np.int64)
+    scanned = work[16 * n : 20 * n].view(np.int32)
+    state = work[20 * n : 21 * n]
+    free = work[21 * n : 22 * n]
+    scanned[:] = 0
+    state[:] = _UNSEEN
+    _frame_into(blocked, free)
     cap = 1024
     hf = np.empty(cap)
     hh = np.empty(cap)

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import time
 
-from tnapf_sim.planning._jps_kernel import jps_kernel
+from tnapf_sim.planning._jps_kernel import jps_kernel, work_bytes
 from tnapf_sim.planning._kernel_codes import CORNER_CODES
+from tnapf_sim.planning._workspace import buffer
 from tnapf_sim.planning.options import Option, choice, optional_positive_int
 from tnapf_sim.planning.problem import PlanningProblem
 from tnapf_sim.planning.registry import register_planner
@@ -37,6 +38,7 @@ def jps(problem: PlanningProblem, corner_cutting, max_expansions) -> PlanResult:
         goal[1],
         CORNER_CODES[corner_cutting],
         NO_LIMIT if max_expansions is None else max_expansions,
+        buffer("jps", work_bytes(*blocked.shape)),
     )
     elapsed = time.perf_counter() - t0
     # nodes_searched counts the cells the jumps scanned; the paper's count (8 per expansion, as for
