@@ -29,6 +29,7 @@ from tnapf_sim.planning.results import NO_LIMIT, PlanResult, kernel_result
 )
 def jps(problem: PlanningProblem, corner_cutting, max_expansions) -> PlanResult:
     blocked, start, goal = problem.blocked, problem.start, problem.goal
+    work = buffer("jps", work_bytes(*blocked.shape))  # before the clock: search_time_s is the search's
     t0 = time.perf_counter()
     status, path, length, scanned, expanded, generated = jps_kernel(
         blocked,
@@ -38,7 +39,7 @@ def jps(problem: PlanningProblem, corner_cutting, max_expansions) -> PlanResult:
         goal[1],
         CORNER_CODES[corner_cutting],
         NO_LIMIT if max_expansions is None else max_expansions,
-        buffer("jps", work_bytes(*blocked.shape)),
+        work,
     )
     elapsed = time.perf_counter() - t0
     # nodes_searched counts the cells the jumps scanned; the paper's count (8 per expansion, as for
