@@ -57,6 +57,14 @@ class GmappingConfig:
             below it, unknown where no beam reached. One stray return in a cell crossed by many
             beams then leaves it free, where one hit after the clamp's floor leaves it unknown.
         occ_thresh: gmapping's occupancy threshold of the hit-ratio map (its 0.25).
+        full_scan_returns: an extension of gmapping's update rule for sensors that drop beams. A
+            scan whose beams return (anything but a dropped beam, NaN) at least this fraction
+            of the time makes an update due after linearUpdate / angularUpdate, as in gmapping;
+            one with a fraction f below it makes it due after f / full_scan_returns of them,
+            so the filter gets about as many returns per metre as from whole scans. 0 keeps
+            gmapping's rule. The Kobuki's lidar drops 1 % of its beams, so the default (0.9)
+            changes nothing on its scans; at 80 % dropout an update comes every 0.11 m instead
+            of 0.5 m (docs/mapping.md, "Under bad sensors").
     """
 
     particles: int = 30
@@ -87,6 +95,7 @@ class GmappingConfig:
     speckle_filter_distance: float = 0.0
     published_map: str = "logodds"
     occ_thresh: float = 0.25
+    full_scan_returns: float = 0.9
 
     def __post_init__(self) -> None:
         require_count("gmapping", self, "particles", "iterations")
@@ -114,6 +123,9 @@ class GmappingConfig:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 < v < 1.0:
                 raise ValueError(f"gmapping.{name} must be a number strictly between 0 and 1, got {v!r}")
+        v = self.full_scan_returns
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 <= v <= 1.0:
+            raise ValueError(f"gmapping.full_scan_returns must be a number from 0 to 1, got {v!r}")
         if self.p_occ <= 0.5 or self.p_free >= 0.5:
             raise ValueError(f"p_occ ({self.p_occ}) must exceed 0.5 and p_free ({self.p_free}) stay below it")
         if self.free_thresh >= self.occupied_thresh:

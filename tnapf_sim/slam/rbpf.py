@@ -232,7 +232,12 @@ class GmappingLite:
             self._sample_motion(dx, dy, dth)
         self._travel += math.hypot(dx, dy)
         self._turn += abs(dth)
-        if self._travel < cfg.linearUpdate and self._turn < cfg.angularUpdate:
+        due = 1.0
+        if cfg.full_scan_returns > 0.0 and len(scan):
+            # fewer returns, sooner updates: gmapping's thresholds assume whole scans (see the config)
+            returned = 1.0 - np.count_nonzero(np.isnan(scan.ranges)) / len(scan)
+            due = min(1.0, returned / cfg.full_scan_returns)
+        if self._travel < cfg.linearUpdate * due and self._turn < cfg.angularUpdate * due:
             return UpdateInfo(False)
         self._travel = 0.0
         self._turn = 0.0
