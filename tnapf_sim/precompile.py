@@ -1,7 +1,7 @@
 """Compile the kernels the main job calls into numba's cache ahead of its first run.
 
-``tnapf-sim run --world corridor`` calls 13 compiled entry kernels (planning, the particle
-filter, the scan matcher, the obstacle layer, the world's distance). Compiled on first use they
+``tnapf-sim run --world corridor`` calls 14 compiled entry kernels (planning and its scratch buffers, the
+particle filter, the scan matcher, the obstacle layer, the world's distance). Compiled on first use they
 take 60-95 s of one core; loaded from numba's cache, well under a second. A wheel built from
 this project (``pip install .``) compiles them at build time, two processes at once
 (``hatch_build.py`` runs ``python -m tnapf_sim.precompile``), and ships the cache files beside

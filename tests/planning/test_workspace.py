@@ -36,7 +36,7 @@ def _same(a, b):
             assert x == y
 
 
-@pytest.mark.parametrize("size", [20, 48, 150])  # 150: F bands and their pool in use
+@pytest.mark.parametrize("size", [20, 48, 150])  # 20: one heap; 48 and 150: F bands and their pool
 def test_astar_is_the_same_whatever_its_buffer_held(size):
     blocked = _map(size, size).astype(np.uint8)
     for heur, diag in ((1, np.sqrt(2.0)), (2, np.sqrt(2.0)), (4, 1.0)):
@@ -114,6 +114,8 @@ def test_a_result_keeps_its_arrays_when_the_next_plan_reuses_the_buffer(planner)
 
 
 def test_threads_plan_with_buffers_of_their_own():
+    # The kernels hold the GIL, so the threads' searches take turns; what this checks is that each
+    # thread was given buffers of its own and that taking turns on them changes no result.
     maps = [_map(10 + i, size=64) for i in range(4)]
     alone = [plan(m, (0, 0), (63, 63), planner=p) for m in maps for p in ("astar", "tnapf")]
     together = [None] * len(alone)
@@ -143,7 +145,10 @@ def test_a_buffer_is_kept_while_it_fits_and_given_back_when_far_too_big():
     assert workspace.buffer("test", 1 << 20) is big  # exactly 4x: kept
     small = workspace.buffer("test", (1 << 20) - 1)
     assert small is not big and small.size == (1 << 20) - 1
-    assert workspace.buffer("test", 100).size == 1 << 16  # never smaller than 64 KiB
-    assert workspace.buffer("test", (1 << 20) + 1) is not small  # too small: a new one
+    tiny = workspace.buffer("test", 100)
+    assert tiny.size == 1 << 16  # never smaller than 64 KiB
+    assert workspace.buffer("test", 1 << 16) is tiny
+    grown = workspace.buffer("test", (1 << 16) + 1)  # too small: a new one
+    assert grown is not tiny and grown.size == (1 << 16) + 1
     workspace.release()
     assert workspace._local.buffers == {}

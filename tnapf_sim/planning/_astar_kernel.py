@@ -29,8 +29,9 @@ _OPEN = 3
 # The open list on maps of more than this many cells (frame included) is a heap of the lowest F
 # band and unsorted lists of the later ones; on smaller maps one heap holds every open cell. The
 # bands once cost 3-10 % on Table 1's 20 x 20 maps, when their pool was allocated on every call;
-# from the kept buffer they cost nothing there, and on den312d (81 x 65) they took the search
-# from 1.03x to 0.85-0.93x pyastar2d's time, on arena (49 x 49) from 0.42x to 0.37-0.40x.
+# from the kept buffer, forced onto those maps, they took 0.95-1.01x the single heap's time, and
+# on den312d (81 x 65) they took the search from 1.03x to 0.85-0.93x pyastar2d's time, on arena
+# (49 x 49) from 0.42x to 0.37-0.40x.
 _BANDED_CELLS = 1024
 # Bands per unit of F: 16 to 64 were within 5 % of each other on Boston_0_256 and the random map.
 _BANDS_PER_CELL = 32.0

@@ -60,11 +60,13 @@ class GmappingConfig:
         full_scan_returns: an extension of gmapping's update rule for sensors that drop beams. A
             scan whose beams return (anything but a dropped beam, NaN) at least this fraction
             of the time makes an update due after linearUpdate / angularUpdate, as in gmapping;
-            one with a fraction f below it makes it due after f / full_scan_returns of them,
-            so the filter gets about as many returns per metre as from whole scans. 0 keeps
-            gmapping's rule. The Kobuki's lidar drops 1 % of its beams, so the default (0.9)
-            changes nothing on its scans; at 80 % dropout an update comes every 0.11 m instead
-            of 0.5 m (docs/mapping.md, "Under bad sensors").
+            one with a fraction f below it makes it due after f / full_scan_returns of them
+            (never less than a tenth), so the filter gets about as many returns per metre as
+            from whole scans. Counted before the speckle filter. 0 keeps gmapping's rule. The
+            Kobuki's lidar drops 1 % of its beams, so the default (0.9) changes nothing on its
+            scans; at 80 % dropout an update comes every 0.11 m instead of 0.5 m
+            (docs/mapping.md, "Under bad sensors"). A recording whose driver reports a missing
+            return as NaN, not +inf, is mapped on this rule too.
     """
 
     particles: int = 30

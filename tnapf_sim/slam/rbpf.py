@@ -27,6 +27,10 @@ from tnapf_sim.slam.config import GmappingConfig
 from tnapf_sim.slam.tiles import TilePool
 from tnapf_sim.types import Pose2D, Scan
 
+#: The earliest an update comes however few beams return (see GmappingConfig.full_scan_returns):
+#: a tenth of linearUpdate / angularUpdate, so a scan of one return is not matched every 1.5 mm.
+_MIN_DUE = 0.1
+
 
 @dataclass(frozen=True)
 class MapExtent:
@@ -218,6 +222,13 @@ class GmappingLite:
     def process(self, scan: Scan, odom: Pose2D) -> UpdateInfo:
         """Take one scan with the odometry pose at which it was taken."""
         cfg = self.config
+        due = 1.0
+        if cfg.full_scan_returns > 0.0 and len(scan):
+            # fewer returns, sooner updates: gmapping's thresholds assume whole scans (see the
+            # config). Counted on the scan as the lidar gave it, before the speckle filter, and
+            # never more often than a tenth of the thresholds.
+            returned = 1.0 - np.count_nonzero(np.isnan(scan.ranges)) / len(scan)
+            due = max(_MIN_DUE, min(1.0, returned / cfg.full_scan_returns))
         if cfg.speckle_filter_distance > 0:
             scan = speckle_filter(scan, cfg.speckle_filter_distance)
         if self._last_odom is None:
@@ -232,11 +243,6 @@ class GmappingLite:
             self._sample_motion(dx, dy, dth)
         self._travel += math.hypot(dx, dy)
         self._turn += abs(dth)
-        due = 1.0
-        if cfg.full_scan_returns > 0.0 and len(scan):
-            # fewer returns, sooner updates: gmapping's thresholds assume whole scans (see the config)
-            returned = 1.0 - np.count_nonzero(np.isnan(scan.ranges)) / len(scan)
-            due = min(1.0, returned / cfg.full_scan_returns)
         if self._travel < cfg.linearUpdate * due and self._turn < cfg.angularUpdate * due:
             return UpdateInfo(False)
         self._travel = 0.0
