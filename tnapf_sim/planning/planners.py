@@ -217,7 +217,9 @@ def tnapf_search(
         work,
     )
     elapsed = time.perf_counter() - t0
-    details = {name: int(v) for name, v in zip(COUNTERS, counters, strict=True)}
+    # tolist() gives Python ints in one call: int() of each numpy scalar was a fifth of the
+    # Python around a Table 1 query
+    details = dict(zip(COUNTERS, counters.tolist(), strict=True))
     details["iteration_bound"] = int(bound)
     details["virtual_obstacles"] = virtual
     details["switching_area"] = switching
