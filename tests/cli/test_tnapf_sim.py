@@ -123,14 +123,18 @@ def test_ctrl_c_ends_with_one_line_and_status_130_and_leaves_no_output(tmp_path)
         text=True,
         env=env,
     )
-    # wait until it is mapping, then interrupt as a terminal's Ctrl-C does
+    # wait until it is mapping, then interrupt as a terminal's Ctrl-C does. The corridor's mapping
+    # took under a second in a fast hour, so the run may have gone on to plan or drive by then:
+    # whatever it was doing, the progress lines it printed stand and one line ends them.
     deadline = time.monotonic() + 60
     line = ""
     while time.monotonic() < deadline and "mapping" not in line:
         line = proc.stderr.readline()
-    time.sleep(1.0)
+    time.sleep(0.2)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130
-    assert err.strip().splitlines() == ["run: interrupted; no output file is left half-written"]
+    lines = err.strip().splitlines()
+    assert lines[-1] == "run: interrupted; no output file is left half-written"
+    assert all(x.startswith("run: ") and "interrupted" not in x for x in lines[:-1]), lines  # progress
     assert not out.exists()
