@@ -1,14 +1,14 @@
 """Compile the kernels the main job calls into numba's cache ahead of its first run.
 
-``tnapf-sim run --world corridor`` calls 14 compiled entry kernels (planning and its scratch buffers, the
-particle filter, the scan matcher, the obstacle layer, the world's distance). Compiled on first use they
-take 60-95 s of one core; loaded from numba's cache, well under a second. A wheel built from
-this project (``pip install .``) compiles them at build time, two processes at once
-(``hatch_build.py`` runs ``python -m tnapf_sim.precompile``), and ships the cache files beside
-the modules, where numba looks for them. The cache of every package here is keyed on the content
-of its kernel sources (``kernel_cache``), not on file times, so a cache written in the build tree
-is fresh in the installed tree as long as the numba version and the processor are the same; if
-they differ, numba compiles on first use as it would without it.
+``tnapf-sim run --world corridor`` calls 16 compiled entry kernels (planning and its scratch
+buffers, the particle filter, the scan matcher, the obstacle layer, the world's distance).
+Compiled on first use they take 60-95 s of one core; loaded from numba's cache, well under a
+second. A wheel built from this project (``pip install .``) compiles them at build time, two
+processes at once (``hatch_build.py`` runs ``python -m tnapf_sim.precompile``), and ships the
+cache files beside the modules, where numba looks for them. The cache of every package here is
+keyed on the content of its kernel sources (``kernel_cache``), not on file times, so a cache
+written in the build tree is fresh in the installed tree as long as the numba version and the
+processor are the same; if they differ, numba compiles on first use as it would without it.
 
 The signatures are the ones the main job's calls have (argument types, array layouts), written as
 numba prints them. ``tests/test_precompile.py`` runs the main job and fails, printing the list to
@@ -38,6 +38,8 @@ MAIN_JOB_KERNELS: tuple[tuple[str, str, str], ...] = (
         " Array(uint8, 1, 'C', False, aligned=True))",
     ),
     ("tnapf_sim.planning._workspace", "_allocate", "(int64,)"),
+    ("tnapf_sim.planning._astar_kernel", "work_bytes", "(int64, int64, int64)"),
+    ("tnapf_sim.planning._tnapf_kernel", "work_bytes", "(int64, int64, bool)"),
     (
         "tnapf_sim.planning._kernels_common",
         "cell_path_shape",

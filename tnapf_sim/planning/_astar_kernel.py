@@ -63,6 +63,7 @@ def _drop_dead(head, pn, pnext):
     return free_e
 
 
+@njit(cache=True)
 def pool_capacity(h, w, pool_entries):
     """Entries in the bands' pool: one per framed cell unless ``pool_entries`` says fewer, and
     none to speak of on a map small enough for a single heap."""
@@ -72,8 +73,10 @@ def pool_capacity(h, w, pool_entries):
     return pool_entries if pool_entries > 0 else n
 
 
+@njit(cache=True)
 def work_bytes(h, w, pool_entries):
-    """The scratch :func:`astar_kernel` carves from its ``work`` buffer on an ``h`` x ``w`` map."""
+    """The scratch :func:`astar_kernel` carves from its ``work`` buffer on an ``h`` x ``w`` map
+    (the kernel checks its buffer against this, so the two cannot disagree)."""
     n = (h + 2) * (w + 2)
     return 8 * n + 24 * h * w + 32 * pool_capacity(h, w, pool_entries) + 9 * n
 
@@ -114,10 +117,10 @@ def astar_kernel(blocked, sr, sc, gr, gc, heur, policy, max_expansions, diagonal
     inv_fw = 1.0 / fw
     rise = max(1.0, diagonal_cost) + 2.0
     kb = min(_BANDS_PER_CELL, 4096.0 / rise) if n > _BANDED_CELLS else 0.0
-    cap = (pool_entries if pool_entries > 0 else n) if kb > 0 else 1
+    cap = pool_capacity(h, w, pool_entries)  # 1 when kb is 0
     # The scratch, from the kept buffer (see work_bytes): the 8-byte arrays first, so every view is
     # aligned to its item.
-    if work.size < 8 * n + 24 * m + 32 * cap + 9 * n:
+    if work.size < work_bytes(h, w, pool_entries):
         raise ValueError("A* work buffer smaller than work_bytes()")
     o = 0
     g = work[o : o + 8 * n].view(np.float64)

@@ -44,6 +44,7 @@ def _frame_into(blocked, free):
     free[free.size - fw :] = 0
 
 
+@njit(cache=True)
 def work_bytes(h, w):
     """The scratch :func:`jps_kernel` carves from its ``work`` buffer on an ``h`` x ``w`` map."""
     return 22 * (h + 2) * (w + 2)
@@ -171,7 +172,7 @@ def jps_kernel(blocked, sr, sc, gr, gc, policy, max_expansions, work):
     fw = w + 2
     n = (h + 2) * fw
     inv_fw = 1.0 / fw
-    if work.size < 22 * n:
+    if work.size < work_bytes(h, w):
         raise ValueError("JPS work buffer smaller than work_bytes()")
     g = work[: 8 * n].view(np.float64)
     parent = work[8 * n : 16 * n].view(np.int64)

@@ -39,6 +39,7 @@ from tnapf_sim.planning._tnapf_regions import _carry_witness, _goal_reachable, _
 from tnapf_sim.planning._tnapf_search import _chain_search, _three_neighbor_search
 
 
+@njit(cache=True)
 def work_bytes(h, w, chain):
     """The scratch :func:`tnapf_kernel` carves from its ``scratch`` buffer on an ``h`` x ``w`` map:
     eight 8-byte arrays of a cell each, one more for the chain search or four for the open list,
@@ -176,7 +177,7 @@ def tnapf_kernel(
     # The scratch, from the kept buffer (see work_bytes): the 8-byte arrays first, so every view is
     # aligned to its item. On a 1024 x 1024 map at 10 % a plan took 15.5 ms when these were
     # allocated on every call and 7.8 ms when the allocator kept its pages.
-    if scratch.size < (96 if not chain else 72) * n + 15 * n:
+    if scratch.size < work_bytes(h, w, chain):
         raise ValueError("TNAPF work buffer smaller than work_bytes()")
     o = 0
     link = scratch[o : o + 8 * n].view(np.int64)
