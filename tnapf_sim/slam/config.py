@@ -51,11 +51,12 @@ class GmappingConfig:
             neighbouring beam's return is within this (m). 0 (the default) passes scans as they
             come. A false echo is seen by one beam, a solid by several (docs/mapping.md).
         published_map: how the published map is made from the best particle's trajectory:
-            "logodds" (the default) thresholds the clamped log-odds by occupied_thresh and
-            free_thresh; "hit_ratio" is gmapping's own map: each cell's hits over the beams that
-            reached it (passed through or ended in it), occupied above occ_thresh, free at or
-            below it, unknown where no beam reached. One stray return in a cell crossed by many
-            beams then leaves it free, where one hit after the clamp's floor leaves it unknown.
+            "hit_ratio" (the default) is gmapping's own map: each cell's hits over the beams
+            that reached it (passed through or ended in it), occupied above occ_thresh, free at
+            or below it, unknown where no beam reached. "logodds" thresholds the clamped
+            log-odds by occupied_thresh and free_thresh. One stray return in a cell crossed by
+            many beams leaves it free in the hit-ratio map, where one hit after the clamp's
+            floor leaves the log-odds cell unknown, and unknown is lethal to the planner.
         occ_thresh: gmapping's occupancy threshold of the hit-ratio map (its 0.25).
         full_scan_returns: an extension of gmapping's update rule for sensors that drop beams. A
             scan whose beams return (anything but a dropped beam, NaN) at least this fraction
@@ -95,7 +96,7 @@ class GmappingConfig:
     clamp_min: float = -2.0
     clamp_max: float = 3.5
     speckle_filter_distance: float = 0.0
-    published_map: str = "logodds"
+    published_map: str = "hit_ratio"
     occ_thresh: float = 0.25
     full_scan_returns: float = 0.9
 
