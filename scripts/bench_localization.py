@@ -38,6 +38,7 @@ from tnapf_sim.grid.occupancy import OccupancyGrid
 from tnapf_sim.localization.map_matcher import MapLocalizer
 from tnapf_sim.nav.config import LOCALIZERS, NavConfig
 from tnapf_sim.nav.mapping_run import run_mapping
+from tnapf_sim.slam.config import PUBLISHED_MAPS, GmappingConfig
 from tnapf_sim.world import load_world, resolve_world
 from tnapf_sim.world.raster import rasterize_like
 
@@ -77,7 +78,14 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="also drive with the scan matcher on ground truth (the map's cells and cells 5x finer)",
     )
+    ap.add_argument(
+        "--published-map",
+        choices=PUBLISHED_MAPS,
+        default=GmappingConfig.published_map,
+        help=f"the map gmapping-lite publishes for the drives (default: {GmappingConfig.published_map})",
+    )
     args = ap.parse_args(argv)
+    slam = GmappingConfig(published_map=args.published_map)
     if args.reference:
         args.localizers += list(REFERENCES)
     for name in args.localizers:
@@ -90,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
             for name, split in REFERENCES.items():
                 LOCALIZERS.register(name, _on_truth(world, split))
         for seed in range(args.first_seed, args.first_seed + args.seeds):
-            grid = run_mapping(world, seed=seed).grid
+            grid = run_mapping(world, seed=seed, slam_config=slam).grid
             for localizer in args.localizers:
                 start = time.perf_counter()
                 run = run_world(
