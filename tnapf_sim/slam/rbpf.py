@@ -353,8 +353,9 @@ class GmappingLite:
         return sums[..., 2].copy(), visits
 
     def publish(self) -> OccupancyGrid:
-        """The trinary map (``published_map``): by default occupied above occupied_thresh, free
-        below free_thresh, else unknown; or gmapping's hit ratio against occ_thresh."""
+        """The trinary map (``published_map``): by default gmapping's hit ratio against
+        occ_thresh (unknown where no beam reached); or the log-odds occupied above
+        occupied_thresh, free below free_thresh, else unknown."""
         cfg = self.config
         cells = np.full(self.shape, UNKNOWN, dtype=np.uint8)
         if cfg.published_map == "hit_ratio":
