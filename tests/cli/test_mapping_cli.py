@@ -55,6 +55,15 @@ def test_a_folder_named_as_the_log_is_refused_even_with_overwrite(tmp_path, caps
     assert not (tmp_path / "m").exists()
 
 
+def test_a_word_parameter_is_taken_and_checked_before_the_drive(tmp_path, capsys, no_drive):
+    err = refused(["--out", str(tmp_path / "m"), "--param", "published_map=logodd"], capsys)
+    assert err == "mapping: error: gmapping.published_map must be one of logodds, hit_ratio, got 'logodd'"
+    assert not (tmp_path / "m").exists()
+    # a valid word gets as far as the drive (which the fixture makes fail)
+    with pytest.raises(AssertionError, match="the drive started"):
+        main(["--out", str(tmp_path / "m"), "--param", "published_map=logodds"])
+
+
 def test_log_names_are_checked_for_suffix_and_earlier_files(tmp_path, capsys, no_drive):
     err = refused(["--out", str(tmp_path / "m"), "--log", str(tmp_path / "run.txt")], capsys)
     assert "--log" in err and ".mcap" in err

@@ -79,3 +79,19 @@ def test_the_speckle_filter_drops_a_lone_return_before_mapping():
 def test_bad_settings_are_refused(kwargs, message):
     with pytest.raises(ValueError, match=message):
         GmappingConfig(**kwargs)
+
+
+def test_the_default_is_gmappings_hit_ratio_map():
+    assert GmappingConfig().published_map == "hit_ratio"
+    cells = first_scan_map(GmappingConfig(particles=2), *_stray_return_scan()).publish().cells
+    assert cells[20, 30] == FREE  # 1 hit in 11 beams, at or below occ_thresh
+
+
+@pytest.mark.parametrize(("model", "per_cell"), [("hit_ratio", 21), ("logodds", 13)])
+def test_fixed_bytes_count_the_published_maps_peak(model, per_cell):
+    # 10 m at 0.05 m: 200 x 200 cells, 7 x 7 tiles of 32 cells; each particle's tile table takes
+    # 8 bytes a tile, publishing takes the grid (1), visits (4), hit sums (12) and hits (4) for the
+    # hit ratio, the grid, log-odds (4) and probabilities (8) for log-odds
+    config = GmappingConfig(particles=30, published_map=model)
+    expected = 30 * 49 * 8 + 200 * 200 * per_cell
+    assert GmappingLite.fixed_bytes(config, MapExtent(0.0, 0.0, 10.0, 10.0)) == expected

@@ -14,18 +14,20 @@ from tnapf_sim.errors import TnapfError
 from tnapf_sim.experiments.mapping import mapping_report, recorded_report
 
 
-def _param(text: str) -> tuple[str, float | int]:
+def _param(text: str) -> tuple[str, float | int | str]:
+    """NAME=VALUE with VALUE a number, or a word for the parameters that take one
+    (``published_map=logodds``); the filter's settings check both."""
     key, sep, value = text.partition("=")
     if not sep or not key:
         raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
     try:
-        number: float | int = int(value)
+        return key, int(value)
     except ValueError:
-        try:
-            number = float(value)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{key}: expected a number, got {value!r}") from None
-    return key, number
+        pass
+    try:
+        return key, float(value)
+    except ValueError:
+        return key, value
 
 
 DESCRIPTION = """\

@@ -116,14 +116,17 @@ class GmappingLite:
     @staticmethod
     def fixed_bytes(config: GmappingConfig, extent: MapExtent) -> int:
         """Memory the filter takes for a map of ``extent`` whatever is explored: the tile tables
-        of every particle, and the dense maps :meth:`publish` builds (float32 log-odds,
-        float64 probabilities, the uint8 grid). Explored tiles come on top: 4 KiB each per
-        particle holding its own copy, 12 KiB more where beams end."""
+        of every particle, and the dense maps :meth:`publish` builds at its peak: for the
+        hit-ratio map the uint8 grid, float32 visits, the three float32 hit sums and the hits
+        copied out of them; for the log-odds map the grid, float32 log-odds and float64
+        probabilities. Explored tiles come on top: 4 KiB each per particle holding its own
+        copy, 12 KiB more where beams end."""
         res = config.delta
         w = math.ceil((extent.xmax - math.floor(extent.xmin / res) * res) / res - 1e-9)
         h = math.ceil((extent.ymax - math.floor(extent.ymin / res) * res) / res - 1e-9)
         tiles = -(-h // K.TILE) * -(-w // K.TILE)
-        return config.particles * tiles * (4 + 4) + h * w * (4 + 8 + 1)
+        per_cell = 1 + 4 + 12 + 4 if config.published_map == "hit_ratio" else 1 + 4 + 8
+        return config.particles * tiles * (4 + 4) + h * w * per_cell
 
     def tile_bytes(self) -> int:
         """Bytes of the tile pools (every slot, in use or free)."""
