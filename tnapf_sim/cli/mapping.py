@@ -7,27 +7,25 @@ import json
 import math
 import sys
 from pathlib import Path
+from typing import Any
 
 from tnapf_sim.atomic import write_files
 from tnapf_sim.cli.common import Progress, add_out, check_out, check_out_file, guarded, parser, positive_int
+from tnapf_sim.config_tree import parse_value
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.experiments.mapping import mapping_report, recorded_report
 
 
-def _param(text: str) -> tuple[str, float | int | str]:
-    """NAME=VALUE with VALUE a number, or a word for the parameters that take one
-    (``published_map=logodds``); the filter's settings check both."""
+def _param(text: str) -> tuple[str, Any]:
+    """NAME=VALUE, the value read as every command line reads one (a number, or a word such as
+    ``published_map=logodds``); the filter's settings check it."""
     key, sep, value = text.partition("=")
     if not sep or not key:
         raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
     try:
-        return key, int(value)
-    except ValueError:
-        pass
-    try:
-        return key, float(value)
-    except ValueError:
-        return key, value
+        return key, parse_value(value)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"{key}: {exc}") from None
 
 
 DESCRIPTION = """\
