@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tnapf_sim.cli.mapping import parse_param
 from tnapf_sim.logs.recordings import read_recording
 from tnapf_sim.slam import GmappingConfig, MapExtent
 from tnapf_sim.slam.recorded import OdometryNoise, map_recording, perturb_odometry
@@ -54,14 +55,17 @@ def baseline_ms(particles: int) -> float:
     return result.report["update_ms_median"]
 
 
-def run_log(name: str, seed: int, particles: int, out: Path, figure: bool = True) -> dict:
+def run_log(
+    name: str, seed: int, particles: int, out: Path, figure: bool = True, params: dict | None = None
+) -> dict:
     path = ROOT / "tests" / "data" / "carmen" / "radish" / f"{name}-corrected.log.gz"
     recorded = read_recording(path, "/scan", None, "odom", None)
     recording = recorded.stretches[0].recording
     children = np.random.SeedSequence(seed).spawn(4)  # as tnapf-sim mapping: filter 2, odometry 3
     bench = perturb_odometry(recording, NOISE, children[3])
     t0 = time.perf_counter()
-    result = map_recording(bench, GmappingConfig(particles=particles), None, children[2])
+    config = GmappingConfig(particles=particles).with_overrides(params or {})
+    result = map_recording(bench, config, None, children[2])
     wall = time.perf_counter() - t0
     r = result.report
     if figure:
@@ -140,7 +144,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--particles", type=int, default=30)
     ap.add_argument("--logs", default="intel,aces,csail")
     ap.add_argument("--no-baseline", action="store_true", help="skip the 40 m room baseline")
+    ap.add_argument(
+        "--param",
+        type=parse_param,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a gmapping parameter for every log, e.g. --param sigma=0.05 (repeatable), as "
+        "tnapf-sim mapping --param",
+    )
     args = ap.parse_args(argv)
+    params = dict(args.param)
+    try:
+        GmappingConfig(particles=args.particles).with_overrides(params)
+    except ValueError as exc:
+        ap.error(f"--param: {exc}")
     names = args.logs.split(",")
     unknown = [n for n in names if n not in LOGS]
     if unknown:
@@ -153,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     for name in names:
         mine = []
         for k in range(args.seeds):
-            mine.append(run_log(name, args.seed + k, args.particles, args.out, figure=k == 0))
+            mine.append(run_log(name, args.seed + k, args.particles, args.out, k == 0, params))
             print(f"{name}: {json.dumps(mine[-1])}", flush=True)
         runs += mine
         rows.append(summary(mine))
@@ -165,7 +183,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     (args.out / "radish.md").write_text(text + note)
     (args.out / "radish.json").write_text(
-        json.dumps({"baseline_ms": base, "rows": rows, "runs": runs}, indent=2) + "\n"
+        json.dumps({"baseline_ms": base, "params": params, "rows": rows, "runs": runs}, indent=2) + "\n"
     )
     print(text + note)
     return 0

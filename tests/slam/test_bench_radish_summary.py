@@ -61,3 +61,29 @@ def test_a_count_of_no_seeds_is_refused(bench, capsys):
         bench.main(["--seeds", "0", "--no-baseline", "--out", "unused"])
     assert stop.value.code == 2
     assert "--seeds: expected a positive count, got 0" in capsys.readouterr().err
+
+
+def test_param_is_checked_before_any_log_is_mapped(bench, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        bench.main(["--param", "sigmaa=0.05", "--out", str(tmp_path / "out"), "--no-baseline"])
+    assert exc.value.code == 2
+    assert "--param: unknown gmapping parameter 'sigmaa'; did you mean 'sigma'?" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_param_reaches_the_filter_of_every_log(bench, tmp_path, monkeypatch):
+    seen = []
+
+    class Stop(Exception):
+        pass
+
+    def fake_map_recording(recording, config, extent, seed):
+        seen.append((recording.source, config.sigma, config.kernelSize, config.particles))
+        raise Stop
+
+    monkeypatch.setattr(bench, "map_recording", fake_map_recording)
+    with pytest.raises(Stop):
+        bench.main(["--logs", "csail", "--param", "sigma=0.05", "--param", "kernelSize=1",
+                    "--particles", "12", "--no-baseline", "--out", str(tmp_path)])  # fmt: skip
+    assert len(seen) == 1
+    assert seen[0][1:] == (0.05, 1, 12)

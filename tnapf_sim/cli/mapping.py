@@ -16,7 +16,7 @@ from tnapf_sim.errors import TnapfError
 from tnapf_sim.experiments.mapping import mapping_report, recorded_report
 
 
-def _param(text: str) -> tuple[str, Any]:
+def parse_param(text: str) -> tuple[str, Any]:
     """NAME=VALUE, the value read as every command line reads one (a number, or a word such as
     ``published_map=logodds``); the filter's settings check it."""
     key, sep, value = text.partition("=")
@@ -54,7 +54,7 @@ def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.Argument
     ap.add_argument("--seed", type=int, default=0, help="seed of the sensor noise and the filter")
     ap.add_argument(
         "--param",
-        type=_param,
+        type=parse_param,
         action="append",
         default=[],
         metavar="NAME=VALUE",
