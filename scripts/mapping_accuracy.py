@@ -25,6 +25,8 @@ import numpy as np
 
 from tnapf_sim.atomic import write_files
 from tnapf_sim.cli.common import positive_int
+from tnapf_sim.cli.mapping import parse_param
+from tnapf_sim.slam import GmappingConfig
 from tnapf_sim.world.generate import FAMILIES, parse_seeds
 
 
@@ -39,13 +41,14 @@ def seed_number(text: str) -> int:
     return value
 
 
-def map_one(task: tuple[str, int]) -> dict:
+def map_one(task: tuple[str, int, dict]) -> dict:
     from tnapf_sim.nav.mapping_run import run_mapping
     from tnapf_sim.world import load_world, resolve_world
 
-    name, seed = task
+    name, seed, params = task
     try:
-        result = run_mapping(load_world(resolve_world(name)), seed=seed)
+        config = GmappingConfig().with_overrides(params)
+        result = run_mapping(load_world(resolve_world(name)), seed=seed, slam_config=config)
     except Exception as exc:  # one world's failure is a finding, not the end of the study
         return {"world": name, "error": f"{type(exc).__name__}: {exc}"}
     q = result.quality
@@ -68,7 +71,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--mapping-seed", type=seed_number, default=0, help="the run's seed (default: 0)")
     ap.add_argument("--workers", type=positive_int, default=2, help="processes (default: %(default)s)")
     ap.add_argument("--out", type=Path, help="also write every world's row to this JSON file")
+    ap.add_argument(
+        "--param",
+        type=parse_param,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a gmapping parameter, e.g. --param sigma=0.05 (repeatable), as tnapf-sim mapping --param",
+    )
     args = ap.parse_args(argv)
+    params = dict(args.param)
+    try:
+        GmappingConfig().with_overrides(params)
+    except ValueError as exc:
+        raise SystemExit(f"--param: {exc}") from None
     families = list(dict.fromkeys(f.strip() for f in args.families.split(",") if f.strip()))
     unknown = [f for f in families if f not in FAMILIES]
     if unknown or not families:
@@ -81,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit(f"--seeds: {exc}") from None
     if args.out is not None and not args.out.parent.is_dir():
         raise SystemExit(f"--out {args.out}: no folder {args.out.parent} to write it in")
-    tasks = [(f"{family}:{seed}", args.mapping_seed) for family in families for seed in seeds]
+    tasks = [(f"{family}:{seed}", args.mapping_seed, params) for family in families for seed in seeds]
     with Pool(args.workers) as pool:
         rows = pool.map(map_one, tasks, chunksize=4)
     print(f"mapping's error, {len(seeds)} worlds per family: median / p90 / p99 / worst (worst world)")
