@@ -32,6 +32,7 @@ from collections import defaultdict
 
 import numpy as np
 
+from tnapf_sim.cli.mapping import parse_param
 from tnapf_sim.experiments.navigation import run_world
 from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
 from tnapf_sim.grid.occupancy import OccupancyGrid
@@ -84,8 +85,19 @@ def main(argv: list[str] | None = None) -> int:
         default=GmappingConfig.published_map,
         help=f"the map gmapping-lite publishes for the drives (default: {GmappingConfig.published_map})",
     )
+    ap.add_argument(
+        "--param",
+        type=parse_param,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a gmapping parameter of the mapping runs, e.g. --param particle_map=hits (repeatable)",
+    )
     args = ap.parse_args(argv)
-    slam = GmappingConfig(published_map=args.published_map)
+    try:
+        slam = GmappingConfig(published_map=args.published_map).with_overrides(dict(args.param))
+    except ValueError as exc:
+        ap.error(f"--param: {exc}")
     if args.reference:
         args.localizers += list(REFERENCES)
     for name in args.localizers:

@@ -100,6 +100,10 @@ def integrate_scan(
             logodds[ty_end, tx_end] = v if v > l_min else l_min
 
 
+#: A beam kind of the tiled maps alone: its end cell is a hit, and the cells before it are not
+#: touched (slam_gmapping's particle maps, ``GmappingConfig.particle_map = "hits"``).
+HIT_ONLY = 3
+
 #: log2 of a tile's side in cells (gmapping's default patch magnitude, 5: 32 x 32 cells).
 TILE_SHIFT = 5
 TILE = 1 << TILE_SHIFT
@@ -189,8 +193,13 @@ def integrate_tiled(
         ty_end = int(math.floor(sy + dy * free_len))
         # a beam crosses at most this many tiles (its end cell's included)
         bound = (abs(tx_end - cx) >> TILE_SHIFT) + (abs(ty_end - cy) >> TILE_SHIFT) + 4
+        if kind == HIT_ONLY:
+            bound = 1
         if used[0] + bound > granted.shape[0] or hused[0] + 1 > hgranted.shape[0]:
             return i
+        if kind == HIT_ONLY:  # no traversal: the end cell alone, as a hit
+            tx_end = cx
+            ty_end = cy
         step_x = 1 if dx > 0 else -1
         step_y = 1 if dy > 0 else -1
         if dx != 0.0:
@@ -227,7 +236,7 @@ def integrate_tiled(
             else:
                 next_y += delta_y
                 cy += step_y
-        if kind == 1:
+        if kind == 1 or kind == HIT_ONLY:
             hx_cell = int(math.floor(ex))
             hy_cell = int(math.floor(ey))
             if 0 <= hx_cell < w and 0 <= hy_cell < h:

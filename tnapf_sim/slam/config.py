@@ -12,6 +12,9 @@ from tnapf_sim.errors import suggest
 #: The published map's models (``GmappingConfig.published_map``).
 PUBLISHED_MAPS = ("logodds", "hit_ratio")
 
+#: What each particle's own map records (``GmappingConfig.particle_map``).
+PARTICLE_MAPS = ("logodds", "hits")
+
 
 @dataclass(frozen=True)
 class GmappingConfig:
@@ -58,6 +61,13 @@ class GmappingConfig:
             many beams leaves it free in the hit-ratio map, where one hit after the clamp's
             floor leaves the log-odds cell unknown, and unknown is lethal to the planner.
         occ_thresh: gmapping's occupancy threshold of the hit-ratio map (its 0.25).
+        particle_map: what each particle's own map, the one its scans are matched to, records.
+            "logodds": every beam, as the published log-odds map (cells it passes through
+            freed, its end occupied, clamped), so a wall crossed by enough later beams is
+            erased. "hits": the beams' end cells alone, as slam_gmapping keeps them (it turns
+            the particles' map generation off and traces the free cells only for the published
+            map); a cell once hit stays a wall the matcher can use, and an update writes one
+            cell a beam instead of a ray.
         full_scan_returns: an extension of gmapping's update rule for sensors that drop beams. A
             scan whose beams return (anything but a dropped beam, NaN) at least this fraction
             of the time makes an update due after linearUpdate / angularUpdate, as in gmapping;
@@ -97,6 +107,7 @@ class GmappingConfig:
     clamp_max: float = 3.5
     speckle_filter_distance: float = 0.0
     published_map: str = "hit_ratio"
+    particle_map: str = "logodds"
     occ_thresh: float = 0.25
     full_scan_returns: float = 0.9
 
@@ -120,6 +131,10 @@ class GmappingConfig:
             raise ValueError(
                 f"gmapping.published_map must be one of {', '.join(PUBLISHED_MAPS)}, "
                 f"got {self.published_map!r}"
+            )
+        if self.particle_map not in PARTICLE_MAPS:
+            raise ValueError(
+                f"gmapping.particle_map must be one of {', '.join(PARTICLE_MAPS)}, got {self.particle_map!r}"
             )
         require_positive("gmapping", self, "sigma", "lstep", "astep", "lsigma", "ogain", "delta")
         for name in ("resampleThreshold", "occupied_thresh", "free_thresh", "p_occ", "p_free", "occ_thresh"):

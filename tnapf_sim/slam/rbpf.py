@@ -1,6 +1,7 @@
 """gmapping-lite: a Rao-Blackwellized particle filter for grid SLAM (after Grisetti et al. 2007).
 
-Each particle carries a pose, its trajectory and its own log-odds map. The maps are tiled and the
+Each particle carries a pose, its trajectory and its own map (log-odds of every beam, or the
+beams' end cells alone as slam_gmapping keeps them: ``particle_map``). The maps are tiled and the
 tiles shared along the resampling ancestry, copied when a particle first writes one it shares (as
 gmapping's patches are), so memory grows with the area explored, not with particles x map
 area. On every scan the particles
@@ -178,6 +179,8 @@ class GmappingLite:
         and resumes, with more, in the next round (bounded: a round grants every beam's worst case)."""
         cfg = self.config
         ranges, angles, _, kinds = beams
+        if cfg.particle_map == "hits":
+            kinds = np.where(kinds == 1, K.HIT_ONLY, 0)
         model = (np.float32(cfg.l_occ), np.float32(cfg.l_free), np.float32(cfg.clamp_min),
                  np.float32(cfg.clamp_max))  # fmt: skip
         n = len(self.poses)
