@@ -189,3 +189,26 @@ def test_resampled_particles_share_their_tiles():
     slam._resample(weights)  # every survivor descends from particle 3: one set of tiles
     assert slam.tiles_in_use()[0] == one
     assert (slam._tables == slam._tables[3]).all()
+
+
+def test_iterations_count_halvings_as_gmapping_does(monkeypatch):
+    # gmapping's optimize tries optRecursiveIterations + 1 step sizes; the shared climb is given
+    # the sizes, so iterations=5 (gmapping's default) climbs lstep .. lstep / 32
+    import tnapf_sim.slam.rbpf as rbpf
+
+    assert GmappingConfig().iterations == 5
+    sizes = []
+
+    def recording_match(*args):
+        sizes.append(args[19])
+        return real(*args)
+
+    real = rbpf.match_particles
+    monkeypatch.setattr(rbpf, "match_particles", recording_match)
+    rng = np.random.default_rng(0)
+    for iterations in (0, 5):
+        slam = GmappingLite(GmappingConfig(particles=2, iterations=iterations, linearUpdate=0.0), EXTENT,
+                            Pose2D(1.0, 1.0, 0.0))  # fmt: skip
+        slam.process(scan_at(Pose2D(1.0, 1.0, 0.0), rng), Pose2D(1.0, 1.0, 0.0))
+        slam.process(scan_at(Pose2D(1.1, 1.0, 0.0), rng), Pose2D(1.1, 1.0, 0.0))
+    assert sizes == [1, 6]

@@ -23,10 +23,11 @@ class GmappingConfig:
     Defaults are the ROS slam_gmapping defaults, except where the TurtleBot's gmapping launch file
     (the paper's robot) sets its own: linearUpdate 0.5 m, angularUpdate 0.436 rad and the odometry
     noise srr/srt/str/stt 0.01/0.02/0.01/0.02, which match the simulated Kobuki's wheel odometry.
-    Three matcher settings differ from gmapping's, on measurement (docs/mapping.md): sigma 0.01
-    instead of 0.05, kernelSize 2 instead of 1 and iterations 6 instead of 5. Together they took
-    the corridor's trajectory error from 3.8 cm to about 2 cm (mean of five seeds) and its worst
-    seeds from 6 cm to under 3 cm; a map a few centimetres off is a goal missed by as much.
+    Two matcher settings differ from gmapping's, on measurement (docs/mapping.md): sigma 0.01
+    instead of 0.05 and kernelSize 2 instead of 1. With the climb's sixth step size (iterations
+    below) they took the corridor's trajectory error from 3.8 cm to about 2 cm (mean of five
+    seeds) and its worst seeds from 6 cm to under 3 cm; a map a few centimetres off is a goal
+    missed by as much.
 
     Attributes:
         particles: number of particles.
@@ -37,7 +38,10 @@ class GmappingConfig:
             rotation... as gmapping's motion model uses them (standard deviations per unit).
         sigma: width of the match score kernel exp(-d^2 / sigma) (m^2, as gmapping).
         kernelSize: half-width (cells) of the window searched for a matching occupied cell.
-        lstep / astep: initial hill-climb steps (m / rad); iterations: how many halvings.
+        lstep / astep: initial hill-climb steps (m / rad).
+        iterations: gmapping's optRecursiveIterations: how often the climb halves its steps
+            after the first round. Its loop tries one more step size than it halves, so 5 tries
+            six (lstep to lstep / 32), as here.
         lsigma: log-likelihood width: each beam contributes -d^2 / lsigma.
         ogain: weight tempering: w ~ exp((l - l_max) / (ogain * particles)).
         lskip: use every (lskip + 1)-th beam for matching.
@@ -92,7 +96,7 @@ class GmappingConfig:
     kernelSize: int = 2
     lstep: float = 0.05
     astep: float = 0.05
-    iterations: int = 6
+    iterations: int = 5
     lsigma: float = 0.075
     ogain: float = 3.0
     lskip: int = 0
@@ -112,8 +116,8 @@ class GmappingConfig:
     full_scan_returns: float = 0.9
 
     def __post_init__(self) -> None:
-        require_count("gmapping", self, "particles", "iterations")
-        require_count("gmapping", self, "kernelSize", "lskip", minimum=0)
+        require_count("gmapping", self, "particles")
+        require_count("gmapping", self, "kernelSize", "lskip", "iterations", minimum=0)
         require_non_negative(
             "gmapping",
             self,

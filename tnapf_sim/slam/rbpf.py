@@ -262,11 +262,13 @@ class GmappingLite:
         n = len(self.poses)
         usable = int(use.sum())
         if usable:
+            # the shared climb counts step sizes; gmapping's iterations count the halvings after
+            # the first round, one fewer
             poses, loglik, matched = match_particles(
                 self._tables, self._pool.data, self._htables, self._hpool.data, self.height, self.width,
                 self.x0, self.y0, cfg.delta, self.poses, ranges, angles, use,
-                cfg.kernelSize, cfg.sigma, cfg.lsigma, np.float32(0.0), cfg.lstep, cfg.astep, cfg.iterations,
-                cfg.minimumScore,
+                cfg.kernelSize, cfg.sigma, cfg.lsigma, np.float32(0.0), cfg.lstep, cfg.astep,
+                cfg.iterations + 1, cfg.minimumScore,
             )  # fmt: skip
             poses[:, 2] = (poses[:, 2] + math.pi) % (2 * math.pi) - math.pi
             self.poses = poses
