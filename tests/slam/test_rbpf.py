@@ -194,16 +194,19 @@ def test_resampled_particles_share_their_tiles():
 def test_iterations_count_halvings_as_gmapping_does(monkeypatch):
     # gmapping's optimize tries optRecursiveIterations + 1 step sizes; the shared climb is given
     # the sizes, so iterations=5 (gmapping's default) climbs lstep .. lstep / 32
+    import inspect
+
     import tnapf_sim.slam.rbpf as rbpf
 
     assert GmappingConfig().iterations == 5
     sizes = []
+    real = rbpf.match_particles
+    signature = inspect.signature(real.py_func)
 
     def recording_match(*args):
-        sizes.append(args[19])
+        sizes.append(signature.bind(*args).arguments["iterations"])
         return real(*args)
 
-    real = rbpf.match_particles
     monkeypatch.setattr(rbpf, "match_particles", recording_match)
     rng = np.random.default_rng(0)
     for iterations in (0, 5):

@@ -30,8 +30,9 @@ def pose_move(x: float, y: float, a: float, m: int, lstep: float, astep: float):
 @njit(cache=True, inline="always")
 def hill_climb(score, args, x, y, a, lstep, astep, iterations):
     """gmapping's greedy climb: of the six moves of +-lstep in x and y and +-astep in yaw take the
-    best one that improves the score; when none does, halve both steps; stop after ``iterations``
-    halvings. Returns the pose reached.
+    best one that improves the score; when none does, halve both steps; stop when ``iterations``
+    step sizes (lstep down to lstep / 2^(iterations - 1)) have been tried. gmapping's own
+    ``iterations`` counts the halvings after the first size, one fewer. Returns the pose reached.
     """
     best = score(x, y, a, *args)[0]
     ls = lstep

@@ -27,7 +27,8 @@ class MatcherConfig:
     """Attributes:
     sigma: width (m) of the beam likelihood.
     max_range: beams longer than this (m) are not used (their error is largest).
-    lstep / astep / iterations: hill-climb steps (m / rad) and how many halvings.
+    lstep / astep / iterations: hill-climb steps (m / rad) and how many step sizes the climb
+        tries (6: lstep down to lstep / 32, the same as gmapping-lite's iterations 5).
     min_inlier_fraction: share of used beams that must end within 2 sigma of an obstacle at the
         matched pose for the match to be accepted.
     max_correction: largest jump (m) from the odometry prediction a match may make.

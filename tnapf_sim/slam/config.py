@@ -41,7 +41,8 @@ class GmappingConfig:
         lstep / astep: initial hill-climb steps (m / rad).
         iterations: gmapping's optRecursiveIterations: how often the climb halves its steps
             after the first round. Its loop tries one more step size than it halves, so 5 tries
-            six (lstep to lstep / 32), as here.
+            six (lstep to lstep / 32), as here. Before December 2026 this setting counted the
+            step sizes and its default was 6; a configuration that sets 6 now tries seven.
         lsigma: log-likelihood width: each beam contributes -d^2 / lsigma.
         ogain: weight tempering: w ~ exp((l - l_max) / (ogain * particles)).
         lskip: use every (lskip + 1)-th beam for matching.

@@ -138,7 +138,8 @@ class GmappingLite:
         return self._pool.in_use(), self._hpool.in_use()
 
     def particle_map(self, index: int) -> tuple[np.ndarray, np.ndarray]:
-        """Particle ``index``'s map as dense arrays: log-odds ``(h, w)`` and hit sums ``(h, w, 3)``."""
+        """Particle ``index``'s map as dense arrays: log-odds ``(h, w)`` (with ``particle_map``
+        "hits", written only where beams ended) and hit sums ``(h, w, 3)``."""
         return (
             self._pool.dense(self._tables[index], self.shape),
             self._hpool.dense(self._htables[index], self.shape),
