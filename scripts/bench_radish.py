@@ -2,11 +2,13 @@
 CSAIL) as a SLAM benchmark: each log's corrected poses are the reference, the odometry is made
 from them with a seeded noise model (5 % on each increment's translation and rotation and a steady
 2 degrees per metre, as ``tnapf-sim mapping --perturb-odometry 0.05,2``), and the trajectory the
-filter gives (30 particles, the default settings) is scored by ATE and RPE per metre (evo's
-definitions; slam.quality). Writes a table (radish.md, radish.json) and a figure per log (the
-built map beside the data set's picture, the trajectories against the reference) to OUT.
+filter gives (30 particles, the default settings unless ``--param`` changes one) is scored by ATE
+and RPE per metre (evo's definitions; slam.quality). Writes a table (radish.md, radish.json, both
+naming the settings changed) and a figure per log (the built map beside the data set's picture,
+the trajectories against the reference) to OUT.
 
     python scripts/bench_radish.py [--out out/radish] [--seed 0] [--seeds 1] [--logs intel,aces,csail]
+                                   [--param NAME=VALUE ...]
 
 One seed makes one odometry and one filter run: a single draw. ``--seeds K`` maps each log with
 seeds SEED .. SEED + K - 1 (each its own odometry and its own filter noise) and the table gives
@@ -181,6 +183,8 @@ def main(argv: list[str] | None = None) -> int:
         if base
         else ""
     )
+    if params:
+        note += "settings changed: " + ", ".join(f"{k}={v}" for k, v in params.items()) + "\n"
     (args.out / "radish.md").write_text(text + note)
     (args.out / "radish.json").write_text(
         json.dumps({"baseline_ms": base, "params": params, "rows": rows, "runs": runs}, indent=2) + "\n"

@@ -71,7 +71,7 @@ def test_param_is_checked_before_any_log_is_mapped(bench, tmp_path, capsys):
     assert not (tmp_path / "out").exists()
 
 
-def test_param_reaches_the_filter_of_every_log(bench, tmp_path, monkeypatch):
+def test_param_reaches_the_filter(bench, tmp_path, monkeypatch):
     seen = []
 
     class Stop(Exception):
@@ -86,4 +86,4 @@ def test_param_reaches_the_filter_of_every_log(bench, tmp_path, monkeypatch):
         bench.main(["--logs", "csail", "--param", "sigma=0.05", "--param", "kernelSize=1",
                     "--particles", "12", "--no-baseline", "--out", str(tmp_path)])  # fmt: skip
     assert len(seen) == 1
-    assert seen[0][1:] == (0.05, 1, 12)
+    assert "csail-corrected" in seen[0][0] and seen[0][1:] == (0.05, 1, 12)
