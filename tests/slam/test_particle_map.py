@@ -63,3 +63,30 @@ def test_a_wall_crossed_by_later_beams_stays_in_a_hit_only_map():
 def test_particle_map_is_checked():
     with pytest.raises(ValueError, match="gmapping.particle_map must be one of logodds, hits, got 'hit'"):
         GmappingConfig(particle_map="hit")
+
+
+def test_a_scan_ending_in_more_tiles_than_a_round_grants_is_mapped_whole():
+    # 720 beams ending 1-14 m out on a 30 m map: several hundred distinct 32-cell tiles, more
+    # than the 64 slots a round grants each particle, so the integration stops and resumes
+    rng = np.random.default_rng(5)
+    angles = np.linspace(-np.pi, np.pi, 720, endpoint=False)
+    ranges = rng.uniform(1.0, 14.0, angles.size)
+    extent = MapExtent(0.0, 0.0, 30.0, 30.0)
+    start = Pose2D(15.0, 15.0, 0.3)
+    config = GmappingConfig(particles=3, particle_map="hits")
+    slam = GmappingLite(config, extent, start)
+    scan = Scan(0.0, angles, ranges, np.ones(angles.size, bool), 0.15, 20.0)
+    slam.process(scan, start)
+    # the same by hand: l_occ once per beam at its end cell, clamped at clamp_max
+    expected = np.zeros(slam.shape, np.float32)
+    ex = (start.x - slam.x0 + ranges * np.cos(start.yaw + angles)) / config.delta
+    ey = (start.y - slam.y0 + ranges * np.sin(start.yaw + angles)) / config.delta
+    cells = np.floor(np.column_stack([ey, ex])).astype(int)
+    for r, c in cells:
+        expected[r, c] = min(expected[r, c] + np.float32(config.l_occ), np.float32(config.clamp_max))
+    tiles = {(r >> 5, c >> 5) for r, c in cells}
+    assert len(tiles) > 64
+    for i in range(config.particles):
+        logodds, sums = slam.particle_map(i)
+        np.testing.assert_array_equal(logodds, expected)
+        assert sums[..., 2].sum() == angles.size
