@@ -32,7 +32,7 @@ from collections import defaultdict
 
 import numpy as np
 
-from tnapf_sim.cli.mapping import parse_param
+from tnapf_sim.cli.mapping import add_param_argument
 from tnapf_sim.experiments.navigation import run_world
 from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
 from tnapf_sim.grid.occupancy import OccupancyGrid
@@ -85,14 +85,7 @@ def main(argv: list[str] | None = None) -> int:
         default=GmappingConfig.published_map,
         help=f"the map gmapping-lite publishes for the drives (default: {GmappingConfig.published_map})",
     )
-    ap.add_argument(
-        "--param",
-        type=parse_param,
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="a gmapping parameter of the mapping runs, e.g. --param particle_map=hits (repeatable)",
-    )
+    add_param_argument(ap, "a gmapping parameter of the mapping runs, e.g. --param particle_map=hits")
     args = ap.parse_args(argv)
     try:
         slam = GmappingConfig(published_map=args.published_map).with_overrides(dict(args.param))

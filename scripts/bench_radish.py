@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tnapf_sim.cli.mapping import parse_param
+from tnapf_sim.cli.mapping import add_param_argument
 from tnapf_sim.logs.recordings import read_recording
 from tnapf_sim.slam import GmappingConfig, MapExtent
 from tnapf_sim.slam.recorded import OdometryNoise, map_recording, perturb_odometry
@@ -146,14 +146,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--particles", type=int, default=30)
     ap.add_argument("--logs", default="intel,aces,csail")
     ap.add_argument("--no-baseline", action="store_true", help="skip the 40 m room baseline")
-    ap.add_argument(
-        "--param",
-        type=parse_param,
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="a gmapping parameter for every log, e.g. --param sigma=0.05 (repeatable), as "
-        "tnapf-sim mapping --param",
+    add_param_argument(
+        ap, "a gmapping parameter for every log, e.g. --param sigma=0.05 (repeatable), as tnapf-sim mapping's"
     )
     args = ap.parse_args(argv)
     params = dict(args.param)

@@ -25,7 +25,7 @@ import numpy as np
 
 from tnapf_sim.atomic import write_files
 from tnapf_sim.cli.common import positive_int
-from tnapf_sim.cli.mapping import parse_param
+from tnapf_sim.cli.mapping import add_param_argument
 from tnapf_sim.slam import GmappingConfig
 from tnapf_sim.world.generate import FAMILIES, parse_seeds
 
@@ -71,14 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--mapping-seed", type=seed_number, default=0, help="the run's seed (default: 0)")
     ap.add_argument("--workers", type=positive_int, default=2, help="processes (default: %(default)s)")
     ap.add_argument("--out", type=Path, help="also write every world's row to this JSON file")
-    ap.add_argument(
-        "--param",
-        type=parse_param,
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="a gmapping parameter, e.g. --param sigma=0.05 (repeatable), as tnapf-sim mapping --param",
-    )
+    add_param_argument(ap, "a gmapping parameter, e.g. --param sigma=0.05 (repeatable)")
     args = ap.parse_args(argv)
     params = dict(args.param)
     try:

@@ -28,6 +28,12 @@ def parse_param(text: str) -> tuple[str, Any]:
         raise argparse.ArgumentTypeError(f"{key}: {exc}") from None
 
 
+def add_param_argument(ap: argparse.ArgumentParser, help: str) -> None:
+    """``--param NAME=VALUE`` (repeatable, into ``args.param`` as (name, value) pairs), read by
+    :func:`parse_param`: the filter-settings option of this command and of the benchmark scripts."""
+    ap.add_argument("--param", type=parse_param, action="append", default=[], metavar="NAME=VALUE", help=help)
+
+
 DESCRIPTION = """\
 Drive a world's mapping route in the simulator and build its map with gmapping-lite from wheel
 odometry and lidar only. Writes OUT/map.yaml + OUT/map.pgm (ROS map_server format) and
@@ -52,14 +58,7 @@ def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.Argument
     )
     add_out(ap, "out/mapping")
     ap.add_argument("--seed", type=int, default=0, help="seed of the sensor noise and the filter")
-    ap.add_argument(
-        "--param",
-        type=parse_param,
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="a gmapping parameter, e.g. --param particles=80 --param srr=0.1 (repeatable)",
-    )
+    add_param_argument(ap, "a gmapping parameter, e.g. --param particles=80 --param srr=0.1 (repeatable)")
     ap.add_argument("--odometry-noise", type=float, default=1.0, help="scale the simulated odometry errors")
     ap.add_argument("--gui", action="store_true", help="show the PyBullet window")
     ap.add_argument(
