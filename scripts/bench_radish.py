@@ -57,23 +57,20 @@ def baseline_ms(particles: int) -> float:
     return result.report["update_ms_median"]
 
 
-def run_log(
-    name: str, seed: int, particles: int, out: Path, figure: bool = True, params: dict | None = None
-) -> dict:
+def run_log(name: str, seed: int, config: GmappingConfig, out: Path, figure: bool = True) -> dict:
     path = ROOT / "tests" / "data" / "carmen" / "radish" / f"{name}-corrected.log.gz"
     recorded = read_recording(path, "/scan", None, "odom", None)
     recording = recorded.stretches[0].recording
     children = np.random.SeedSequence(seed).spawn(4)  # as tnapf-sim mapping: filter 2, odometry 3
     bench = perturb_odometry(recording, NOISE, children[3])
     t0 = time.perf_counter()
-    config = GmappingConfig(particles=particles).with_overrides(params or {})
     result = map_recording(bench, config, None, children[2])
     wall = time.perf_counter() - t0
     r = result.report
     if figure:
         picture = ROOT / "docs" / "figures" / "radish" / f"{name}-corrected.png"
         caption = (
-            f"{r['scans']} scans, {r['updates']} updates, {particles} particles, seed {seed}; ATE "
+            f"{r['scans']} scans, {r['updates']} updates, {config.particles} particles, seed {seed}; ATE "
             f"{100 * r['ate_m']:.1f} cm, aligned {100 * r['ate_aligned_m']:.1f} cm (odometry "
             f"{100 * r['odometry_ate_m']:.0f} cm), RPE per m "
             f"{100 * r['rpe_translation_rmse_m']:.1f} cm / {r['rpe_rotation_rmse_deg']:.2f} deg"
@@ -152,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     params = dict(args.param)
     try:
-        GmappingConfig(particles=args.particles).with_overrides(params)
+        config = GmappingConfig(particles=args.particles).with_overrides(params)
     except ValueError as exc:
         ap.error(f"--param: {exc}")
     names = args.logs.split(",")
@@ -167,7 +164,7 @@ def main(argv: list[str] | None = None) -> int:
     for name in names:
         mine = []
         for k in range(args.seeds):
-            mine.append(run_log(name, args.seed + k, args.particles, args.out, k == 0, params))
+            mine.append(run_log(name, args.seed + k, config, args.out, k == 0))
             print(f"{name}: {json.dumps(mine[-1])}", flush=True)
         runs += mine
         rows.append(summary(mine))

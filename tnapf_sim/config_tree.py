@@ -136,6 +136,13 @@ def require_count(section: str, obj: Any, *names: str, minimum: int = 1) -> None
             raise ValueError(f"{section}.{name} must be an integer of at least {minimum}, got {value!r}")
 
 
+def require_choice(section: str, obj: Any, name: str, choices: tuple[str, ...]) -> None:
+    """The named attribute is one of ``choices``."""
+    value = getattr(obj, name)
+    if value not in choices:
+        raise ValueError(f"{section}.{name} must be one of {', '.join(choices)}, got {value!r}")
+
+
 def require_fraction(section: str, obj: Any, *names: str) -> None:
     """Each named attribute is a number in [0, 1]."""
     for name in names:

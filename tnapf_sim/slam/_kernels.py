@@ -191,15 +191,14 @@ def integrate_tiled(
         cy = int(math.floor(sy))
         tx_end = int(math.floor(sx + dx * free_len))
         ty_end = int(math.floor(sy + dy * free_len))
-        # a beam crosses at most this many tiles (its end cell's included)
-        bound = (abs(tx_end - cx) >> TILE_SHIFT) + (abs(ty_end - cy) >> TILE_SHIFT) + 4
-        if kind == HIT_ONLY:
-            bound = 1
-        if used[0] + bound > granted.shape[0] or hused[0] + 1 > hgranted.shape[0]:
-            return i
-        if kind == HIT_ONLY:  # no traversal: the end cell alone, as a hit
+        if kind == HIT_ONLY:  # no traversal: the end cell alone, as a hit, in one tile
             tx_end = cx
             ty_end = cy
+            bound = 1
+        else:  # a beam crosses at most this many tiles (its end cell's included)
+            bound = (abs(tx_end - cx) >> TILE_SHIFT) + (abs(ty_end - cy) >> TILE_SHIFT) + 4
+        if used[0] + bound > granted.shape[0] or hused[0] + 1 > hgranted.shape[0]:
+            return i
         step_x = 1 if dx > 0 else -1
         step_y = 1 if dy > 0 else -1
         if dx != 0.0:

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-from tnapf_sim.config_tree import require_count, require_non_negative, require_positive
+from tnapf_sim.config_tree import require_choice, require_count, require_non_negative, require_positive
 from tnapf_sim.errors import suggest
 
 #: The published map's models (``GmappingConfig.published_map``).
@@ -132,15 +132,8 @@ class GmappingConfig:
             "maxUrange",
             "speckle_filter_distance",
         )
-        if self.published_map not in PUBLISHED_MAPS:
-            raise ValueError(
-                f"gmapping.published_map must be one of {', '.join(PUBLISHED_MAPS)}, "
-                f"got {self.published_map!r}"
-            )
-        if self.particle_map not in PARTICLE_MAPS:
-            raise ValueError(
-                f"gmapping.particle_map must be one of {', '.join(PARTICLE_MAPS)}, got {self.particle_map!r}"
-            )
+        require_choice("gmapping", self, "published_map", PUBLISHED_MAPS)
+        require_choice("gmapping", self, "particle_map", PARTICLE_MAPS)
         require_positive("gmapping", self, "sigma", "lstep", "astep", "lsigma", "ogain", "delta")
         for name in ("resampleThreshold", "occupied_thresh", "free_thresh", "p_occ", "p_free", "occ_thresh"):
             v = getattr(self, name)
