@@ -303,3 +303,14 @@ def test_unknown_parameters_are_refused_with_the_closest_name():
     )
     params = controller_params(DWBConfig, nav)
     assert params.PathDist.scale == 3.0 and params.GoalDist.scale == 2.0 and params.GoalAlign.scale == 24.0
+
+
+@pytest.mark.parametrize("critic", ["PathDist", "GoalAlign"])
+def test_an_unknown_aggregation_is_refused_naming_the_critic_and_the_choices(critic):
+    from tnapf_sim.nav.config import NavConfig
+    from tnapf_sim.nav.controllers import controller_params
+
+    nav = NavConfig(controller_plugin="dwb", controller_params={f"{critic}.aggregation_type": "max"})
+    with pytest.raises(ValueError) as err:
+        controller_params(DWBConfig, nav)
+    assert str(err.value).endswith(f"{critic}.aggregation_type must be one of last, sum, product, got 'max'")

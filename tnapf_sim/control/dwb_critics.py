@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from tnapf_sim.config_tree import require_non_negative
+from tnapf_sim.config_tree import require_choice, require_non_negative
 from tnapf_sim.control.cost_view import INSCRIBED_INFLATED_OBSTACLE, NO_INFORMATION, CostView
 from tnapf_sim.control.dwb_state import RotateToGoalState, angle_diff
 from tnapf_sim.types import Pose2D
@@ -55,8 +55,7 @@ class DistParams:
     def __post_init__(self) -> None:
         where = f"{_WHERE}.{type(self).__name__.removesuffix('Params')}"
         require_non_negative(where, self, "scale")
-        if self.aggregation_type not in AGGREGATIONS:
-            raise ValueError(f"{where}.aggregation_type must be one of {', '.join(AGGREGATIONS)}")
+        require_choice(where, self, "aggregation_type", AGGREGATIONS)
 
 
 @dataclass(frozen=True)
@@ -71,8 +70,7 @@ class AlignParams:
     def __post_init__(self) -> None:
         where = f"{_WHERE}.{type(self).__name__.removesuffix('Params')}"
         require_non_negative(where, self, "scale", "forward_point_distance")
-        if self.aggregation_type not in AGGREGATIONS:
-            raise ValueError(f"{where}.aggregation_type must be one of {', '.join(AGGREGATIONS)}")
+        require_choice(where, self, "aggregation_type", AGGREGATIONS)
 
 
 @dataclass(frozen=True)

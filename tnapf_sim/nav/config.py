@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from tnapf_sim.config_tree import require_count, require_positive
+from tnapf_sim.config_tree import require_choice, require_count, require_positive
 from tnapf_sim.control.collision_monitor import CollisionMonitorConfig
 from tnapf_sim.control.goal_checker import GoalChecker
 from tnapf_sim.control.pure_pursuit import PurePursuitConfig
@@ -235,10 +235,7 @@ class NavConfig:
     def __post_init__(self) -> None:
         from tnapf_sim.planning.smoothing import SMOOTHING
 
-        if self.smoothing not in SMOOTHING:
-            raise ValueError(
-                f"navigation.smoothing must be one of {', '.join(SMOOTHING)}, got {self.smoothing!r}"
-            )
+        require_choice("navigation", self, "smoothing", SMOOTHING)
         require_positive(
             "navigation", self, "max_drive_time", "monitor_mark_reach", "relocalize_spin_speed",
             "collision_margin", "collision_horizon", "stale_scan_limit",
