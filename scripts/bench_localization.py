@@ -32,11 +32,12 @@ from collections import defaultdict
 
 import numpy as np
 
-from tnapf_sim.cli.mapping import add_param_argument
+from tnapf_sim.cli.mapping import add_param_argument, parse_param
+from tnapf_sim.config_tree import build
 from tnapf_sim.experiments.navigation import run_world
 from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS
 from tnapf_sim.grid.occupancy import OccupancyGrid
-from tnapf_sim.localization.map_matcher import MapLocalizer
+from tnapf_sim.localization.map_matcher import MapLocalizer, MatcherConfig
 from tnapf_sim.nav.config import LOCALIZERS, NavConfig
 from tnapf_sim.nav.mapping_run import run_mapping
 from tnapf_sim.slam.config import PUBLISHED_MAPS, GmappingConfig
@@ -86,11 +87,23 @@ def main(argv: list[str] | None = None) -> int:
         help=f"the map gmapping-lite publishes for the drives (default: {GmappingConfig.published_map})",
     )
     add_param_argument(ap, "a gmapping parameter of the mapping runs, e.g. --param particle_map=hits")
+    ap.add_argument(
+        "--matcher",
+        type=parse_param,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a scan matcher parameter of the drives (navigation.matcher), e.g. --matcher surface_split=1",
+    )
     args = ap.parse_args(argv)
     try:
         slam = GmappingConfig(published_map=args.published_map).with_overrides(dict(args.param))
     except ValueError as exc:
         ap.error(f"--param: {exc}")
+    try:
+        matcher = build(MatcherConfig, dict(args.matcher), "matcher")
+    except ValueError as exc:
+        ap.error(f"--matcher: {exc}")
     if args.reference:
         args.localizers += list(REFERENCES)
     for name in args.localizers:
@@ -108,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
                 start = time.perf_counter()
                 run = run_world(
                     world, args.planners, seed=seed, grid=grid, map_source="gmapping-lite",
-                    config=NavConfig(localizer=localizer),
+                    config=NavConfig(localizer=localizer, matcher=matcher),
                 )  # fmt: skip
                 wall = time.perf_counter() - start
                 for planner, outcome in run.drives.items():
@@ -143,7 +156,12 @@ def table(drives: list[dict], args) -> str:
     base_wall = {w: sum(d["wall_s"] for d in groups.get((w, "scan_matcher"), [])) for w in args.worlds}
     lines = [
         f"{args.seeds} seeds x planners {', '.join(args.planners)}; floors: final <= {FINAL_FLOOR_M} m, "
-        f"mean <= {MEAN_FLOOR_M} m",
+        f"mean <= {MEAN_FLOOR_M} m"
+        + "".join(
+            f"; {flag} {k}={v}"
+            for flag, pairs in (("--param", args.param), ("--matcher", args.matcher))
+            for k, v in pairs
+        ),
         f"{'world':<10} {'localizer':<23} {'drives':>6} {'reached':>7} {'worst final m':>13} "
         f"{'mean loc m':>10} {'worst mean m':>12} {'wall x':>7}",
     ]

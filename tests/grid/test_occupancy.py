@@ -61,11 +61,23 @@ def test_inflation_keeps_unknown_cells_unknown():
         (np.full((2, 2), 7, np.uint8), {}, r"cell \[0, 0\] holds 7"),
         (np.zeros((2, 2), np.uint8), {"resolution": 0.0}, "resolution"),
         (np.zeros((2, 2), np.uint8), {"origin": (0.0, float("nan"), 0.0)}, "origin"),
+        (np.zeros((2, 2), np.uint8), {"surface": np.zeros((2, 2))}, r"surface must have shape \(2, 2, 2\)"),
+        (np.zeros((2, 2), np.uint8), {"resolution": 0.1, "surface": np.full((2, 2, 2), 0.06)}, "within"),
     ],
 )
 def test_bad_grids_are_clear_errors(cells, kwargs, match):
     with pytest.raises(GridError, match=match):
         OccupancyGrid(cells, **kwargs)
+
+
+def test_the_surface_is_the_grids_own_and_goes_with_its_cells_only():
+    surface = np.full((2, 2, 2), np.nan, np.float32)
+    surface[0, 1] = (0.02, -0.05)
+    grid = OccupancyGrid(np.zeros((2, 2), np.uint8), resolution=0.1, surface=surface)
+    surface[0, 1] = 0.0  # the caller's array: the grid took a copy
+    assert grid.surface[0, 1].tolist() == pytest.approx([0.02, -0.05])
+    assert not grid.surface.flags.writeable
+    assert grid.with_cells(grid.cells).surface is None  # other contents, no surface
 
 
 def test_reachability_depends_on_corner_policy():

@@ -35,6 +35,17 @@ def test_one_beam_hit_ratio_map_by_hand():
     assert hits.sum() == 1 and visits[20, 30] == 1 and visits.sum() == 11
 
 
+@pytest.mark.parametrize("model", ["hit_ratio", "logodds"])
+def test_the_published_map_carries_where_in_each_cell_the_beams_ended(model):
+    # two beams along row 20 end 0.51 and 0.52 m on, at x = 1.535 and 1.545 in cell 30, whose
+    # centre is x = 1.525: the mean end is 1.5 cm past the centre, on the row's centre line
+    slam = first_scan_map(GmappingConfig(published_map=model, particles=2), [0.51, 0.52], [0.0, 0.0])
+    grid = slam.publish()
+    assert grid.cells[20, 30] == OCCUPIED
+    assert grid.surface[20, 30] == pytest.approx([0.015, 0.0], abs=1e-6)
+    assert np.isnan(grid.surface[20, :30]).all() and np.isnan(grid.surface[21]).all()
+
+
 def _stray_return_scan():
     """Ten beams (within a thousandth of a radian of each other) cross cell (20, 30) to a
     surface 1 m ahead, then one beam ends in that cell: a false echo after ten looks through."""
@@ -87,11 +98,11 @@ def test_the_default_is_gmappings_hit_ratio_map():
     assert cells[20, 30] == FREE  # 1 hit in 11 beams, at or below occ_thresh
 
 
-@pytest.mark.parametrize(("model", "per_cell"), [("hit_ratio", 21), ("logodds", 13)])
+@pytest.mark.parametrize(("model", "per_cell"), [("hit_ratio", 29), ("logodds", 33)])
 def test_fixed_bytes_count_the_published_maps_peak(model, per_cell):
     # 10 m at 0.05 m: 200 x 200 cells, 7 x 7 tiles of 32 cells; each particle's tile table takes
-    # 8 bytes a tile, publishing takes the grid (1), visits (4), hit sums (12) and hits (4) for the
-    # hit ratio, the grid, log-odds (4) and probabilities (8) for log-odds
+    # 8 bytes a tile, publishing takes the grid (1), hit sums (12) and surface offsets (8), and
+    # visits (4) and ratios (4) for the hit ratio, log-odds (4) and probabilities (8) for log-odds
     config = GmappingConfig(particles=30, published_map=model)
     expected = 30 * 49 * 8 + 200 * 200 * per_cell
     assert GmappingLite.fixed_bytes(config, MapExtent(0.0, 0.0, 10.0, 10.0)) == expected

@@ -32,11 +32,17 @@ class OccupancyGrid:
         cells: uint8 array ``[row, col]`` holding FREE, OCCUPIED or UNKNOWN; read-only.
         resolution: metres per cell edge.
         origin: world pose ``(x, y, yaw)`` of the lower-left corner of cell ``[0, 0]``.
+        surface: optional float32 array ``[row, col, 2]``: where in each occupied cell the
+            surface was seen, as the (x, y) offset (m) of the mean beam end from the cell's
+            centre, NaN where no beam ended; read-only. gmapping-lite's maps carry it (its
+            scan matcher keeps the same means); a ROS map file has none. Any other change of
+            contents (:meth:`with_cells`) drops it.
     """
 
     cells: np.ndarray
     resolution: float = 0.1
     origin: tuple[float, float, float] = field(default=(0.0, 0.0, 0.0))
+    surface: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         cells = np.asarray(self.cells)
@@ -59,6 +65,20 @@ class OccupancyGrid:
         cells = cells.copy() if cells.flags.writeable else cells
         cells.setflags(write=False)
         object.__setattr__(self, "cells", cells)
+        if self.surface is not None:
+            surface = np.asarray(self.surface, dtype=np.float32)
+            if surface is self.surface and surface.flags.writeable:
+                surface = surface.copy()  # as the cells: the grid's own, whoever holds the array
+            if surface.shape != (*cells.shape, 2):
+                raise GridError(
+                    f"grid surface must have shape {(*cells.shape, 2)} (an x, y offset per cell), "
+                    f"got {surface.shape}"
+                )
+            seen = np.isfinite(surface)
+            if (np.abs(surface[seen]) > 0.5 * res * (1 + 1e-5)).any():
+                raise GridError(f"grid surface offsets must lie within their cells (|offset| <= {res / 2} m)")
+            surface.setflags(write=False)
+            object.__setattr__(self, "surface", surface)
         object.__setattr__(self, "resolution", res)
         object.__setattr__(self, "origin", tuple(float(v) for v in self.origin))
 

@@ -1,15 +1,23 @@
 """Localisation on a known map: wheel odometry corrected by matching each scan to the map.
 
 This takes the place AMCL has on the TurtleBot. The map's occupied cells become a likelihood field
-(the distance from any point to the nearest obstacle, interpolated between cell centres); each
-scan's beam ends are scored by ``exp(-d^2 / (2 sigma^2))`` and the pose predicted by odometry is
-refined by a hill climb like gmapping's. A match that explains too few beams is rejected and the
-odometry prediction kept, so a scan of something the map does not know cannot throw the estimate.
+(the distance from any point to the nearest obstacle, interpolated between the field's cell
+centres); each scan's beam ends are scored by ``exp(-d^2 / (2 sigma^2))`` and the pose predicted by
+odometry is refined by a hill climb like gmapping's. A match that explains too few beams is
+rejected and the odometry prediction kept, so a scan of something the map does not know cannot
+throw the estimate.
+
+The obstacles are where the map saw them: each occupied cell's mean beam end when the map carries
+them (gmapping-lite's maps do, ``OccupancyGrid.surface``), joined to its neighbours' and drawn on
+cells ``surface_split`` times finer than the map's; the cell centres otherwise. A wall anywhere in
+a 5 cm cell measured from the cell's centre is up to 2.5 cm off, and that was about a centimetre
+of the drives' mean error (docs/navigation.md).
 """
 
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,6 +47,10 @@ class MatcherConfig:
     relocalize_min_inliers: share of beams a global match must explain to be accepted.
     relocalize_margin: a global match is refused as ambiguous when another pose more than 0.5 m
         or 30 degrees away reaches this share of its beam likelihood (a symmetric place).
+    surface_split: the field is measured from the map's surface (each occupied cell's mean beam
+        end, joined to its occupied neighbours') on cells this many times finer than the map's;
+        fewer on a map so large that the field would pass 2^24 cells. 1, or a map without
+        surface points (a ROS map file), measures from the cell centres.
     """
 
     sigma: float = 0.05
@@ -53,12 +65,13 @@ class MatcherConfig:
     relocalize_yaws: int = 36
     relocalize_min_inliers: float = 0.8
     relocalize_margin: float = 0.95
+    surface_split: int = 5
 
     def __post_init__(self) -> None:
         require_positive(
             "matcher", self, "sigma", "max_range", "lstep", "astep", "max_correction", "relocalize_step"
         )
-        require_count("matcher", self, "iterations", "lost_after")
+        require_count("matcher", self, "iterations", "lost_after", "surface_split")
         require_count("matcher", self, "relocalize_yaws", minimum=4)
         require_fraction(
             "matcher", self, "min_inlier_fraction", "relocalize_min_inliers", "relocalize_margin"
@@ -149,6 +162,67 @@ def _global_search(field, x0, y0, res, xs, ys, yaws, ranges, angles, inv2s2, kee
     return out
 
 
+#: The most cells a field measured from surface points may have (128 MiB of float64); a larger
+#: map gets a coarser split.
+_FIELD_CELLS = 1 << 24
+#: Fields already made, per map and split: the drives of a run share one map.
+_FIELDS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def likelihood_field(grid: OccupancyGrid, split: int) -> tuple[np.ndarray, float]:
+    """(distance to the nearest obstacle at each field cell's centre, the field's cell size): from
+    ``grid``'s surface (:func:`_surface_raster`) on cells ``split`` times finer (fewer past
+    ``_FIELD_CELLS``), or from its occupied cells' centres when ``split`` is 1 or the grid has no
+    surface points. The field shares the grid's origin."""
+    h, w = grid.shape
+    if grid.surface is not None:
+        split = min(split, max(1, math.isqrt(_FIELD_CELLS // (h * w))))
+    else:
+        split = 1
+    kept = _FIELDS.setdefault(grid, {})
+    if split not in kept:
+        res = grid.resolution
+        occupied = grid.occupied
+        if split == 1:
+            points = occupied
+        else:
+            points = _surface_raster(occupied, grid.surface / res, split)
+        field = ndimage.distance_transform_edt(~points, sampling=res / split)
+        kept[split] = (np.ascontiguousarray(field), res / split)
+    return kept[split]
+
+
+def _surface_raster(occupied: np.ndarray, offset: np.ndarray, split: int) -> np.ndarray:
+    """The fine cells (``split`` per cell a side) on the surface: each occupied cell's mean beam
+    end (``offset`` from its centre, in cells; NaN: the centre) joined by a straight line to each
+    occupied neighbour's. Points alone, one every cell along a wall, leave the field up to half a
+    cell off between them, and summed over a scan those dips pulled the pose along the walls."""
+    h, w = occupied.shape
+    idx = np.full((h, w), -1, dtype=np.int64)
+    rows, cols = np.nonzero(occupied)
+    idx[rows, cols] = np.arange(rows.size)
+    off = offset[rows, cols].astype(np.float64)
+    off[~np.isfinite(off)] = 0.0
+    # in fine cells, kept inside the point's own cell (an offset of half a cell is on its border)
+    hi = split * (1.0 - 1e-9)
+    px = cols * split + np.clip((0.5 + off[:, 0]) * split, 0.0, hi)
+    py = rows * split + np.clip((0.5 + off[:, 1]) * split, 0.0, hi)
+    raster = np.zeros((h * split, w * split), dtype=bool)
+    raster[py.astype(np.int64), px.astype(np.int64)] = True
+    # a link is at most about two cells long: 4 samples a fine cell touch every fine cell it crosses
+    t = np.linspace(0.0, 1.0, 8 * split + 1)[1:-1, None]
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        r2, c2 = rows + dr, cols + dc
+        inside = (r2 < h) & (c2 >= 0) & (c2 < w)
+        a = np.nonzero(inside)[0]
+        b = idx[r2[a], c2[a]]
+        a, b = a[b >= 0], b[b >= 0]
+        xs = px[a] + t * (px[b] - px[a])
+        ys = py[a] + t * (py[b] - py[a])
+        raster[ys.astype(np.int64).ravel(), xs.astype(np.int64).ravel()] = True
+    return raster
+
+
 class MapLocalizer:
     """Keeps a pose estimate in the map frame from odometry and scans.
 
@@ -161,10 +235,9 @@ class MapLocalizer:
             raise ValueError("the localisation map must be unrotated (origin yaw 0)")
         self.config = config or MatcherConfig()
         self.grid = grid
-        occupied = grid.occupied
-        if not occupied.any():
+        if not grid.occupied.any():
             raise ValueError("the localisation map has no obstacles to match scans against")
-        self.field = np.ascontiguousarray(ndimage.distance_transform_edt(~occupied, sampling=grid.resolution))
+        self.field, self.field_resolution = likelihood_field(grid, self.config.surface_split)
         self.estimate = Pose2D(0.0, 0.0, 0.0)
         self._odom = Pose2D(0.0, 0.0, 0.0)
         self.corrections = 0
@@ -177,7 +250,7 @@ class MapLocalizer:
         """Distance (m) from each point to the nearest obstacle of the map."""
         g = self.grid
         return _distances(
-            self.field, g.origin[0], g.origin[1], g.resolution,
+            self.field, g.origin[0], g.origin[1], self.field_resolution,
             np.ascontiguousarray(xs, dtype=np.float64), np.ascontiguousarray(ys, dtype=np.float64),
         )  # fmt: skip
 
@@ -214,8 +287,8 @@ class MapLocalizer:
         coarse = 2.0 * cfg.relocalize_step
         sub = slice(None, None, max(1, len(ranges) // 90))  # a quarter of the beams is enough to rank
         best = _global_search(
-            self.field, g.origin[0], g.origin[1], g.resolution, xs, ys, yaws, ranges[sub], angles[sub],
-            1.0 / (2 * coarse**2), 24,
+            self.field, g.origin[0], g.origin[1], self.field_resolution, xs, ys, yaws, ranges[sub],
+            angles[sub], 1.0 / (2 * coarse**2), 24,
         )  # fmt: skip
         refined = []
         narrow = 1.0 / (2 * cfg.sigma**2)
@@ -225,14 +298,15 @@ class MapLocalizer:
                 (narrow, cfg.lstep, cfg.astep),
             ):
                 x, y, a, inliers = _match(
-                    self.field, g.origin[0], g.origin[1], g.resolution, x, y, a, ranges, angles,
+                    self.field, g.origin[0], g.origin[1], self.field_resolution, x, y, a, ranges, angles,
                     inv2s2, 2 * cfg.sigma, lstep, astep, cfg.iterations,
                 )  # fmt: skip
             r, c = g.world_to_cell(x, y)
-            if not (g.contains(r, c) and g.free[r, c] and self.field[r, c] >= 0.5 * robot_radius):
+            clear = self.distance_to_map(np.array([x]), np.array([y]))[0]
+            if not (g.contains(r, c) and g.free[r, c] and clear >= 0.5 * robot_radius):
                 continue  # climbed off the map's free space, where nothing is known
-            likelihood = _strict_score(x, y, a, self.field, g.origin[0], g.origin[1], g.resolution, ranges,
-                                       angles, narrow)  # fmt: skip
+            likelihood = _strict_score(x, y, a, self.field, g.origin[0], g.origin[1], self.field_resolution,
+                                       ranges, angles, narrow)  # fmt: skip
             refined.append((likelihood, inliers / len(ranges), x, y, wrap_angle(a)))
         if not refined:
             return None
@@ -252,10 +326,10 @@ class MapLocalizer:
         if self._candidates is None:
             g = self.grid
             step = max(1, round(self.config.relocalize_step / g.resolution))
-            fits = g.free & (self.field >= robot_radius)
-            rows, cols = np.nonzero(fits[::step, ::step])
+            rows, cols = np.nonzero(g.free[::step, ::step])
             xy = g.cells_to_world(np.column_stack((rows * step, cols * step)))
-            self._candidates = (np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1]))
+            fits = self.distance_to_map(xy[:, 0], xy[:, 1]) >= robot_radius
+            self._candidates = (np.ascontiguousarray(xy[fits, 0]), np.ascontiguousarray(xy[fits, 1]))
         return self._candidates
 
     def predict(self, odom: Pose2D) -> Pose2D:
@@ -277,8 +351,8 @@ class MapLocalizer:
         angles = np.ascontiguousarray(scan.angles[use], dtype=np.float64)
         g = self.grid
         x, y, a, inliers = _match(
-            self.field, g.origin[0], g.origin[1], g.resolution, pred.x, pred.y, pred.yaw, ranges, angles,
-            1.0 / (2 * cfg.sigma**2), 2 * cfg.sigma, cfg.lstep, cfg.astep, cfg.iterations,
+            self.field, g.origin[0], g.origin[1], self.field_resolution, pred.x, pred.y, pred.yaw, ranges,
+            angles, 1.0 / (2 * cfg.sigma**2), 2 * cfg.sigma, cfg.lstep, cfg.astep, cfg.iterations,
         )  # fmt: skip
         if (
             inliers < cfg.min_inlier_fraction * len(ranges)

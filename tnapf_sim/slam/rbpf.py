@@ -117,16 +117,16 @@ class GmappingLite:
     @staticmethod
     def fixed_bytes(config: GmappingConfig, extent: MapExtent) -> int:
         """Memory the filter takes for a map of ``extent`` whatever is explored: the tile tables
-        of every particle, and the dense maps :meth:`publish` builds at its peak: for the
-        hit-ratio map the uint8 grid, float32 visits, the three float32 hit sums and the hits
-        copied out of them; for the log-odds map the grid, float32 log-odds and float64
-        probabilities. Explored tiles come on top: 4 KiB each per particle holding its own
-        copy, 12 KiB more where beams end."""
+        of every particle, and the dense maps :meth:`publish` builds at its peak: the uint8
+        grid, the three float32 hit sums and the two float32 surface offsets made from them,
+        and for the hit-ratio map float32 visits and ratios, for the log-odds map float32
+        log-odds and float64 probabilities. Explored tiles come on top: 4 KiB each per particle
+        holding its own copy, 12 KiB more where beams end."""
         res = config.delta
         w = math.ceil((extent.xmax - math.floor(extent.xmin / res) * res) / res - 1e-9)
         h = math.ceil((extent.ymax - math.floor(extent.ymin / res) * res) / res - 1e-9)
         tiles = -(-h // K.TILE) * -(-w // K.TILE)
-        per_cell = 1 + 4 + 12 + 4 if config.published_map == "hit_ratio" else 1 + 4 + 8
+        per_cell = 1 + 12 + 8 + (4 + 4 if config.published_map == "hit_ratio" else 4 + 8)
         return config.particles * tiles * (4 + 4) + h * w * per_cell
 
     def tile_bytes(self) -> int:
@@ -337,16 +337,23 @@ class GmappingLite:
         i = self.best_index if index is None else index
         return np.array([self._pose_store[k] for k in self._trajectories[i]])
 
-    def logodds_map(self) -> np.ndarray:
-        """The map rebuilt from the best particle's trajectory and every scan used."""
+    def logodds_map(self, sums: np.ndarray | None = None) -> np.ndarray:
+        """The map rebuilt from the best particle's trajectory and every scan used (and into
+        ``sums``, ``(h, w, 3)``, the beam ends' offset sums and counts per cell, if given)."""
         logodds = np.zeros(self.shape, dtype=np.float32)
         for pose, scan in zip(self.trajectory(), self.scans, strict=True):
-            self._integrate(logodds, self._no_hits, pose, self._beams(scan))
+            self._integrate(logodds, self._no_hits if sums is None else sums, pose, self._beams(scan))
         return logodds
 
     def hit_counts(self) -> tuple[np.ndarray, np.ndarray]:
         """(hits, visits) per cell along the best particle's trajectory and every scan used: the
         beams that ended in a cell, and those that ended in it or passed through it."""
+        sums, visits = self._hit_sums()
+        return sums[..., 2].copy(), visits
+
+    def _hit_sums(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`hit_counts` with the beam ends' offset sums: ``(h, w, 3)`` sums (x offset,
+        y offset, count) and the visits."""
         cfg = self.config
         # one pass of the mapping kernel with unit steps and no clamp counts the visits, and its
         # hit accumulator's third channel counts the hits
@@ -359,23 +366,31 @@ class GmappingLite:
                 visits, sums, self.x0, self.y0, cfg.delta, pose[0], pose[1], pose[2], ranges, angles,
                 kinds, one, one, np.float32(-1.0), big,
             )  # fmt: skip
-        return sums[..., 2].copy(), visits
+        return sums, visits
 
     def publish(self) -> OccupancyGrid:
         """The trinary map (``published_map``): by default gmapping's hit ratio against
         occ_thresh (unknown where no beam reached); or the log-odds occupied above
-        occupied_thresh, free below free_thresh, else unknown."""
+        occupied_thresh, free below free_thresh, else unknown. Either carries the mean beam end
+        of every cell a beam ended in (``OccupancyGrid.surface``)."""
         cfg = self.config
         cells = np.full(self.shape, UNKNOWN, dtype=np.uint8)
         if cfg.published_map == "hit_ratio":
-            hits, visits = self.hit_counts()
+            sums, visits = self._hit_sums()
+            hits = sums[..., 2]
             seen = visits > 0
             ratio = np.divide(hits, visits, out=np.zeros_like(hits), where=seen)
             cells[seen] = FREE
             cells[seen & (ratio > cfg.occ_thresh)] = OCCUPIED
         else:
-            logodds = self.logodds_map()
+            sums = np.zeros((*self.shape, 3), dtype=np.float32)
+            logodds = self.logodds_map(sums)
             prob = 1.0 / (1.0 + np.exp(-logodds.astype(np.float64)))
             cells[prob > cfg.occupied_thresh] = OCCUPIED
             cells[prob < cfg.free_thresh] = FREE
-        return OccupancyGrid(cells, cfg.delta, (self.x0, self.y0, 0.0))
+        count = sums[..., 2:3]
+        surface = np.full((*self.shape, 2), np.nan, dtype=np.float32)
+        np.divide(sums[..., :2], count, out=surface, where=count > 0)
+        del sums, count
+        surface.setflags(write=False)  # handed over, not copied
+        return OccupancyGrid(cells, cfg.delta, (self.x0, self.y0, 0.0), surface=surface)

@@ -24,8 +24,8 @@ from tnapf_sim.slam.quality import ate_aligned_rmse, ate_rmse, rpe
 from tnapf_sim.slam.rbpf import GmappingLite, MapExtent
 from tnapf_sim.types import Pose2D, Scan
 
-#: The most memory (bytes) a map may take before anything is explored: 2 GiB, about a 500 m square at
-#: 0.05 m with 30 particles and the hit-ratio map, 635 m with the log-odds one (explored tiles come on
+#: The most memory (bytes) a map may take before anything is explored: 2 GiB, about a 430 m square at
+#: 0.05 m with 30 particles and the hit-ratio map, 400 m with the log-odds one (explored tiles come on
 #: top: 4 KiB per 1.6 m square per copy).
 MAX_FIXED_BYTES = 2 * 1024**3
 #: How far beyond the driven area the found extent reaches at most (m).
