@@ -79,6 +79,11 @@ def main(argv: list[str] | None = None) -> int:
         )
         return 2
     module = importlib.import_module(SUBCOMMANDS[name][0])
-    if name in ("planners", "worlds"):
-        return module.main(name, rest)
-    return module.main(rest, prog=f"tnapf-sim {name}")
+    try:
+        if name in ("planners", "worlds"):
+            return module.main(name, rest)
+        return module.main(rest, prog=f"tnapf-sim {name}")
+    except BrokenPipeError:  # a listing piped into head, say (the rest are guarded)
+        from tnapf_sim.cli.common import reader_gone
+
+        return reader_gone()

@@ -18,6 +18,8 @@ from tnapf_sim.errors import TnapfError, caused_by_ctrl_c
 
 #: Exit status of a command ended by Ctrl-C (128 + SIGINT), as shells report it.
 INTERRUPTED = 130
+#: The status when the reader of standard output went away (``| head``): a shell's for SIGPIPE.
+BROKEN_PIPE = 141
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
@@ -193,12 +195,28 @@ def _safe_ctrl_c() -> Iterator[None]:
             signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
+def reader_gone() -> int:
+    """What a command does when its standard output is a pipe whose reader has closed it (``|
+    head``): nothing more is written there (standard output goes to the null device, so that
+    Python's own flush at exit cannot fail again), and the status is :data:`BROKEN_PIPE`, as a
+    shell reports a program that SIGPIPE ended."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # no file descriptor behind sys.stdout
+        pass
+    return BROKEN_PIPE
+
+
 def guarded(prog: str, main: Callable[[], int]) -> int:
     """Run ``main``; Ctrl-C ends with one line and status 130 (outputs are written whole or not
-    at all, so none is left half-written)."""
+    at all, so none is left half-written); a closed pipe on standard output ends it quietly with
+    status 141 (:func:`reader_gone`)."""
     try:
         with _safe_ctrl_c():
             return main()
+    except BrokenPipeError:
+        return reader_gone()
     except BaseException as exc:
         if not caused_by_ctrl_c(exc):
             raise
