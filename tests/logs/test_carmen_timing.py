@@ -78,7 +78,7 @@ def test_a_log_with_zero_stamps_maps_as_the_timed_log_and_evo_can_pair_it(carmen
 def test_the_csail_logs_constant_stamps_are_replaced_by_message_order(tmp_path, capsys):
     """Radish's CSAIL log writes every laser stamp as 1.13486e+09 (tests/data/carmen/README.md)."""
     recording, retimed = carmen_recording(CSAIL_SLICE)
-    assert retimed == "the laser timestamps do not increase (39 messages, 1 distinct stamp)"
+    assert retimed == "the laser timestamps do not increase (39 messages, 1 distinct stamp: 38 repeats)"
     assert [s.time for s in recording.scans] == [k / NOMINAL_HZ for k in range(39)]
     assert recording.skipped == {"ODOM": 222, "unknown NEFF": 39}
     out = tmp_path / "csail"

@@ -113,6 +113,18 @@ def test_a_truncated_laser_line_is_one_line_naming_file_and_line(tmp_path):
     assert "line 2" in done.stderr and not (tmp_path / "out").exists()
 
 
+def test_a_gzipped_log_cut_short_is_one_line_naming_the_file(tmp_path):
+    readings = " ".join(["2.0"] * 180)
+    whole = gzip.compress(f"FLASER 180 {readings} 0 0 0 0 0 0 0 h 0\n".encode() * 200)
+    log = tmp_path / "cut.log.gz"
+    log.write_bytes(whole[: len(whole) // 2])  # a download that stopped halfway
+    with pytest.raises(InputFileError, match=r"cut.log.gz: the gzip stream is damaged or cut short"):
+        read_carmen(log)
+    done = tnapf_sim("mapping", "--input", log, "--out", tmp_path / "out", expect=2)
+    assert done.stderr.strip().splitlines() == [done.stderr.strip()]
+    assert "cut short" in done.stderr and not (tmp_path / "out").exists()
+
+
 def test_a_bag_without_the_topic_or_odometry_says_which(recorded, tmp_path):
     done = tnapf_sim("mapping", "--input", recorded / "run.mcap", "--scan-topic", "/base_scan",
                      "--out", tmp_path / "a", expect=2)  # fmt: skip

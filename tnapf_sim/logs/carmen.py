@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import gzip
 import math
+import zlib
 from dataclasses import replace
 from pathlib import Path
 
@@ -61,6 +62,15 @@ def _open(path: Path):
         raise InputFileError(f"{path}: file not found") from None
     except OSError as exc:
         raise InputFileError(f"{path}: cannot read: {exc.strerror or exc}") from None
+
+
+def _lines(path: Path, fh):
+    """(line number, line) of an open log; a gzip stream that is damaged or cut short is an
+    :class:`InputFileError` naming the file, not the decompressor's own exception."""
+    try:
+        yield from enumerate(fh, 1)
+    except (EOFError, zlib.error, gzip.BadGzipFile) as exc:
+        raise InputFileError(f"{path}: the gzip stream is damaged or cut short ({exc})") from None
 
 
 def flaser_angles(n: int) -> np.ndarray:
@@ -95,7 +105,7 @@ def carmen_recording(path: str | Path, max_range: float | None = None) -> tuple[
     scans, odometry, truth = [], [], []
     skipped: dict[str, int] = {}
     with _open(path) as fh:
-        for number, line in enumerate(fh, 1):
+        for number, line in _lines(path, fh):
             fields = line.split()
             if not fields or fields[0].startswith("#"):
                 continue
@@ -116,10 +126,15 @@ def carmen_recording(path: str | Path, max_range: float | None = None) -> tuple[
     stamps = np.array([scan.time for scan in scans])
     retimed = None
     if len(stamps) > 1 and not (np.diff(stamps) > 0).all():
+        steps = np.diff(stamps)
+        back = steps[steps < 0]
+        faults = ([_count(int((steps == 0).sum()), "repeat")] if (steps == 0).any() else []) + (
+            [f"{_count(len(back), 'step')} back, by up to {-back.min():.2f} s"] if len(back) else []
+        )
         retimed = (
             "the laser timestamps are all 0" if not stamps.any()
             else f"the laser timestamps do not increase ({len(stamps)} messages, "
-            f"{_count(len(np.unique(stamps)), 'distinct stamp')})"
+            f"{_count(len(np.unique(stamps)), 'distinct stamp')}: {', '.join(faults)})"
         )  # fmt: skip
         scans = [replace(scan, time=k / NOMINAL_HZ) for k, scan in enumerate(scans)]
         truth = _timed_by_order(truth, skipped)
