@@ -100,3 +100,42 @@ def test_a_tree_with_every_kind_of_fault_goes_to_data_and_back_unchanged():
     assert [e.action for e in cfg.faults.events] == ["add_box", "remove", "close", "kidnap"]
     data = json.loads(json.dumps(to_data(cfg)))
     assert build(RunConfig, data) == cfg
+
+
+def test_a_config_files_own_paths_are_read_from_its_folder(tmp_path, monkeypatch):
+    folder = tmp_path / "cfg"
+    folder.mkdir()
+    (folder / "map.yaml").write_text("image: map.pgm\n")
+    (folder / "route.yaml").write_text("name: route\n")
+    (folder / "run.yaml").write_text("world: route.yaml\nmap: map.yaml\n")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    cfg = load_run_config(folder / "run.yaml")
+    assert (cfg.world, cfg.map) == (str(folder / "route.yaml"), str(folder / "map.yaml"))
+    # names and generated worlds are no files
+    (folder / "named.yaml").write_text("world: 'rooms:7?door_width=1.0'\n")
+    assert load_run_config(folder / "named.yaml").world == "rooms:7?door_width=1.0"
+    (folder / "shipped.yaml").write_text("world: maze\n")
+    assert load_run_config(folder / "shipped.yaml").world == "maze"
+
+
+def test_a_record_of_paths_relative_to_where_its_run_started_still_repeats_there(tmp_path, monkeypatch):
+    # metrics.json of runs before paths were recorded whole: out/run/map.yaml from the start folder
+    (tmp_path / "out" / "run").mkdir(parents=True)
+    (tmp_path / "out" / "run" / "map.yaml").write_text("image: map.pgm\n")
+    record = tmp_path / "out" / "again"
+    record.mkdir()
+    (record / "metrics.json").write_text(json.dumps({"config": {"map": "out/run/map.yaml"}, "planners": {}}))
+    monkeypatch.chdir(tmp_path)
+    assert load_run_config(record / "metrics.json").map == "out/run/map.yaml"
+
+
+def test_files_named_on_the_command_line_are_recorded_whole(tmp_path, monkeypatch):
+    from tnapf_sim.cli.run import build_parser, run_config
+
+    monkeypatch.chdir(tmp_path)
+    args = build_parser().parse_args(["--world", "worlds/w.yaml", "--map", "out/map.yaml"])
+    cfg = run_config(args)
+    assert (cfg.world, cfg.map) == (str(tmp_path / "worlds" / "w.yaml"), str(tmp_path / "out" / "map.yaml"))
+    assert run_config(build_parser().parse_args(["--world", "barn:3"])).world == "barn:3"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -214,7 +215,7 @@ def run_config(args):
     """The run's configuration tree: --config (or the defaults) with the flags given on top."""
     from dataclasses import replace
 
-    from tnapf_sim.experiments.run_config import RunConfig, load_run_config
+    from tnapf_sim.experiments.run_config import RunConfig, load_run_config, names_a_file
 
     cfg = load_run_config(args.config) if args.config is not None else RunConfig()
     changes = {
@@ -228,6 +229,12 @@ def run_config(args):
         )
         if value is not None
     }
+    # a file named on the command line is recorded whole in metrics.json, so that the run can be
+    # repeated from any folder (a configuration file's own paths are read from its folder)
+    for key in ("world", "map"):
+        text = changes.get(key, getattr(cfg, key))
+        if text is not None and names_a_file(text) and not Path(text).is_absolute():
+            changes[key] = os.path.abspath(text)
     nav = cfg.navigation
     if args.smoothing is not None:
         nav = replace(nav, smoothing=args.smoothing)

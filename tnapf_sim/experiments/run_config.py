@@ -69,6 +69,33 @@ def load_run_config(path: Path) -> RunConfig:
     try:
         if data is not None and not isinstance(data, dict):
             raise ConfigError(f"expected a mapping of run settings, found {type(data).__name__}")
-        return build(RunConfig, data or {}, "config")
+        data = dict(data or {})
+        for key in ("world", "map"):
+            if isinstance(data.get(key), str):
+                data[key] = file_beside(data[key], Path(path).parent)
+        return build(RunConfig, data, "config")
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from None
+
+
+def names_a_file(text: str) -> bool:
+    """Whether a ``world`` or ``map`` setting names a file (not a shipped world's name or a
+    generated world's ``family:SEED``), by the rule :func:`~tnapf_sim.world.resolve_world` reads
+    it with."""
+    head, colon, _ = text.partition(":")
+    if colon and head.isidentifier() and not Path(text).exists():
+        return False
+    return Path(text).suffix in (".yaml", ".yml") or "/" in text or Path(text).exists()
+
+
+def file_beside(text: str, folder: Path) -> str:
+    """A relative file path written in a configuration file, read from the file's own folder, as
+    configuration files' paths are; one that is not there but is in the current folder (a
+    metrics.json written before runs recorded absolute paths, read where that run was started)
+    is kept as it is."""
+    if not names_a_file(text) or Path(text).is_absolute():
+        return text
+    beside = folder / text
+    if beside.exists() or not Path(text).exists():
+        return str(beside)
+    return text
