@@ -162,6 +162,24 @@ def test_table1_blob_size_and_planner_names_are_checked_with_suggestions(capsys,
     assert line.endswith("did you mean 'jps'?")
 
 
+def test_a_ratio_given_twice_is_refused_rather_than_merged_into_one_group(capsys, tmp_path):
+    # each ratio is a group of maps, a table row and a figure: a second 0.2 made one of 6 maps,
+    # printed twice, and overwrote the first's figure
+    one_error(
+        capsys,
+        ["table1", "--maps", "3", "--ratios", "0.2,0.25,0.2", "--out", str(tmp_path / "o")],
+        "table1: error: --ratios must differ, got 0.2 more than once",
+    )
+    (tmp_path / "spec.yaml").write_text("experiment: table1\nmaps: 4\nratios: [0.15, 0.15]\n")
+    line = one_error(
+        capsys,
+        ["sweep", str(tmp_path / "spec.yaml"), "--out", str(tmp_path / "o")],
+        "sweep: error: ",
+    )
+    assert line.endswith("ratios must differ, got 0.15 more than once")
+    assert not (tmp_path / "o").exists()
+
+
 # -- messages --------------------------------------------------------------------------------------
 
 

@@ -98,6 +98,11 @@ class Table1Config:
             raise ValueError(f"generator must be one of {', '.join(GENERATORS)}, got {self.generator!r}")
         if not self.ratios or any(not 0 <= r < 1 for r in self.ratios):
             raise ValueError(f"ratios must be numbers in [0, 1), got {self.ratios}")
+        repeated = sorted({r for r in self.ratios if self.ratios.count(r) > 1})
+        if repeated:
+            # each ratio is one group of maps, table row and figure: a second would merge into it
+            twice = ", ".join(f"{r:g}" for r in repeated)
+            raise ValueError(f"ratios must differ, got {twice} more than once")
         if self.repeats < 1 or self.workers < 1:
             raise ValueError("repeats and workers must be >= 1")
 
