@@ -139,3 +139,13 @@ def test_files_named_on_the_command_line_are_recorded_whole(tmp_path, monkeypatc
     cfg = run_config(args)
     assert (cfg.world, cfg.map) == (str(tmp_path / "worlds" / "w.yaml"), str(tmp_path / "out" / "map.yaml"))
     assert run_config(build_parser().parse_args(["--world", "barn:3"])).world == "barn:3"
+
+
+def test_only_options_that_change_a_row_are_reported_as_changed_from_the_papers():
+    from tnapf_sim.experiments.navigation import changed_options
+
+    # the paper's own values, as given or as the planner reads them, are no change
+    assert changed_options("tnapf", {"heuristic": "manhattan", "switch_margin": 1}) == {}
+    assert changed_options("astar", {"heuristic": "octile"}) == {}  # the row's own (ROW_OPTIONS)
+    assert changed_options("tnapf", {"heuristic": "octile", "switch_margin": 1}) == {"heuristic": "octile"}
+    assert changed_options("astar", {"heuristic": "manhattan"}) == {"heuristic": "manhattan"}

@@ -56,6 +56,17 @@ def planner_rows(planners: Sequence[str], overrides: dict[str, dict[str, Any]]) 
     return {name: {**ROW_OPTIONS.get(name, {}), **overrides.get(name, {})} for name in planners}
 
 
+def changed_options(name: str, given: dict[str, Any]) -> dict[str, Any]:
+    """The options of ``given`` that change row ``name`` from its Table 3 settings (its
+    :data:`ROW_OPTIONS` over the planner's defaults), compared as the planner reads them: one
+    set to the value it has anyway (``tnapf.heuristic=manhattan``, the paper's) is no change."""
+    from tnapf_sim.planning import resolve_options
+
+    row = ROW_OPTIONS.get(name, {})
+    before, after = resolve_options(name, row), resolve_options(name, {**row, **given})
+    return {k: v for k, v in given.items() if k not in before or before[k] != after[k]}
+
+
 def prepare(cfg: RunConfig, world: WorldSpec | None = None) -> NavigationRequest:
     """The checked request of one seed's run (``cfg.seed``); ``world`` when it is loaded already."""
     from tnapf_sim.world import load_world, resolve_world
@@ -84,7 +95,7 @@ def run_table3(
     and the paper's figures."""
     run = run_navigation(request, observer)
     for name, entry in run.metrics.planners.items():
-        entry.overrides = dict((overrides or {}).get(name, {}))
+        entry.overrides = changed_options(name, (overrides or {}).get(name, {}))
     table = run.metrics.to_json()
     rows = table["planners"]
     if BASELINE in rows and PROPOSED in rows:
