@@ -109,6 +109,14 @@ def test_a_negative_seed_is_refused_by_its_flag_before_mapping(capsys, tmp_path)
     one_error(
         capsys, ["table1", "--seed", "-5", "--out", str(tmp_path / "o")], "table1: error: --seed must be >= 0"
     )
+    for argv, line in (
+        (["--seed", "-5"], "argument --seed: expected a non-negative integer, got '-5'"),
+        (["--input", "x.log", "--extent=5,5,1,1"], "argument --extent: expected XMIN < XMAX and YMIN < YMAX"),
+    ):
+        with pytest.raises(SystemExit) as done:  # argparse's own refusal, before mapping starts
+            tnapf_sim(["mapping", *argv, "--out", str(tmp_path / "o")])
+        err = capsys.readouterr().err
+        assert done.value.code == 2 and f"tnapf-sim mapping: error: {line}" in err, err
     (tmp_path / "run.yaml").write_text("seed: -5\n")
     line = one_error(
         capsys, ["run", "--config", str(tmp_path / "run.yaml"), "--out", str(tmp_path / "o")], "run: error: "

@@ -57,7 +57,7 @@ def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.Argument
         "(barn:SEED, rooms:SEED, clutter:SEED; docs/worlds.md)",
     )
     add_out(ap, "out/mapping")
-    ap.add_argument("--seed", type=int, default=0, help="seed of the sensor noise and the filter")
+    ap.add_argument("--seed", type=_seed, default=0, help="seed of the sensor noise and the filter")
     add_param_argument(ap, "a gmapping parameter, e.g. --param particles=80 --param srr=0.1 (repeatable)")
     ap.add_argument("--odometry-noise", type=float, default=1.0, help="scale the simulated odometry errors")
     ap.add_argument("--gui", action="store_true", help="show the PyBullet window")
@@ -138,13 +138,25 @@ def _noise(text: str) -> tuple[float, float]:
     return rel, drift
 
 
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:  # numpy's SeedSequence takes non-negative entropy only
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
+    return value
+
+
 def _extent(text: str):
     try:
         values = [float(v) for v in text.split(",")]
-        if len(values) != 4:
+        if len(values) != 4 or not all(math.isfinite(v) for v in values):
             raise ValueError
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected XMIN,YMIN,XMAX,YMAX in metres, got {text!r}") from None
+    if not (values[0] < values[2] and values[1] < values[3]):
+        raise argparse.ArgumentTypeError(f"expected XMIN < XMAX and YMIN < YMAX, got {text!r}")
     return tuple(values)
 
 
