@@ -52,6 +52,10 @@ def _main(args) -> int:
         f"  Theta* (any-angle): length / grid optimum mean {r['theta_star_mean_ratio']:.4f}, max "
         f"{r['theta_star_max_ratio']:.4f}, {r['theta_star_time_s']:.3f} s searching"
     )
+    for line, listed, found in r["optimal_mismatch_lines"][:10]:
+        print(f"  {args.scen}: line {line}: optimum {listed:g} listed, octile A* found {found:g}")
+    if len(r["optimal_mismatch_lines"]) > 10:
+        print(f"  ... and {len(r['optimal_mismatch_lines']) - 10} more")
     return 1 if r["optimal_mismatches"] or r["tnapf_invalid"] or r["jps_mismatches"] else 0
 
 

@@ -20,7 +20,11 @@ TOLERANCE = 1e-6
 def run(map_path: Path, scen_path: Path, limit: int | None = None, stride: int = 1) -> dict:
     grid = read_map(map_path)
     scenarios = read_scen(scen_path)[::stride][:limit]
+    if not scenarios:
+        raise TnapfError(f"{scen_path}: no scenario lines after the header")
     blocked = grid.blocked()
+    # the scenario lines whose optimum a search did not reproduce (line, listed, found)
+    astar_off: list[tuple[int, float, float]] = []
     worst = 0.0
     mismatches = 0
     invalid = 0
@@ -56,7 +60,9 @@ def run(map_path: Path, scen_path: Path, limit: int | None = None, stride: int =
             theta_ratios.append(th.length_cells / s.optimal_length)
         err = abs(opt.length_cells - s.optimal_length)
         worst = max(worst, err)
-        mismatches += err > TOLERANCE
+        if err > TOLERANCE:
+            mismatches += 1
+            astar_off.append((s.line, s.optimal_length, opt.length_cells))
         if not tn.success or path_problem(blocked, tn.path, s.start, s.goal) is not None:
             invalid += 1
         elif s.optimal_length > 0:
@@ -66,6 +72,7 @@ def run(map_path: Path, scen_path: Path, limit: int | None = None, stride: int =
         "scenarios": len(scenarios),
         "optimal_mismatches": int(mismatches),
         "max_abs_error": worst,
+        "optimal_mismatch_lines": astar_off,
         "tnapf_invalid": int(invalid),
         "tnapf_mean_suboptimality_pct": 100.0 * (float(np.mean(ratios)) - 1.0) if ratios else 0.0,
         "tnapf_max_suboptimality_pct": 100.0 * (float(np.max(ratios)) - 1.0) if ratios else 0.0,
