@@ -21,3 +21,17 @@ def mean_ci(values, confidence: float = 0.95) -> dict[str, float]:
         return {"mean": float(x[0]), "ci": 0.0, "n": 1}
     half = stdtrit(x.size - 1, 0.5 + confidence / 2) * x.std(ddof=1) / math.sqrt(x.size)
     return {"mean": float(x.mean()), "ci": float(half), "n": int(x.size)}
+
+
+def mean_pm(
+    d: dict | None, spec: str, ci_spec: str | None = None, sign: str = "+-", scale: float = 1.0
+) -> str:
+    """A :func:`mean_ci` as text: ``mean +- half-width`` in the format ``spec`` (the half-width in
+    ``ci_spec``, else the same); ``mean (n=1)`` for one value, whose interval is not
+    known (its ``ci`` of 0 is not a zero interval); ``-`` for none."""
+    if not d or not d.get("n"):
+        return "-"
+    mean = format(d["mean"] * scale, spec)
+    if d["n"] == 1:
+        return f"{mean} (n=1)"
+    return f"{mean} {sign} {format(d['ci'] * scale, ci_spec or spec)}"

@@ -63,3 +63,12 @@ def test_wall_clock_figures_are_left_out_but_the_papers_constants_kept():
         "optimization_pct": {"length": 1.0},
         "paper": {"tnapf": {"planning_time_s": 6.0}},
     }
+
+
+def test_one_sample_is_printed_as_one_sample_not_as_a_zero_interval():
+    from tnapf_sim.stats import mean_pm
+
+    assert mean_pm(mean_ci([2.0, 4.0]), ".1f") == f"3.0 +- {mean_ci([2.0, 4.0])['ci']:.1f}"
+    assert mean_pm(mean_ci([2.5]), ".2f") == "2.50 (n=1)"
+    assert mean_pm(mean_ci([]), ".2f") == mean_pm(None, ".2f") == "-"
+    assert mean_pm(mean_ci([0.5, 0.7]), ".1f", sign="±", scale=100).startswith("60.0 ± ")

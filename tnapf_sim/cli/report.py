@@ -11,6 +11,7 @@ from tnapf_sim.atomic import write_files
 from tnapf_sim.cli.common import check_out_file, guarded, parser
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.experiments.table3 import format_run
+from tnapf_sim.stats import mean_pm
 
 DESCRIPTION = """\
 Assemble a Markdown report from the outputs of 'tnapf-sim run --out RUN_DIR' (metrics.json and its
@@ -55,7 +56,7 @@ def _table1_lines(t1: dict) -> list[str]:
     for r in t1["ratios"]:
         o = r["optimization_pct"]
         p = r.get("paper", {}).get("optimization_pct", {})
-        cell = lambda d: f"{d['mean']:.1f} +- {d['ci']:.1f}" if d else "-"  # noqa: E731
+        cell = lambda d: mean_pm(d, ".1f")  # noqa: E731
         paper = [f"{p[k]:.1f}" if k in p else "-" for k in ("time_pct", "length_pct", "nodes_pct")]
         lines.append(
             f"| {r['ratio']:g} | {r['maps']} | {cell(o['time_pct'])} | {cell(o['length_pct'])} | "

@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from tnapf_sim.experiments.table1 import PAPER_MIN_SHORTENING_PCT
+from tnapf_sim.stats import mean_pm
 
 
 def format_table(summary: dict) -> str:
@@ -22,9 +23,8 @@ def format_table(summary: dict) -> str:
     lines.append("-" * len(head))
 
     def fmt(ci, scale=1.0, digits=2):
-        if not ci or not ci.get("n"):
-            return "-"  # nothing to compare: no run (or no pair of runs) succeeded
-        return f"{ci['mean'] * scale:.{digits}f} ± {ci['ci'] * scale:.{digits}f}"
+        # "-": nothing to compare, no run (or no pair of runs) succeeded
+        return mean_pm(ci, f".{digits}f", sign="±", scale=scale)
 
     names = {
         "astar_manhattan": "A* (Manhattan, paper's)",

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from tnapf_sim.stats import mean_ci
+from tnapf_sim.stats import mean_ci, mean_pm
 
 #: Table 3's rows: the paper's A* (ROS global_planner on the cost grid), the paper's planner on
 #: the same grid (lethal and inscribed cells blocked, as a replacement of global_planner's
@@ -243,7 +243,7 @@ def format_summary(summary: dict) -> str:
     for s in summary["planners"].values():
 
         def ci(d, fmt):
-            return f"{d['mean']:{fmt}} +- {d['ci']:{fmt}}" if d["n"] else "-"
+            return mean_pm(d, fmt)
 
         lines.append(
             f"{s['label']:26}{s['reached_goal']:>4d}/{s['runs']:<4d}{s['collisions']:>11d}"
@@ -256,9 +256,7 @@ def format_summary(summary: dict) -> str:
         lines.append(
             f"optimization effect of TNAPF vs {row_name(BASELINE)} (%): "
             + ", ".join(
-                f"{k} {o[k]['mean']:.2f} +- {o[k]['ci']:.2f}"
-                for k in ("length", "time", "nodes", "nodes_paper")
-                if o[k]["n"]
+                f"{k} {mean_pm(o[k], '.2f')}" for k in ("length", "time", "nodes", "nodes_paper") if o[k]["n"]
             )
         )
     return "\n".join(lines)

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 from tnapf_sim.plugins import Registry
+from tnapf_sim.stats import mean_pm
 
 #: Bumped when a job's results change meaning, so a resumed study does not mix old results in.
 RESULTS_VERSION = 1
@@ -150,7 +151,7 @@ def format_summary_table(kind_name: str, groups: Sequence[dict[str, Any]]) -> st
     kind = job_kind(kind_name)
 
     def ci(d: dict, scale: float) -> str:
-        return f"{d['mean'] * scale:.4g} +- {d['ci'] * scale:.2g}" if d["n"] else "-"
+        return mean_pm(d, ".4g", ".2g", scale=scale)
 
     table = [[*kind.coordinates, "runs", "failed", "success", *(heading for _, heading, _ in kind.figures)]]
     for entry in groups:
