@@ -203,6 +203,26 @@ def test_faults_reach_the_episode_and_bad_ones_are_refused():
         gym.make(ENV_ID, world="corridor", faults={"lidar": {"dropot": 0.5}})
 
 
+def test_a_refused_reset_leaves_the_env_as_it_was():
+    env = gym.make(ENV_ID, world="corridor", faults={"events": [{"at_s": 1, "close": "door_west"}]})
+    try:
+        env.reset(seed=1)
+        with pytest.raises(ValueError, match="office has no door 'door_west'"):
+            env.reset(options={"world": "office"})
+        assert env.unwrapped.world.name == "corridor"  # and its door is still there to close
+        for where in ((100.0, 100.0), (-1.0, 2.0)):
+            with pytest.raises(ValueError, match=r"start \(.*\) is outside the world or inside a solid"):
+                env.reset(options={"start": where})
+        env.reset(seed=2)
+        for _ in range(100):  # past the door's event at 1 s
+            env.step(np.zeros(2, np.float32))
+            if env.unwrapped.sim.time >= 1.5:
+                break
+        assert env.unwrapped.sim.time >= 1.5
+    finally:
+        env.close()
+
+
 linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the display is X11's on Linux")
 
 

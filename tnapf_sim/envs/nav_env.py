@@ -254,6 +254,23 @@ class NavEnv(gym.Env):
                 return pose
         return base
 
+    def _episode_poses(self, options: dict) -> tuple[Pose2D, Pose2D]:
+        """The next episode's world (``options["world"]``, or the next fresh one) with its faults,
+        and its (start, goal), each checked to lie in the world's free space."""
+        if "world" in options:
+            self._set_world(options["world"])
+            self.faults = self._checked_faults(self.faults)  # its doors and poses, in the new world
+        elif self._fresh is not None:
+            self._draw_world()
+        given = {name: _pose(options[name], name) for name in ("start", "goal") if name in options}
+        for name, pose in given.items():
+            x, y = pose.x, pose.y
+            if self.world.clearance(x, y) <= 0.0 or not self.world.bounds.contains(x, y):
+                raise ValueError(f"{name} ({x:g}, {y:g}) is outside the world or inside a solid")
+        goal = given.get("goal", self.world.goal)
+        start = given.get("start") or self._free_pose(self.world.start, self.start_jitter, self.yaw_jitter)
+        return start, goal
+
     # -- gymnasium API --------------------------------------------------------------------------
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -262,17 +279,13 @@ class NavEnv(gym.Env):
         unknown = set(options) - set(_OPTION_KEYS)
         if unknown:
             raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid: {', '.join(_OPTION_KEYS)}")
-        if "world" in options:
-            self._set_world(options["world"])
-            self.faults = self._checked_faults(self.faults)  # its doors and poses, in the new world
-        elif self._fresh is not None:
-            self._draw_world()
-        start = _pose(options["start"], "start") if "start" in options else None
-        goal = _pose(options["goal"], "goal") if "goal" in options else self.world.goal
-        if self.world.clearance(goal.x, goal.y) <= 0.0 or not self.world.bounds.contains(goal.x, goal.y):
-            raise ValueError(f"goal ({goal.x:g}, {goal.y:g}) is outside the world or inside a solid")
-        if start is None:
-            start = self._free_pose(self.world.start, self.start_jitter, self.yaw_jitter)
+        # a reset that is refused leaves the env as it was: its world, faults and episode
+        before = (self.world, self._truth, self._renderer, self.faults)
+        try:
+            start, goal = self._episode_poses(options)
+        except ValueError:
+            self.world, self._truth, self._renderer, self.faults = before
+            raise
         self.goal = goal
         if self.sim is not None:
             self.sim.close()
