@@ -70,12 +70,28 @@ def test_bad_fault_settings_are_one_line_naming_the_key(data, message):
             [{"at_s": 1, "kidnap": {"x": 2.8, "y": 3.0}}],
             "faults.events[0].kidnap: the robot (radius 0.176 m)",
         ),
+        (
+            [{"at_s": 1, "kidnap": {"x": 40.0, "y": 1.0}}],
+            "faults.events[0].kidnap: (40, 1) is outside corridor's bounds x 0..5.5, y 0..6",
+        ),
+        (
+            [{"at_s": 2, "add_box": {"center": [50, 50], "size": [0.3, 0.3]}}],
+            "faults.events[0].add_box.center [50.0, 50.0] is outside corridor's bounds",
+        ),
     ],
 )
 def test_events_the_world_cannot_hold_are_refused(corridor, events, message):
     with pytest.raises(ConfigError) as err:
         check_faults_world(faults({"events": events}), corridor, 0.176)
     assert message in str(err.value)
+
+
+def test_a_slip_patch_outside_the_world_is_refused(corridor):
+    patches = {"slip_patches": [{"center": [1.0, 1.0], "radius": 0.3}, {"center": [99, 99], "radius": 0.3}]}
+    with pytest.raises(
+        ConfigError, match=r"faults.wheels.slip_patches\[1\].center \[99.0, 99.0\] is outside"
+    ):
+        check_faults_world(faults({"wheels": patches}), corridor, 0.176)
 
 
 def test_on_path_places_at_a_fraction_of_the_path_length():

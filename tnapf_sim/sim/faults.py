@@ -241,8 +241,16 @@ def _check_place(where: str, center, on_path) -> None:
 
 
 def check_faults_world(faults: FaultsConfig, world, robot_radius: float) -> None:
-    """Refuse events the world cannot hold: unknown doors, boxes removed before they exist,
-    kidnap poses where the robot does not fit (one line naming the event)."""
+    """Refuse faults the world cannot hold: slip patches and boxes placed outside it, unknown
+    doors, boxes removed before they exist, kidnap poses outside the world or where the robot
+    does not fit (one line naming the fault)."""
+    b = world.bounds
+    bounds = f"{world.name}'s bounds x {b.xmin:g}..{b.xmax:g}, y {b.ymin:g}..{b.ymax:g}"
+    for i, patch in enumerate(faults.wheels.slip_patches):
+        if patch.center is not None and not b.contains(*patch.center):
+            raise ConfigError(
+                f"faults.wheels.slip_patches[{i}].center {list(patch.center)} is outside {bounds}"
+            )
     added: set[str] = set()
     order = sorted(range(len(faults.events)), key=lambda i: faults.events[i].at_s)
     doors = [d.name for d in world.doors]
@@ -254,13 +262,18 @@ def check_faults_world(faults: FaultsConfig, world, robot_radius: float) -> None
             if name not in doors:
                 known = ", ".join(doors) if doors else "it has none"
                 raise ConfigError(f"{where}.{e.action}: {world.name} has no door {name!r} (doors: {known})")
-        elif e.action == "add_box" and e.add_box.name:
-            added.add(e.add_box.name)
+        elif e.action == "add_box":
+            if e.add_box.center is not None and not b.contains(*e.add_box.center):
+                raise ConfigError(f"{where}.add_box.center {list(e.add_box.center)} is outside {bounds}")
+            if e.add_box.name:
+                added.add(e.add_box.name)
         elif e.action == "remove" and e.remove not in added:
             raise ConfigError(f"{where}.remove: no box named {e.remove!r} was added before {e.at_s:g} s")
         elif e.action == "kidnap":
             k = e.kidnap
-            if not world.bounds.contains(k.x, k.y) or world.clearance(k.x, k.y) < robot_radius:
+            if not b.contains(k.x, k.y):
+                raise ConfigError(f"{where}.kidnap: ({k.x:g}, {k.y:g}) is outside {bounds}")
+            if world.clearance(k.x, k.y) < robot_radius:
                 raise ConfigError(
                     f"{where}.kidnap: the robot (radius {robot_radius:g} m) does not fit "
                     f"at ({k.x:g}, {k.y:g})"
