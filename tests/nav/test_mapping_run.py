@@ -96,3 +96,21 @@ def test_mapping_cli_errors_are_one_line_and_write_nothing(tmp_path, args, messa
     assert done.returncode == 2
     assert message in done.stderr and len(done.stderr.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_a_route_through_a_wall_ends_when_the_robot_stalls_and_the_run_says_so():
+    from dataclasses import replace
+
+    from tnapf_sim.nav.metrics import MapMetrics
+    from tnapf_sim.nav.pipeline import _built_map_metrics
+
+    # from u_trap's start straight east, through the back of its U, to the goal side
+    world = load_world(resolve_world("u_trap"))
+    world = replace(world, mapping_route=((0.7, 2.0), (4.4, 2.0), (4.4, 0.5)))
+    result = run_mapping(world, seed=0)
+    assert not result.finished and result.collisions > 0
+    # pressed against the U within seconds, it stopped 30 s later, not at the 900 s bound
+    assert 30.0 < result.sim_seconds < 45.0, result.sim_seconds
+    metrics = _built_map_metrics(result)
+    assert isinstance(metrics, MapMetrics)
+    assert metrics.route_finished is False and metrics.mapping_collisions == result.collisions

@@ -370,9 +370,14 @@ def _main(args) -> int:
         f"(raw odometry {num(q['odometry_ate_m'], '.1f', 100)} cm)\n"
         f"wrote {args.out}/map.yaml, map.pgm, quality.json, trajectories/"
         + (f", {args.log}" if args.log is not None else "")
+        + (f", {args.carmen_log}" if args.carmen_log is not None else "")
     )
     if not result.finished:
-        print("warning: the operator did not reach the end of the mapping route", file=sys.stderr)
+        print(
+            f"mapping: warning: the operator did not reach the end of the mapping route "
+            f"({result.collisions} contact(s) on the way): the map may miss what it did not see",
+            file=sys.stderr,
+        )
     return 0
 
 

@@ -166,6 +166,13 @@ def format_run(metrics: dict) -> str:
         else "no ground truth"
     )
     lines.append(f"map: {m['source']} at {m['resolution']:g} m, {f1}{ate}")
+    if m.get("route_finished") is False or m.get("mapping_collisions"):
+        finished = m.get("route_finished") is not False
+        ended = "reached its end" if finished else "did not reach the end of its route"
+        lines.append(
+            f"warning: the mapping drive {ended}, with {m.get('mapping_collisions') or 0} contact(s): "
+            "the map may miss what it did not see"
+        )
     c = metrics["costmap"]
     lines.append(
         f"planning grid {c['resolution']:g} m, inscribed radius {c['inscribed_radius_m']:g} m (robot "

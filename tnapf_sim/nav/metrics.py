@@ -42,6 +42,9 @@ class MapMetrics:
             estimate and of raw odometry; None for a given map.
         mapping_wall_time_s: wall time of the mapping drive; None for a given map. A map the
             process built before for the same mapping (see ``nav.pipeline``) keeps its build's.
+        route_finished / mapping_collisions: whether the mapping drive reached the end of the
+            world's mapping route (it stops at its time bound or when the robot stalls against
+            something), and how many contacts it had; None for a given map.
     """
 
     source: str
@@ -51,6 +54,8 @@ class MapMetrics:
     ate_m: float | None = None
     odometry_ate_m: float | None = None
     mapping_wall_time_s: float | None = None
+    route_finished: bool | None = None
+    mapping_collisions: int | None = None
 
     def to_json(self) -> dict[str, Any]:
         return _record_json(self)

@@ -262,6 +262,8 @@ def _built_map_metrics(mapping: MappingResult) -> MapMetrics:
         ate_m=q["ate_m"],
         odometry_ate_m=q["odometry_ate_m"],
         mapping_wall_time_s=mapping.wall_seconds,
+        route_finished=mapping.finished,
+        mapping_collisions=mapping.collisions,
     )
 
 

@@ -9,6 +9,9 @@ from tnapf_sim.control.operator import OperatorConfig, WaypointOperator
 from tnapf_sim.sim import SimStep, Simulation
 from tnapf_sim.types import Twist2D
 
+#: Less travel than this (m) over a drive's ``stall_time`` is a stall.
+STALL_DISTANCE = 0.05
+
 
 @dataclass(frozen=True)
 class DriveLog:
@@ -33,17 +36,22 @@ def drive_route(
     config: OperatorConfig | None = None,
     max_time: float = 600.0,
     on_step: Callable[[SimStep], None] | None = None,
+    stall_time: float = 30.0,
 ) -> DriveLog:
     """Drive through ``waypoints`` watching the true pose, as an operator watching the robot would.
 
-    Stops when the last waypoint is reached or after ``max_time`` simulated seconds, whichever is
-    first, so a route that cannot be driven ends instead of hanging.
+    Stops when the last waypoint is reached, after ``max_time`` simulated seconds, or when the
+    robot has moved less than :data:`STALL_DISTANCE` in the last ``stall_time`` seconds (it is
+    pressed against something: a route through a solid), whichever is first, so a route that
+    cannot be driven ends instead of hanging.
     """
     operator = WaypointOperator(waypoints, config)
     steps: list[SimStep] = []
     limit = round(max_time * sim.config.control_hz)
+    window = max(1, round(stall_time * sim.config.control_hz))
     pose = sim.true_pose()
-    for _ in range(limit):
+    anchor, since = pose, 0
+    for k in range(limit):
         command = operator.compute_command(pose)
         if operator.done:
             break
@@ -52,6 +60,10 @@ def drive_route(
         if on_step is not None:
             on_step(step)
         pose = step.true_pose
+        if pose.distance_to(anchor) >= STALL_DISTANCE:
+            anchor, since = pose, k
+        elif k - since >= window:
+            break  # stalled: an operator would stop and look
     # let the base come to rest so the last pose is a standing one
     for _ in range(sim.config.control_hz):
         if abs(sim.robot.executed.v) < 1e-9 and abs(sim.robot.executed.omega) < 1e-9:
