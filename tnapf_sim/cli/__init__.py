@@ -1,7 +1,8 @@
 """The ``tnapf-sim`` command: one entry point with a subcommand per job.
 
-Each subcommand is also a module of its own (``python -m tnapf_sim.run`` and so on), which this
-dispatcher calls with its own name in the usage lines.
+Each subcommand's ``main`` is in ``tnapf_sim.cli.<name>`` (the listings' in ``cli.listing``),
+which this dispatcher calls with its own name in the usage lines; run, table1, mapping,
+movingai and report are also modules of their own (``python -m tnapf_sim.run`` and so on).
 """
 
 from __future__ import annotations
@@ -41,7 +42,8 @@ commands:
 
 tnapf-sim --version prints the installed version.
 
-Every command is also a module: python -m tnapf_sim.run, python -m tnapf_sim.table1, ...
+Every command also runs as python -m tnapf_sim.cli COMMAND, and run, table1, mapping, movingai
+and report as modules of their own: python -m tnapf_sim.run, python -m tnapf_sim.table1, ...
 """
 
 

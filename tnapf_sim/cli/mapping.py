@@ -36,8 +36,10 @@ def add_param_argument(ap: argparse.ArgumentParser, help: str) -> None:
 
 DESCRIPTION = """\
 Drive a world's mapping route in the simulator and build its map with gmapping-lite from wheel
-odometry and lidar only. Writes OUT/map.yaml + OUT/map.pgm (ROS map_server format) and
-OUT/quality.json (map and trajectory quality against the world's ground truth), all or nothing.
+odometry and lidar only. Writes OUT/map.yaml + OUT/map.pgm (ROS map_server format),
+OUT/quality.json (map and trajectory quality against the world's ground truth) and the
+trajectories as TUM files (OUT/trajectories/), all or nothing; from a recording (--input) also
+OUT/mapping.png.
 
 Exit status: 0 on success, 2 for bad input, 130 when interrupted."""
 

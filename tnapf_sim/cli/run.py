@@ -33,7 +33,8 @@ plan with each planner on the 0.1 m cost grid, drive each path with pure pursuit
 on the map, and print a table laid out like the paper's Table 3 with the paper's figures beside
 ours. Writes OUT/metrics.json, OUT/paths.png (the map with every path, like the paper's
 Figure 16), OUT/mapping.png, the built map (OUT/map.yaml, map.pgm) and the trajectories as TUM
-files (OUT/trajectories/), all or nothing.
+files (OUT/trajectories/), all or nothing; with --map there is no mapping drive, so no
+mapping.png or built map.
 
 Exit status: 0 when every drive reached its goal, 1 when one did not, 2 for bad input, 130 when
 interrupted."""
