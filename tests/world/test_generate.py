@@ -72,6 +72,35 @@ def test_names_are_canonical_and_checked():
         resolve_world("nowhere")
 
 
+@pytest.mark.parametrize(
+    ("name", "message"),
+    [
+        ("clutter:1?box_min=0.9", "world clutter: box_min 0.9 is more than box_max 0.8"),
+        ("clutter:1?pillar_min=0.3", "world clutter: pillar_min 0.3 is more than pillar_max 0.25"),
+        ("clutter:1?width=2&box_max=3", "an obstacle up to 4.24 m across does not fit in the 1.8 m"),
+        ("rooms:1?min_room_width=5", "rooms_per_side 3 x min_room_width 5 m is more than the 7.8 m"),
+        ("rooms:1?door_width=3", "door_width 3 m does not fit in a room of min_room_width 1.5 m"),
+        ("rooms:1?height=3&corridor_width=2", "leaves rooms 0.40 m deep"),
+    ],
+)
+def test_parameters_that_cannot_go_together_are_refused_by_name(name, message):
+    # each within its own bounds, together they leave no room (numpy's "high - low < 0" before,
+    # or a world file with walls outside its bounds)
+    with pytest.raises(ConfigError, match=message):
+        parse_name(name)
+
+
+def test_a_generated_world_that_is_no_valid_world_is_not_kept(tmp_path, monkeypatch):
+    import tnapf_sim.world.generate as gen
+
+    corridor = load_world(resolve_world("corridor"))
+    broken = replace(corridor, bounds=replace(corridor.bounds, xmax=2.0))  # walls past x = 2
+    monkeypatch.setattr(gen, "generate", lambda name: type("Drawn", (), {"world": broken})())
+    with pytest.raises(ConfigError, match=r"^world rooms:3: .*outside the bounds.*leave no room"):
+        world_file("rooms:3", folder=tmp_path)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_seed_ranges():
     assert parse_seeds("0-3,7,2") == [0, 1, 2, 3, 7]
     assert parse_seeds("5") == [5]

@@ -131,7 +131,17 @@ def world_file(name: WorldName | str, folder: Path | None = None) -> Path:
     key = hashlib.sha256(f"{wname}\0{_generator_stamp()}".encode()).hexdigest()[:16]
     path = (folder or cache_dir()) / f"{wname.family}-{wname.seed}-{key}.yaml"
     if not path.is_file():
-        write_files({path: world_yaml(generate(wname).world)})
+        text = world_yaml(generate(wname).world)
+        # read back as a world file is read before it is kept: a world the parameters leave no
+        # room for is refused by name here, not left in the cache to fail on every load
+        from tnapf_sim.errors import InputFileError
+        from tnapf_sim.yaml_reader import Node, _strict_load
+
+        try:
+            spec_module.parse_world(Node(_strict_load(text), f"world {wname}", ""), wname.family)
+        except InputFileError as exc:
+            raise ConfigError(f"{exc}: its parameters leave no room for a valid world") from None
+        write_files({path: text})
     return path
 
 
