@@ -64,4 +64,7 @@ def random_map(
             blocked = _clustered(count, allowed, rng, blob_size)
         if is_reachable(blocked, start, goal, corner_cutting):
             return blocked, attempt
-    raise RuntimeError(f"no solvable {generator} map at ratio {ratio} in {max_attempts} draws")
+    raise RuntimeError(
+        f"no solvable {generator} {h} x {w} map at obstacle ratio {ratio:g} in {max_attempts} draws "
+        "(start and goal were cut off in every one): the ratio is too high for this map size"
+    )
