@@ -86,6 +86,7 @@ def test_mapping_cli_writes_a_ros_map_and_quality(tmp_path):
         (["--world", "coridor"], "unknown world 'coridor'"),
         (["--param", "particle=3"], "did you mean 'particles'?"),
         (["--param", "srr=-1"], "srr must be a non-negative number"),
+        (["--odometry-noise", "nan"], "--odometry-noise must be a non-negative number, got nan"),
     ],
 )
 def test_mapping_cli_errors_are_one_line_and_write_nothing(tmp_path, args, message):

@@ -298,8 +298,8 @@ def _main(args) -> int:
         from tnapf_sim.world import load_world, resolve_world
 
         world = load_world(resolve_world(args.world))
-        if args.odometry_noise < 0:
-            raise ValueError(f"--odometry-noise must be non-negative, got {args.odometry_noise}")
+        if not (math.isfinite(args.odometry_noise) and args.odometry_noise >= 0):
+            raise ValueError(f"--odometry-noise must be a non-negative number, got {args.odometry_noise}")
         base = OdometryConfig()
         odometry = OdometryConfig(
             wheel_noise=base.wheel_noise * args.odometry_noise,
