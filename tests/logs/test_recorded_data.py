@@ -128,7 +128,7 @@ def test_a_gzipped_log_cut_short_is_one_line_naming_the_file(tmp_path):
 def test_a_bag_without_the_topic_or_odometry_says_which(recorded, tmp_path):
     done = tnapf_sim("mapping", "--input", recorded / "run.mcap", "--scan-topic", "/base_scan",
                      "--out", tmp_path / "a", expect=2)  # fmt: skip
-    assert "no sensor_msgs/msg/LaserScan on topic '/base_scan'" in done.stderr
+    assert "no sensor_msgs/msg/LaserScan on topic '/base_scan' (LaserScan topics in it: /scan;" in done.stderr
     done = tnapf_sim("mapping", "--input", recorded / "run.mcap", "--odom-frame", "world",
                      "--out", tmp_path / "b", expect=2)  # fmt: skip
     assert "no odometry (/tf transforms from frame 'world')" in done.stderr

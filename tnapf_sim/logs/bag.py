@@ -66,6 +66,29 @@ def _messages(path: Path, topics: set[str]):
             yield connection.topic, reader.deserialize(raw, connection.msgtype)
 
 
+LASER_SCAN = "sensor_msgs/LaserScan"
+
+
+def _topics(path: Path) -> dict[str, str]:
+    """Every topic of a recording with its message type (empty when they cannot be listed)."""
+    try:
+        if path.is_file() and path.suffix == ".mcap":
+            from mcap.reader import make_reader
+
+            with path.open("rb") as fh:
+                summary = make_reader(fh).get_summary()
+                if summary is None:
+                    return {}
+                names = {k: v.name for k, v in summary.schemas.items()}
+                return {c.topic: names.get(c.schema_id, "?") for c in summary.channels.values()}
+        from rosbags.highlevel import AnyReader
+
+        with AnyReader([path.parent if path.is_file() else path]) as reader:
+            return {c.topic: c.msgtype for c in reader.connections}
+    except Exception:  # a listing for an error message: the reading itself said what was wrong
+        return {}
+
+
 def _interpolate(times: np.ndarray, poses: np.ndarray, t: float) -> Pose2D | None:
     if len(times) == 0 or t < times[0] or t > times[-1]:
         return None
@@ -140,8 +163,14 @@ def _read(path: Path, scan_topic: str, odom_topic: str | None, odom_frame: str) 
     except Exception as exc:  # a reader's own errors: not a bag, a broken file, an unknown type
         raise InputFileError(f"{path}: cannot read as a ROS 2 recording: {exc}") from None
     if not streams.scans:
-        raise InputFileError(f"{path}: no sensor_msgs/msg/LaserScan on topic {scan_topic!r} (topics read: "
-                             f"{', '.join(sorted(streams.seen_topics)) or 'none'})")  # fmt: skip
+        listed = _topics(path)
+        scans = sorted(
+            t for t, kind in listed.items() if kind.replace("/msg/", "/") == "sensor_msgs/LaserScan"
+        )
+        raise InputFileError(
+            f"{path}: no sensor_msgs/msg/LaserScan on topic {scan_topic!r} (LaserScan topics in it: "
+            f"{', '.join(scans) or 'none'}; --scan-topic names another)"
+        )
     if not streams.odom:
         what = f"topic {odom_topic!r}" if odom_topic else f"/tf transforms from frame {odom_frame!r}"
         raise InputFileError(f"{path}: no odometry ({what})")
