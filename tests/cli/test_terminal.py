@@ -146,3 +146,21 @@ def test_sweep_in_a_terminal_shows_jobs_rate_and_time_left_and_ctrl_c_is_clean(t
     status, text = run_in_pty([*args[:-1], "1"])
     assert status == 0 and "Traceback" not in text, text
     assert "skipped (done by an earlier invocation)" in text
+
+
+def test_a_terminal_without_a_width_gets_the_plain_progress_lines(monkeypatch):
+    # `script -qc CMD /dev/null` makes a pseudo-terminal 0 columns wide: a bar drew nothing there
+    from tnapf_sim.cli import common
+
+    class Tty:
+        def isatty(self):
+            return True
+
+        def fileno(self):
+            return 2
+
+    monkeypatch.delenv("CI", raising=False)
+    monkeypatch.setattr(common.sys, "stderr", Tty())
+    for columns, bar in ((0, False), (100, True)):
+        monkeypatch.setattr(common.os, "get_terminal_size", lambda fd, c=columns: os.terminal_size((c, 30)))
+        assert common.interactive() is bar

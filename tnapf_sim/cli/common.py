@@ -144,8 +144,15 @@ def worker_count(prog: str, requested: int, jobs: int) -> int:
 
 
 def interactive() -> bool:
-    """Whether progress bars are wanted: standard error is a terminal and this is not CI."""
-    return sys.stderr.isatty() and not os.environ.get("CI")
+    """Whether progress bars are wanted: standard error is a terminal that has a width (a bare
+    pseudo-terminal, as ``script`` makes one, is 0 columns wide, where a bar draws nothing and
+    the plain lines serve) and this is not CI."""
+    if not sys.stderr.isatty() or os.environ.get("CI"):
+        return False
+    try:
+        return os.get_terminal_size(sys.stderr.fileno()).columns > 0
+    except (OSError, ValueError):
+        return False
 
 
 def say(prog: str, text: str) -> None:
