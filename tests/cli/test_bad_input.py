@@ -170,6 +170,28 @@ def test_table1_blob_size_and_planner_names_are_checked_with_suggestions(capsys,
     assert line.endswith("did you mean 'jps'?")
 
 
+def test_settings_refused_once_the_run_is_put_together_name_the_file_they_came_from(capsys, tmp_path):
+    out = str(tmp_path / "o")
+    for text, key in (
+        (
+            "navigation: {controller_plugin: dwb, controller_params: {vx_sample: 10}}",
+            "navigation.controller_params",
+        ),
+        ("planner_options: {tnapf: {heuristc: octile}}", "planner 'tnapf' has no option 'heuristc'"),
+        ("faults: {events: [{at_s: 1, close: door_x}]}", "faults.events[0].close: corridor has no door"),
+    ):
+        (tmp_path / "run.yaml").write_text(text + "\n")
+        one_error(capsys, ["run", "--config", str(tmp_path / "run.yaml"), "--out", out],
+                  f"run: error: {tmp_path / 'run.yaml'}: {key}")  # fmt: skip
+    (tmp_path / "faults.yaml").write_text("faults: {events: [{at_s: 1, close: door_x}]}\n")
+    one_error(capsys, ["run", "--faults", str(tmp_path / "faults.yaml"), "--out", out],
+              f"run: error: {tmp_path / 'faults.yaml'}: faults.events[0].close")  # fmt: skip
+    # given by a flag, it is the flag's
+    one_error(capsys, ["run", "--planner-option", "tnapf.heuristc=octile", "--out", out],
+              "run: error: planner 'tnapf' has no option 'heuristc'")  # fmt: skip
+    assert not (tmp_path / "o").exists()
+
+
 def test_a_ratio_given_twice_is_refused_rather_than_merged_into_one_group(capsys, tmp_path):
     # each ratio is a group of maps, a table row and a figure: a second 0.2 made one of 6 maps,
     # printed twice, and overwrote the first's figure

@@ -212,6 +212,20 @@ def _check_inflation(cfg, world, flags: str) -> None:
                    "drive's command check and recoveries stand in the way")  # fmt: skip
 
 
+def _with_source(message: str, args) -> str:
+    """``message`` (a setting refused once the whole configuration is put together) with the
+    file it was read from in front, when a file gave it and no flag did: a --faults file for
+    faults, else the --config file."""
+    if message.startswith("faults.") and args.faults is not None and not args.fault:
+        return f"{args.faults}: {message}"
+    flagged = any(f"'{name}'" in message for _, name, _ in args.planner_option) or (
+        message.startswith("faults.") and (args.fault or args.faults is not None)
+    )
+    if args.config is not None and not flagged and not message.startswith(str(args.config)):
+        return f"{args.config}: {message}"
+    return message
+
+
 def run_config(args):
     """The run's configuration tree: --config (or the defaults) with the flags given on top."""
     from dataclasses import replace
@@ -326,7 +340,10 @@ def _main(args) -> int:
         flags = (("--footprint-padding", args.footprint_padding), ("--inflation", args.inflation))
         given = [flag for flag, value in flags if value is not None]
         _check_inflation(cfg, world, " and ".join(given) or "navigation.costmap")
-        request = prepare(cfg, world)  # every setting checked (faults, map, planners) before any work
+        try:
+            request = prepare(cfg, world)  # every setting checked (faults, map, planners) before any work
+        except (TnapfError, ValueError) as exc:
+            raise type(exc)(_with_source(str(exc), args)) from None
         if args.record is not None:
             from tnapf_sim.viz.recorder import RunRecorder
 
