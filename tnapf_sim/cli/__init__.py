@@ -65,7 +65,17 @@ def version() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        status = _dispatch(list(sys.argv[1:] if argv is None else argv))
+        sys.stdout.flush()  # see cli.common.guarded: a closed pipe is answered here
+        return status
+    except BrokenPipeError:  # a listing or the usage piped into head, say
+        from tnapf_sim.cli.common import reader_gone
+
+        return reader_gone()
+
+
+def _dispatch(argv: list[str]) -> int:
     if not argv or argv[0] in ("-h", "--help"):
         print(usage(), end="")
         return 0 if argv else 2
@@ -81,11 +91,6 @@ def main(argv: list[str] | None = None) -> int:
         )
         return 2
     module = importlib.import_module(SUBCOMMANDS[name][0])
-    try:
-        if name in ("planners", "worlds"):
-            return module.main(name, rest)
-        return module.main(rest, prog=f"tnapf-sim {name}")
-    except BrokenPipeError:  # a listing piped into head, say (the rest are guarded)
-        from tnapf_sim.cli.common import reader_gone
-
-        return reader_gone()
+    if name in ("planners", "worlds"):
+        return module.main(name, rest)
+    return module.main(rest, prog=f"tnapf-sim {name}")

@@ -221,7 +221,11 @@ def guarded(prog: str, main: Callable[[], int]) -> int:
     status 141 (:func:`reader_gone`)."""
     try:
         with _safe_ctrl_c():
-            return main()
+            status = main()
+            # what is still buffered goes now, while a closed pipe can be answered here, not by
+            # Python's own flush at exit (an "Exception ignored" message and status 120)
+            sys.stdout.flush()
+            return status
     except BrokenPipeError:
         return reader_gone()
     except BaseException as exc:

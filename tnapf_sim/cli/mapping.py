@@ -358,6 +358,14 @@ def _main(args) -> int:
         if log is not None:  # a run that failed leaves no log
             log.abort()
 
+    _say_mapped(args, world, result, report, q)
+    return 0
+
+
+def _say_mapped(args, world, result, report: dict, q: dict) -> None:
+    """What a simulated mapping run printed at its end: the figures, the files, a warning when
+    the operator did not finish the route."""
+
     def num(value, spec: str, scale: float = 1.0) -> str:
         # a route that moves too little for any filter update leaves some figures undefined
         return "n/a" if value is None else format(scale * value, spec)
@@ -380,7 +388,6 @@ def _main(args) -> int:
             f"({result.collisions} contact(s) on the way): the map may miss what it did not see",
             file=sys.stderr,
         )
-    return 0
 
 
 if __name__ == "__main__":

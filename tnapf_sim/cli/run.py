@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 from pathlib import Path
@@ -25,6 +24,7 @@ from tnapf_sim.cli.common import (
     worker_count,
 )
 from tnapf_sim.cli.fault_args import fault_setting, load_faults, with_settings
+from tnapf_sim.cli.run_checks import check_inflation, check_numbers, with_source
 from tnapf_sim.errors import TnapfError
 
 DESCRIPTION = """\
@@ -171,61 +171,6 @@ def _frame_size(text: str):
     return FrameSize(w, h)
 
 
-def _check_numbers(args) -> None:
-    """Bad numbers end here, named by their flags, before any work."""
-    if args.seed is not None and args.seed < 0:
-        raise ValueError(f"--seed must be at least 0 (seeds are numpy SeedSequence entropy), got {args.seed}")
-    if args.seeds is not None and args.seeds < 1:
-        raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
-    if args.inflation is not None and not (math.isfinite(args.inflation) and args.inflation > 0):
-        raise ValueError(f"--inflation must be a positive number of metres, got {args.inflation:g}")
-    if args.footprint_padding is not None and not math.isfinite(args.footprint_padding):
-        raise ValueError(f"--footprint-padding must be a number of metres, got {args.footprint_padding:g}")
-    if args.workers < 1:
-        raise ValueError(f"--workers must be at least 1, got {args.workers}")
-    if args.fps < 1:
-        raise ValueError(f"--fps must be at least 1, got {args.fps}")
-
-
-def _check_inflation(cfg, world, flags: str) -> None:
-    """A costmap that cannot give a drivable plan ends here, before mapping (``flags`` names where
-    its settings came from); an inscribed radius below the robot's, which lets paths pass where
-    the base does not fit, is said once."""
-    from tnapf_sim.errors import ConfigError
-
-    footprint = cfg.sim.robot.footprint
-    try:
-        padded = cfg.navigation.costmap.padded(footprint)
-    except (ConfigError, ValueError) as exc:
-        raise ValueError(f"{flags}: {exc}") from None
-    radius = padded.inscribed_radius
-    room = min(world.clearance(world.start.x, world.start.y), world.clearance(world.goal.x, world.goal.y))
-    if radius >= room:
-        raise ValueError(
-            f"{flags}: the inscribed radius {radius:g} m reaches the world's start or goal, only "
-            f"{room:.2f} m from an obstacle, so it would lie inside the inflated obstacles; pad less"
-        )
-    robot = footprint.inscribed_radius
-    if radius < robot:
-        say("run", f"warning: {flags}: the inscribed radius {radius:g} m is less than the robot's "
-                   f"radius ({robot:g} m): paths may pass where the base does not fit, and only the "
-                   "drive's command check and recoveries stand in the way")  # fmt: skip
-
-
-def _with_source(message: str, args) -> str:
-    """``message`` (a setting refused once the whole configuration is put together) with the
-    file it was read from in front, when a file gave it and no flag did: a --faults file for
-    faults, else the --config file."""
-    if message.startswith("faults.") and args.faults is not None and not args.fault:
-        return f"{args.faults}: {message}"
-    flagged = any(f"'{name}'" in message for _, name, _ in args.planner_option) or (
-        message.startswith("faults.") and (args.fault or args.faults is not None)
-    )
-    if args.config is not None and not flagged and not message.startswith(str(args.config)):
-        return f"{args.config}: {message}"
-    return message
-
-
 def run_config(args):
     """The run's configuration tree: --config (or the defaults) with the flags given on top."""
     from dataclasses import replace
@@ -311,7 +256,9 @@ def _output_files(out: Path, world, cfg, first, metrics: dict) -> dict:
         files[out / "mapping.png"] = mapping_result(
             mp.grid, mp.truth, mp.estimate, mp.odometry, mp.truth_poses
         )
-        files.update(map_files(mp.grid, out / "map.yaml"))  # the built map: --map replays on it
+        files.update(
+            map_files(mp.grid, out / "map.yaml")
+        )  # --map replays on it (its scan matcher from cell centres: a map file has no surface points)
     return files
 
 
@@ -320,7 +267,7 @@ def _main(args) -> int:
     log = None
     progress = None
     try:
-        _check_numbers(args)
+        check_numbers(args)
         check_out(args.out, PRODUCES, args.overwrite)
         if args.record is not None:
             check_out_file(args.record, "--record", args.overwrite, VIDEO_FORMATS)
@@ -339,11 +286,11 @@ def _main(args) -> int:
         world = load_world(resolve_world(cfg.world))  # loaded once: a bad world ends here
         flags = (("--footprint-padding", args.footprint_padding), ("--inflation", args.inflation))
         given = [flag for flag, value in flags if value is not None]
-        _check_inflation(cfg, world, " and ".join(given) or "navigation.costmap")
+        check_inflation(cfg, world, " and ".join(given) or "navigation.costmap")
         try:
             request = prepare(cfg, world)  # every setting checked (faults, map, planners) before any work
         except (TnapfError, ValueError) as exc:
-            raise type(exc)(_with_source(str(exc), args)) from None
+            raise ValueError(with_source(str(exc), args)) from None
         if args.record is not None:
             from tnapf_sim.viz.recorder import RunRecorder
 

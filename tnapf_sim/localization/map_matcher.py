@@ -162,8 +162,8 @@ def _global_search(field, x0, y0, res, xs, ys, yaws, ranges, angles, inv2s2, kee
     return out
 
 
-#: The most cells a field measured from surface points may have (128 MiB of float64); a larger
-#: map gets a coarser split.
+#: The most cells a field measured from surface points may have (128 MiB of float64 kept, about
+#: four times that while the distance transform runs); a larger map gets a coarser split.
 _FIELD_CELLS = 1 << 24
 #: Fields already made, per map and split: the drives of a run share one map.
 _FIELDS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -187,8 +187,9 @@ def likelihood_field(grid: OccupancyGrid, split: int) -> tuple[np.ndarray, float
             points = occupied
         else:
             points = _surface_raster(occupied, grid.surface / res, split)
-        field = ndimage.distance_transform_edt(~points, sampling=res / split)
-        kept[split] = (np.ascontiguousarray(field), res / split)
+        field = np.ascontiguousarray(ndimage.distance_transform_edt(~points, sampling=res / split))
+        field.setflags(write=False)  # shared by every localiser on this map
+        kept[split] = (field, res / split)
     return kept[split]
 
 
@@ -209,7 +210,7 @@ def _surface_raster(occupied: np.ndarray, offset: np.ndarray, split: int) -> np.
     py = rows * split + np.clip((0.5 + off[:, 1]) * split, 0.0, hi)
     raster = np.zeros((h * split, w * split), dtype=bool)
     raster[py.astype(np.int64), px.astype(np.int64)] = True
-    # a link is at most about two cells long: 4 samples a fine cell touch every fine cell it crosses
+    # a link is at most 2 * sqrt(2) cells long: 8 * split samples, about 3 a fine cell it crosses
     t = np.linspace(0.0, 1.0, 8 * split + 1)[1:-1, None]
     for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
         r2, c2 = rows + dr, cols + dc

@@ -309,7 +309,8 @@ class Navigator:
     def _gap(self, xs, ys) -> np.ndarray:
         """How much room (m) each point leaves beyond ``collision_margin`` around the base, to the
         map's obstacles and to what the obstacle layer marked (negative: too near). Distances are
-        to cells' centres, so each limit grows by half a cell's diagonal."""
+        to cells' centres (or, on a map with surface points, to where a cell's beams ended, which
+        half a cell's diagonal still bounds), so each limit grows by half a cell's diagonal."""
         base = self.robot_radius + self.config.collision_margin
         mapped = self.localizer.distance_to_map(xs, ys) - base - self.localizer.grid.resolution / math.sqrt(2)
         reach = base + self.costmap.resolution / math.sqrt(2)

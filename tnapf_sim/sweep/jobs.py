@@ -22,7 +22,9 @@ from tnapf_sim.plugins import Registry
 from tnapf_sim.stats import mean_pm
 
 #: Bumped when a job's results change meaning, so a resumed study does not mix old results in.
-RESULTS_VERSION = 1
+#: 2: the scan matcher measures from the map's surface points, and the map's record says whether
+#: the mapping drive finished its route.
+RESULTS_VERSION = 2
 #: The entry-point group other packages register job kinds under.
 ENTRY_POINT_GROUP = "tnapf_sim.job_kinds"
 #: Columns a row may hold that depend on the machine's speed or on where it ran.

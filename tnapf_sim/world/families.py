@@ -208,3 +208,39 @@ def build_clutter(p: dict, rng: np.random.Generator) -> WorldSpec:
                 obstacles.append(Cylinder((cx, cy), radius, p["obstacle_height"]))
             break
     return WorldSpec("clutter", Bounds(0.0, 0.0, width, height), start, goal, walls, tuple(obstacles))
+
+
+def check_rooms(v: dict) -> str | None:
+    """What rooms' parameters must satisfy together: the first rule broken, or None."""
+    inside = v["width"] - 2 * v["wall_thickness"]
+    if v["rooms_per_side"] * v["min_room_width"] > inside:
+        return (
+            f"rooms_per_side {v['rooms_per_side']} x min_room_width {v['min_room_width']:g} m is more "
+            f"than the {inside:g} m inside the walls (width {v['width']:g} m)"
+        )
+    if v["door_width"] + 2 * v["wall_thickness"] > v["min_room_width"]:
+        room = v["min_room_width"]
+        return f"door_width {v['door_width']:g} m does not fit in a room of min_room_width {room:g} m"
+    depth = (v["height"] - v["corridor_width"]) / 2 - v["wall_thickness"]
+    # a doorway between neighbouring rooms keeps 0.2 m from either end of their shared wall
+    shared = v["connect"] > 0 and v["rooms_per_side"] > 1  # some rooms share a doorway
+    if depth < (v["door_width"] + 0.4 if shared else 0.0) - 1e-9 or depth <= 0:
+        return (
+            f"height {v['height']:g} m leaves rooms {depth:.2f} m deep beside a corridor_width "
+            f"{v['corridor_width']:g} m corridor, too shallow for a door_width {v['door_width']:g} m doorway"
+        )
+    return None
+
+
+def check_clutter(v: dict) -> str | None:
+    """What clutter's parameters must satisfy together: the first rule broken, or None."""
+    for kind in ("box", "pillar"):
+        if v[f"{kind}_min"] > v[f"{kind}_max"]:
+            return f"{kind}_min {v[f'{kind}_min']:g} is more than {kind}_max {v[f'{kind}_max']:g}"
+    inside = min(v["width"], v["height"]) - 2 * v["wall_thickness"]
+    reach = max(math.hypot(v["box_max"], v["box_max"]), 2 * v["pillar_max"])
+    if reach >= inside:
+        return (
+            f"an obstacle up to {reach:.2f} m across does not fit in the {inside:g} m inside the hall's walls"
+        )
+    return None

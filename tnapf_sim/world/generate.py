@@ -28,7 +28,7 @@ from tnapf_sim.defaults import INFLATION_RADIUS, KOBUKI_RADIUS
 from tnapf_sim.errors import ConfigError, suggest
 from tnapf_sim.grid.moves import is_reachable
 from tnapf_sim.world.difficulty import shortest_path
-from tnapf_sim.world.families import build_barn, build_clutter, build_rooms
+from tnapf_sim.world.families import build_barn, build_clutter, build_rooms, check_clutter, check_rooms
 from tnapf_sim.world.geometry import DiscPiece
 from tnapf_sim.world.raster import rasterize
 from tnapf_sim.world.spec import WorldSpec
@@ -68,39 +68,6 @@ class Family:
     check: Callable[[dict], str | None] = lambda values: None
 
 
-def _check_rooms(v: dict) -> str | None:
-    inside = v["width"] - 2 * v["wall_thickness"]
-    if v["rooms_per_side"] * v["min_room_width"] > inside:
-        return (
-            f"rooms_per_side {v['rooms_per_side']} x min_room_width {v['min_room_width']:g} m is more "
-            f"than the {inside:g} m inside the walls (width {v['width']:g} m)"
-        )
-    if v["door_width"] + 2 * v["wall_thickness"] > v["min_room_width"]:
-        room = v["min_room_width"]
-        return f"door_width {v['door_width']:g} m does not fit in a room of min_room_width {room:g} m"
-    depth = (v["height"] - v["corridor_width"]) / 2 - v["wall_thickness"]
-    # a doorway between neighbouring rooms keeps 0.2 m from either end of their shared wall
-    if depth < (v["door_width"] + 0.4 if v["connect"] > 0 else 0.0) - 1e-9 or depth <= 0:
-        return (
-            f"height {v['height']:g} m leaves rooms {depth:.2f} m deep beside a corridor_width "
-            f"{v['corridor_width']:g} m corridor, too shallow for a door_width {v['door_width']:g} m doorway"
-        )
-    return None
-
-
-def _check_clutter(v: dict) -> str | None:
-    for kind in ("box", "pillar"):
-        if v[f"{kind}_min"] > v[f"{kind}_max"]:
-            return f"{kind}_min {v[f'{kind}_min']:g} is more than {kind}_max {v[f'{kind}_max']:g}"
-    inside = min(v["width"], v["height"]) - 2 * v["wall_thickness"]
-    reach = max(math.hypot(v["box_max"], v["box_max"]), 2 * v["pillar_max"])
-    if reach >= inside:
-        return (
-            f"an obstacle up to {reach:.2f} m across does not fit in the {inside:g} m inside the hall's walls"
-        )
-    return None
-
-
 _H = "height (m) of the walls and obstacles"
 FAMILIES: dict[str, Family] = {
     "barn": Family(
@@ -134,7 +101,7 @@ FAMILIES: dict[str, Family] = {
             "wall_thickness": Param(float, 0.1, 0.02, 0.5, "wall thickness (m)"),
             "wall_height": Param(float, 1.0, 0.05, 5.0, "wall height (m)"),
         },
-        _check_rooms,
+        check_rooms,
     ),
     "clutter": Family(
         "clutter",
@@ -153,7 +120,7 @@ FAMILIES: dict[str, Family] = {
             "wall_height": Param(float, 1.0, 0.05, 5.0, "wall height (m)"),
             "obstacle_height": Param(float, 0.5, 0.05, 5.0, "height (m) of the boxes and pillars"),
         },
-        _check_clutter,
+        check_clutter,
     ),
 }
 
