@@ -256,9 +256,9 @@ def _output_files(out: Path, world, cfg, first, metrics: dict) -> dict:
         files[out / "mapping.png"] = mapping_result(
             mp.grid, mp.truth, mp.estimate, mp.odometry, mp.truth_poses
         )
-        files.update(
-            map_files(mp.grid, out / "map.yaml")
-        )  # --map replays on it (its scan matcher from cell centres: a map file has no surface points)
+        # --map replays on it, its scan matcher measuring from cell centres (a map file has no
+        # surface points), so the replay's localisation figures are near the run's, not equal
+        files.update(map_files(mp.grid, out / "map.yaml"))
     return files
 
 
