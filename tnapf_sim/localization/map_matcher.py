@@ -187,8 +187,9 @@ def likelihood_field(grid: OccupancyGrid, split: int) -> tuple[np.ndarray, float
             points = occupied
         else:
             points = _surface_raster(occupied, grid.surface / res, split)
+        # shared by every localiser on this map, so never written; left writeable all the same,
+        # as a read-only array is another type to the compiled kernels (compiled and shipped again)
         field = np.ascontiguousarray(ndimage.distance_transform_edt(~points, sampling=res / split))
-        field.setflags(write=False)  # shared by every localiser on this map
         kept[split] = (field, res / split)
     return kept[split]
 
