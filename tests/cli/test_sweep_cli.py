@@ -330,6 +330,18 @@ def test_a_narrowing_that_leaves_no_axis_is_refused_in_one_line(tmp_path, capsys
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_world_the_spec_does_not_have_is_refused_saying_where_to_add_it(tmp_path, capsys):
+    from tnapf_sim.cli.campaign import main
+
+    assert main(["--worlds", "barn:7", "--out", str(tmp_path / "out")]) == 2
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line == (
+        "campaign: error: --worlds picks among the spec's worlds (corridor, u_trap, warehouse, maze), "
+        "and barn:7 is not one of them: add it to the spec's worlds: list to run it"
+    )
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_an_axis_the_narrowing_leaves_out_is_named_and_a_failed_start_leaves_nothing(tmp_path, capsys):
     from tnapf_sim.cli.campaign import main
     from tnapf_sim.resources import data_dir

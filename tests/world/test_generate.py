@@ -90,6 +90,12 @@ def test_parameters_that_cannot_go_together_are_refused_by_name(name, message):
         parse_name(name)
 
 
+def test_rules_bind_only_what_the_world_uses():
+    # no boxes, so no box sizes to draw; one room a side, so no doorways between rooms
+    assert parse_name("clutter:1?box_min=0.9&boxes=0").values["boxes"] == 0
+    assert parse_name("rooms:1?rooms_per_side=1&height=3").values["height"] == 3
+
+
 def test_a_generated_world_that_is_no_valid_world_is_not_kept(tmp_path, monkeypatch):
     import tnapf_sim.world.generate as gen
 

@@ -119,7 +119,11 @@ def _narrow_worlds(data: dict, axes: dict, worlds: list[str], note: Callable[[st
     known = data.get("worlds") or ["corridor"]
     missing = [w for w in worlds if w not in known]
     if missing or not worlds:
-        raise TnapfError(f"--worlds: {', '.join(missing) or 'none given'}; the spec's are {', '.join(known)}")
+        raise TnapfError(
+            f"--worlds picks among the spec's worlds ({', '.join(known)}), and "
+            + (f"{', '.join(missing)} is not one of them: add it to the spec's worlds: list to run it"
+               if missing else "none was given")
+        )  # fmt: skip
     data["worlds"] = worlds
     kept, dropped = {}, {}
     for name, axis in axes.items():

@@ -24,7 +24,7 @@ def resample(grid: OccupancyGrid, resolution: float) -> OccupancyGrid:
     if k < 1 or abs(factor - k) > 1e-6:
         raise GridError(
             f"planning resolution {resolution:g} m must be a whole multiple of the map's "
-            f"{grid.resolution:g} m"
+            f"{grid.resolution:g} m (navigation.costmap.resolution in a run configuration sets it)"
         )
     if k == 1:
         return grid

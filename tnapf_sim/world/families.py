@@ -234,8 +234,8 @@ def check_rooms(v: dict) -> str | None:
 
 def check_clutter(v: dict) -> str | None:
     """What clutter's parameters must satisfy together: the first rule broken, or None."""
-    for kind in ("box", "pillar"):
-        if v[f"{kind}_min"] > v[f"{kind}_max"]:
+    for kind, count in (("box", v["boxes"]), ("pillar", v["pillars"])):
+        if count and v[f"{kind}_min"] > v[f"{kind}_max"]:  # sizes drawn only for what is placed
             return f"{kind}_min {v[f'{kind}_min']:g} is more than {kind}_max {v[f'{kind}_max']:g}"
     inside = min(v["width"], v["height"]) - 2 * v["wall_thickness"]
     reach = max(math.hypot(v["box_max"], v["box_max"]), 2 * v["pillar_max"])
