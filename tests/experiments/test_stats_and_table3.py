@@ -72,3 +72,24 @@ def test_one_sample_is_printed_as_one_sample_not_as_a_zero_interval():
     assert mean_pm(mean_ci([2.5]), ".2f") == "2.50 (n=1)"
     assert mean_pm(mean_ci([]), ".2f") == mean_pm(None, ".2f") == "-"
     assert mean_pm(mean_ci([0.5, 0.7]), ".1f", sign="±", scale=100).startswith("60.0 ± ")
+
+
+def test_the_printout_gives_the_smoothed_lengths_when_paths_were_smoothed():
+    import copy
+    import json
+    from pathlib import Path
+
+    from tnapf_sim.experiments.table3 import format_run
+
+    golden = json.loads((Path(__file__).parents[1] / "golden" / "corridor_seed0.json").read_text())
+    del golden["optimization_pct"]  # its time is wall clock, which the golden file leaves out
+    assert "smoothing (cm, driven)" not in format_run(golden)  # raw paths: the table's own lengths
+    smoothed = copy.deepcopy(golden)
+    smoothed["smoothing"] = "shortcut"
+    for name, length in (("global_planner", 650.04), ("tnapf", 640.0), ("astar", 633.33)):
+        smoothed["planners"][name]["smoothed_length_cm"] = length
+    line = next(x for x in format_run(smoothed).splitlines() if x.startswith("path length after"))
+    assert line == (  # in the record's order of rows (the golden file's is sorted)
+        "path length after shortcut smoothing (cm, driven): A* (octile, optimal) 633.3, "
+        "A* (ROS global_planner) 650.0, proposed (TNAPF) 640.0"
+    )

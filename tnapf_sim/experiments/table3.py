@@ -180,6 +180,15 @@ def format_run(metrics: dict) -> str:
         f"{c['inflation_radius_m']:g} m, "
         f"smoothing {metrics['smoothing']}; times are medians of repeated calls after a warm-up"
     )
+    if metrics["smoothing"] != "none":
+        smoothed = [
+            f"{row_name(name, p)} {p['smoothed_length_cm']:.1f}"
+            for name, p in metrics["planners"].items()
+            if p.get("smoothed_length_cm") is not None
+        ]
+        if smoothed:  # the table's lengths are the planners' own paths, as the paper compares them
+            kind = metrics["smoothing"]
+            lines.append(f"path length after {kind} smoothing (cm, driven): " + ", ".join(smoothed))
     changed = {name: p["overrides"] for name, p in metrics["planners"].items() if p.get("overrides")}
     if changed:
         lines.append(
