@@ -101,7 +101,6 @@ def _fault_lines(metrics: dict) -> list[str]:
 def format_run(metrics: dict) -> str:
     """One run laid out like the paper's Table 3, our extra columns in a second block."""
     lines = []
-    m = metrics["map"]
     where = (
         "" if metrics["world"] == "corridor" else "; the paper's columns are its corridor's, for reference"
     )
@@ -155,6 +154,15 @@ def format_run(metrics: dict) -> str:
         )
     lines.extend(_fault_lines(metrics))
     lines.append("")
+    lines.extend(_notes(metrics))
+    return "\n".join(lines)
+
+
+def _notes(metrics: dict) -> list[str]:
+    """The lines under the tables: the map, the planning grid, what was changed from the paper's
+    settings and how to read the times."""
+    m = metrics["map"]
+    lines: list[str] = []
     ate = (
         f", ATE {m['ate_m']:.3f} m (raw odometry {m['odometry_ate_m']:.3f} m)"
         if m.get("ate_m") is not None
@@ -201,7 +209,7 @@ def format_run(metrics: dict) -> str:
         "the paper's times are ROS seconds on a netbook, ours compiled: compare the % only; paper count: "
         "8 per 8-neighbour expansion, 4 per global_planner expansion, 3 per three-neighbour look"
     )
-    return "\n".join(lines)
+    return lines
 
 
 def summarize_runs(runs: list[dict]) -> dict:
