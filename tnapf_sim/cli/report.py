@@ -72,7 +72,7 @@ def build(run_dir: Path, table1_dir: Path | None, video: Path | None, out: Path)
     lines = [f"# tnapf_sim report: {metrics['world']}, seed {metrics['seed']}", ""]
     try:
         table = format_run(metrics)
-    except (KeyError, TypeError, ValueError) as exc:
+    except (AttributeError, KeyError, TypeError, ValueError) as exc:  # a part missing or of another shape
         raise TnapfError(f"{run_dir / 'metrics.json'}: not a complete run's metrics ({exc!r})") from None
     lines += ["## Table 3 (navigation in simulation)", "", "```", table, "```", ""]
     if "summary" in metrics:
