@@ -175,7 +175,8 @@ def run_config(args):
     """The run's configuration tree: --config (or the defaults) with the flags given on top."""
     from dataclasses import replace
 
-    from tnapf_sim.experiments.run_config import RunConfig, load_run_config, names_a_file
+    from tnapf_sim.experiments.run_config import RunConfig, load_run_config
+    from tnapf_sim.world.names import names_world_file
 
     cfg = load_run_config(args.config) if args.config is not None else RunConfig()
     changes = {
@@ -193,7 +194,7 @@ def run_config(args):
     # repeated from any folder (a configuration file's own paths are read from its folder)
     for key in ("world", "map"):
         text = changes.get(key, getattr(cfg, key))
-        if text is not None and names_a_file(text) and not Path(text).is_absolute():
+        if text is not None and names_world_file(text) and not Path(text).is_absolute():
             changes[key] = os.path.abspath(text)
     nav = cfg.navigation
     if args.smoothing is not None:

@@ -12,6 +12,7 @@ from tnapf_sim.nav.config import NavConfig
 from tnapf_sim.sim import SimConfig
 from tnapf_sim.sim.faults import FaultsConfig
 from tnapf_sim.slam import GmappingConfig
+from tnapf_sim.world.names import names_world_file
 from tnapf_sim.yaml_reader import read_data
 
 
@@ -78,22 +79,12 @@ def load_run_config(path: Path) -> RunConfig:
         raise ConfigError(f"{path}: {exc}") from None
 
 
-def names_a_file(text: str) -> bool:
-    """Whether a ``world`` or ``map`` setting names a file (not a shipped world's name or a
-    generated world's ``family:SEED``), by the rule :func:`~tnapf_sim.world.resolve_world` reads
-    it with."""
-    head, colon, _ = text.partition(":")
-    if colon and head.isidentifier() and not Path(text).exists():
-        return False
-    return Path(text).suffix in (".yaml", ".yml") or "/" in text or Path(text).exists()
-
-
 def file_beside(text: str, folder: Path) -> str:
     """A relative file path written in a configuration file, read from the file's own folder, as
     configuration files' paths are; one that is not there but is in the current folder (a
     metrics.json written before runs recorded absolute paths, read where that run was started)
     is kept as it is."""
-    if not names_a_file(text) or Path(text).is_absolute():
+    if not names_world_file(text) or Path(text).is_absolute():
         return text
     beside = folder / text
     if beside.exists() or not Path(text).exists():

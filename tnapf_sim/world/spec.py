@@ -38,6 +38,7 @@ from tnapf_sim.world.geometry import (
     simple_polygon_problem,
     wall_rectangle,
 )
+from tnapf_sim.world.names import generated_shape, names_world_file
 from tnapf_sim.yaml_reader import Node, load_yaml
 
 DEFAULT_HEIGHT = 0.5
@@ -381,10 +382,9 @@ def resolve_world(name_or_path: str | Path) -> Path:
     ``rooms:3?door_width=1.0``: written once to the world cache) or of a world file by path."""
     text = str(name_or_path)
     candidate = Path(text)
-    head, colon, _ = text.partition(":")
-    if colon and head.isidentifier() and not candidate.exists() and generated_world_file is not None:
+    if generated_shape(text) and generated_world_file is not None:
         return generated_world_file(text)
-    if candidate.suffix in (".yaml", ".yml") or candidate.exists() or "/" in text:
+    if names_world_file(text):
         if not candidate.is_file():
             raise InputFileError(f"{candidate}: world file not found")
         return candidate

@@ -134,11 +134,13 @@ def world_file(name: WorldName | str, folder: Path | None = None) -> Path:
         text = world_yaml(generate(wname).world)
         # read back as a world file is read before it is kept: a world the parameters leave no
         # room for is refused by name here, not left in the cache to fail on every load
+        import yaml
+
         from tnapf_sim.errors import InputFileError
-        from tnapf_sim.yaml_reader import Node, _strict_load
+        from tnapf_sim.yaml_reader import Node
 
         try:
-            spec_module.parse_world(Node(_strict_load(text), f"world {wname}", ""), wname.family)
+            spec_module.parse_world(Node(yaml.safe_load(text), f"world {wname}", ""), wname.family)
         except InputFileError as exc:
             raise ConfigError(f"{exc}: its parameters leave no room for a valid world") from None
         write_files({path: text})
