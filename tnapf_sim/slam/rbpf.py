@@ -393,6 +393,5 @@ class GmappingLite:
         np.divide(sums[..., :2], count, out=surface, where=count > 0)
         # a mean of float32 sums can drift past the cell's border (thousands of ends on it)
         np.clip(surface, -0.5 * cfg.delta, 0.5 * cfg.delta, out=surface)
-        del sums, count
         surface.setflags(write=False)  # handed over, not copied
         return OccupancyGrid(cells, cfg.delta, (self.x0, self.y0, 0.0), surface=surface)
