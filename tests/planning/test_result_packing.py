@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from tnapf_sim.errors import UnknownOptionError
-from tnapf_sim.planning import PlanResult, PlanStatus, plan
+from tnapf_sim.planning import PlanResult, PlanStatus, plan, registry
 from tnapf_sim.planning._kernel_codes import FOUND
-from tnapf_sim.planning.results import kernel_result, replaced
+from tnapf_sim.planning.registry import register_planner
+from tnapf_sim.planning.results import _UNSEEN, kernel_result, replaced
 
 
 def _result() -> PlanResult:
@@ -38,7 +39,9 @@ def test_kernel_result_sets_every_field_as_the_constructor_would():
     evals = np.zeros((2, 2), np.int32)
     evals[1, 1] = 1
     ours = kernel_result(FOUND, path, 2**0.5, evals, 2, 0.1, 1e-6, {"k": 1}, 8)
-    assert set(vars(ours)) == {f.name for f in dataclasses.fields(PlanResult)}
+    # and the mark that plan() has not seen it yet, which is no field
+    assert set(vars(ours)) == {f.name for f in dataclasses.fields(PlanResult)} | {_UNSEEN}
+    assert _UNSEEN not in vars(replaced(ours)) and _UNSEEN not in repr(ours)
     built = PlanResult(
         success=True, path=path, length_m=0.1 * 2**0.5, length_cells=2**0.5, nodes_searched=1,
         nodes_expanded=2, time_s=0.0, planner="", reason="", search_counts=evals, details={"k": 1},
@@ -63,3 +66,30 @@ def test_options_already_checked_are_still_refused_when_bad_and_told_apart_by_ty
     a = plan(blocked, (0, 0), (5, 5), planner="astar", heuristic="octile")
     b = plan(blocked, (0, 0), (5, 5), planner="astar", heuristic="octile")
     assert a.details == b.details == {"heuristic": "octile"} and a is not b
+
+
+def test_plan_fills_a_fresh_result_in_but_copies_one_a_planner_returns_again(monkeypatch):
+    monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
+    kept = {}
+
+    @register_planner("keeps_its_result", {}, "returns the same result on every call")
+    def keeps(problem):
+        if "r" not in kept:
+            path = np.array([problem.start, problem.goal], np.int64)
+            kept["r"] = kernel_result(FOUND, path, 1.0, np.zeros((2, 2), np.int32), 1, 1.0, 1e-6)
+        return kept["r"]
+
+    blocked = np.zeros((2, 2), bool)
+    first = plan(blocked, (0, 0), (0, 1), planner="keeps_its_result")
+    assert first.planner == "keeps_its_result" and first.straight_steps == 1 and _UNSEEN not in vars(first)
+    time_first = first.time_s
+    second = plan(blocked, (0, 0), (0, 1), planner="keeps_its_result")
+    third = plan(blocked, (0, 0), (0, 1), planner="keeps_its_result")
+    # the first call filled in the result it was given (nobody else had seen it); the later ones
+    # copy it, so the result handed out first never changes afterwards
+    assert first is kept["r"] and second is not first and third is not second
+    assert first.time_s == time_first and second.straight_steps == 1
+    # astar's own results are new objects, and none carries the mark out of plan()
+    a = plan(blocked, (0, 0), (1, 1), planner="astar")
+    b = plan(blocked, (0, 0), (1, 1), planner="astar")
+    assert a is not b and _UNSEEN not in vars(a) and a.time_s > 0 and a.diagonal_steps == 1

@@ -231,7 +231,7 @@ _RESOLVED_MAX = 256
 
 
 def _kept_function_planner(spec: PlannerSpec, options: Mapping[str, Any]) -> FunctionPlanner:
-    key = (id(spec), tuple((k, type(v), v) for k, v in options.items()))
+    key = (id(spec), *options.items(), *map(type, options.values()))
     try:
         kept = _RESOLVED.get(key)
     except TypeError:  # an unhashable value (a list): checked every time

@@ -108,15 +108,6 @@ _FIELDS = frozenset(f.name for f in fields(PlanResult))
 _DEFAULTS = {f.name: f.default for f in fields(PlanResult) if f.default is not MISSING}
 
 
-def _fresh_result(**values: Any) -> PlanResult:
-    """``PlanResult(**values)`` for every required field and ``details``, without the frozen
-    ``__init__``'s one ``object.__setattr__`` per field (see :func:`replaced`)."""
-    new = object.__new__(PlanResult)
-    new.__dict__.update(_DEFAULTS)
-    new.__dict__.update(values)
-    return new
-
-
 def replaced(result: PlanResult, **changes: Any) -> PlanResult:
     """``dataclasses.replace(result, **changes)`` without the frozen ``__init__`` (one
     ``object.__setattr__`` per field, and replace's own field walk): :func:`plan` fills in the
@@ -128,6 +119,7 @@ def replaced(result: PlanResult, **changes: Any) -> PlanResult:
         raise TypeError(f"PlanResult has no field {sorted(unknown)[0]!r}")
     new = object.__new__(type(result))
     new.__dict__.update(result.__dict__)
+    new.__dict__.pop(_UNSEEN, None)
     new.__dict__.update(changes)
     return new
 
@@ -144,6 +136,13 @@ _CODE_AND_REASON = {
     BOUND_HIT: (PlanStatus.ITERATION_BOUND, REASONS[PlanStatus.ITERATION_BOUND]),
 }
 _NO_PATH_AND_REASON = (PlanStatus.NO_PATH, REASONS[PlanStatus.NO_PATH])
+_INF = float("inf")
+#: A key that :func:`kernel_result` puts in a new result's ``__dict__`` and :func:`finished` takes
+#: out. It is no field, so repr, ==, replace and asdict never see it. A result that still has it
+#: has been seen by nobody but the planner function that made it, so finished fills that result
+#: in instead of copying it (the copy was a tenth of a small map's plan()); a result a plugin
+#: keeps and returns again has lost the key, and is copied.
+_UNSEEN = "_unseen_by_plan"
 
 
 def kernel_result(
@@ -166,31 +165,41 @@ def kernel_result(
     the rest (planner name, total time, step counts)."""
     ok = status == FOUND
     code, reason = _CODE_AND_REASON.get(status, _NO_PATH_AND_REASON)
-    return _fresh_result(
-        success=ok,
-        path=path,
-        length_m=float(length_cells) * resolution if ok else float("inf"),
-        length_cells=float(length_cells) if ok else float("inf"),
-        nodes_searched=int(np.count_nonzero(evals) if searched is None else searched),
-        nodes_expanded=int(expanded),
-        nodes_paper=int(nodes_paper),
-        time_s=0.0,
-        planner="",
-        reason=reason,
-        status=code,
-        search_counts=evals,
-        details=details or {},
-        search_time_s=search_time,
-    )
+    new = object.__new__(PlanResult)
+    values = new.__dict__
+    values.update(_DEFAULTS)
+    # one assignment per field rather than the frozen __init__'s object.__setattr__ each, or a
+    # keyword dictionary: either was a tenth of a small map's plan()
+    values["success"] = ok
+    values["path"] = path
+    values["length_m"] = float(length_cells) * resolution if ok else _INF
+    values["length_cells"] = float(length_cells) if ok else _INF
+    values["nodes_searched"] = int(np.count_nonzero(evals) if searched is None else searched)
+    values["nodes_expanded"] = int(expanded)
+    values["nodes_paper"] = 0 if nodes_paper is None else int(nodes_paper)
+    values["time_s"] = 0.0
+    values["planner"] = ""
+    values["reason"] = reason
+    values["status"] = code
+    values["search_counts"] = evals
+    values["details"] = details or {}
+    values["search_time_s"] = search_time
+    values[_UNSEEN] = True
+    return new
 
 
 def finished(result: PlanResult, planner: str, t0: float, start, goal) -> PlanResult:
     """:func:`replaced` with the planner's name, the time since ``t0`` and :func:`path_shape`, as
     :func:`~tnapf_sim.planning.plan` ends every call: the common case (a cell path) without the
-    dictionaries between them, which on a small map cost a tenth of the call."""
-    new = object.__new__(type(result))
-    values = new.__dict__
-    values.update(result.__dict__)
+    dictionaries between them, which on a small map cost a tenth of the call. A result fresh from
+    :func:`kernel_result` is filled in itself rather than copied (see ``_UNSEEN``)."""
+    values = result.__dict__
+    if values.pop(_UNSEEN, False):
+        new = result
+    else:
+        new = object.__new__(type(result))
+        values = new.__dict__
+        values.update(result.__dict__)
     values["planner"] = planner
     if result.success and result.polyline is None and result.path.dtype.kind == "i":
         straight, diagonal, monotone = cell_path_shape(result.path, start[0], start[1], goal[0], goal[1])
