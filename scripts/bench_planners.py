@@ -535,7 +535,10 @@ def bench_pyastar2d(args) -> int:
 
     seed = args.seed if args.seed is not None else secrets.randbits(32)
     print(f"pyastar2d's problem (unit diagonals, corner cutting, Chebyshev); random maps from seed {seed}")
-    print("times: our plan() / pyastar2d.astar_path(), the faster of --repeats calls each, alternately")
+    print(
+        f"times: our plan() / pyastar2d.astar_path(), the fastest of at least {args.repeats} calls each "
+        f"(more, alternately, until a query has taken {args.min_time:g} s)"
+    )
     families = {}
     for m in ("Boston_0_256", "den312d", "arena"):
         path = DATA / f"{m}.map"
@@ -562,12 +565,20 @@ def bench_pyastar2d(args) -> int:
             weights = np.where(blocked, np.inf, 1.0).astype(np.float32)
             for s, g in queries:
                 ours_t = pya_t = np.inf
-                for _ in range(args.repeats):
+                spent = 0.0
+                calls = 0
+                # at least --repeats calls each, and on a query of microseconds as many as fill
+                # --min-time (at most 1000): the best of three 10 us calls still carried a timer
+                # tick or a cache miss often enough to move a family's worst ratio by 0.2-0.4
+                while calls < args.repeats or (spent < args.min_time and calls < 1000):
                     r = plan(blocked, s, g, planner="astar", **PYASTAR_RULES)
                     ours_t = min(ours_t, r.time_s)
                     t0 = time.perf_counter()
                     p = pyastar2d.astar_path(weights, s, g, allow_diagonal=True)
-                    pya_t = min(pya_t, time.perf_counter() - t0)
+                    t1 = time.perf_counter()
+                    pya_t = min(pya_t, t1 - t0)
+                    spent += r.time_s + t1 - t0
+                    calls += 1
                 if not r.success or p is None or len(p) - 1 != round(r.length_cells):
                     raise RuntimeError(f"{family} {s}->{g}: ours and pyastar2d disagree on the path's cost")
                 ratios.append(ours_t / pya_t)
@@ -835,7 +846,10 @@ def main(argv=None) -> int:
     pya.add_argument("--maps", type=int, default=4, help="random maps per density")
     pya.add_argument("--densities", default="0.1,0.2,0.3,0.4")
     pya.add_argument("--size", type=int, default=1024)
-    pya.add_argument("--repeats", type=int, default=3)
+    pya.add_argument("--repeats", type=int, default=3, help="calls per query at least, each side")
+    pya.add_argument(
+        "--min-time", type=float, default=0.02, help="seconds per query, both sides together, at least"
+    )
     pya.set_defaults(run=bench_pyastar2d)
     mai = sub.add_parser("movingai", help="every contender on Moving AI maps and one random 1024 map")
     mai.add_argument("--seed", type=int, default=None, help="seed of the random map (default: fresh)")
