@@ -168,3 +168,56 @@ def test_alpha_is_averaged_in_trinary_mode_and_marks_unknown_in_scale_mode(tmp_p
     # scale: alpha left out of the mean, occupancy 127 / 255 = 0.498, 1 + 98 x (0.498 - 0.196) /
     # (0.65 - 0.196) = 66.2 -> 66; unknown where the pixel is fully transparent
     assert scale == [-1, 66, 100]
+
+
+def surface_grid():
+    rng = np.random.default_rng(3)
+    cells = rng.choice(np.array([FREE, OCCUPIED, UNKNOWN], np.uint8), size=(6, 8), p=[0.5, 0.3, 0.2])
+    surface = np.full((6, 8, 2), np.nan, np.float32)
+    seen = cells == OCCUPIED
+    surface[seen] = rng.uniform(-0.025, 0.025, size=(int(seen.sum()), 2)).astype(np.float32)
+    return OccupancyGrid(cells, 0.05, (0.5, -1.0, 0.0), surface=surface)
+
+
+def test_surface_points_go_beside_the_map_and_come_back_bit_for_bit(tmp_path):
+    grid = surface_grid()
+    save_map(grid, tmp_path / "map.yaml")
+    assert {p.name for p in tmp_path.iterdir()} == {"map.yaml", "map.pgm", "map.surface.npy"}
+    text = (tmp_path / "map.yaml").read_text()
+    assert text.endswith("surface: map.surface.npy\n")
+    back = load_map(tmp_path / "map.yaml")
+    assert np.array_equal(back.cells, grid.cells)
+    assert back.surface.dtype == np.float32
+    assert np.array_equal(back.surface, grid.surface, equal_nan=True)
+    # the image and the keys map_server reads are what they were without the points
+    plain = OccupancyGrid(grid.cells, grid.resolution, grid.origin)
+    files = map_files(plain, tmp_path / "map.yaml")
+    assert files[tmp_path / "map.pgm"] == (tmp_path / "map.pgm").read_bytes()
+    assert text.startswith(files[tmp_path / "map.yaml"].decode())
+    assert load_map(write_map(tmp_path, np.full((2, 2), 254))).surface is None
+
+
+@pytest.mark.parametrize(
+    ("points", "message"),
+    [
+        (None, "surface file not found (named by"),
+        (b"not an array", "not a NumPy .npy array of surface offsets"),
+        (np.zeros((5, 8, 2), np.float32), "surface must have shape (6, 8, 2)"),
+        (np.zeros((6, 8, 2), np.int32), "must hold floating-point offsets, got dtype int32"),
+        (np.full((6, 8, 2), 0.03, np.float32), "offsets must lie within their cells"),
+        (np.array([{"a": 1}], dtype=object), "not a NumPy .npy array"),  # never unpickled
+    ],
+)
+def test_a_bad_surface_file_is_one_line_naming_it(tmp_path, points, message):
+    save_map(surface_grid(), tmp_path / "map.yaml")
+    target = tmp_path / "map.surface.npy"
+    if points is None:
+        target.unlink()
+    elif isinstance(points, bytes):
+        target.write_bytes(points)
+    else:
+        np.save(target, points, allow_pickle=True)
+    with pytest.raises(InputFileError) as info:
+        load_map(tmp_path / "map.yaml")
+    text = str(info.value)
+    assert message in text and str(target) in text and "\n" not in text

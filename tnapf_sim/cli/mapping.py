@@ -36,14 +36,14 @@ def add_param_argument(ap: argparse.ArgumentParser, help: str) -> None:
 
 DESCRIPTION = """\
 Drive a world's mapping route in the simulator and build its map with gmapping-lite from wheel
-odometry and lidar only. Writes OUT/map.yaml + OUT/map.pgm (ROS map_server format),
-OUT/quality.json (map and trajectory quality against the world's ground truth) and the
-trajectories as TUM files (OUT/trajectories/), all or nothing; from a recording (--input) also
-OUT/mapping.png.
+odometry and lidar only. Writes OUT/map.yaml + OUT/map.pgm (ROS map_server format) with
+OUT/map.surface.npy (where in each occupied cell the walls were seen), OUT/quality.json (map
+and trajectory quality against the world's ground truth) and the trajectories as TUM files
+(OUT/trajectories/), all or nothing; from a recording (--input) also OUT/mapping.png.
 
 Exit status: 0 on success, 2 for bad input, 130 when interrupted."""
 
-PRODUCES = ("map.yaml", "map.pgm", "quality.json", "trajectories/")
+PRODUCES = ("map.yaml", "map.pgm", "map.surface.npy", "quality.json", "trajectories/")
 #: What --log and --carmen-log may be called.
 LOG_SUFFIXES = {"--log": (".mcap",), "--carmen-log": (".log", ".clf")}
 
@@ -271,7 +271,7 @@ def _map_input(args) -> int:
     print(
         f"{args.input}{part}: {r['scans']} scans, {r['updates']} updates, {r['resamples']} resamples, "
         f"median update {r['update_ms_median']:.0f} ms{ate}\n"
-        f"wrote {args.out}/map.yaml, map.pgm, quality.json, mapping.png, trajectories/"
+        f"wrote {args.out}/map.yaml, map.pgm, map.surface.npy, quality.json, mapping.png, trajectories/"
     )
     return 0
 
@@ -378,7 +378,7 @@ def _say_mapped(args, world, result, report: dict, q: dict) -> None:
         f"error {num(q['mean_obstacle_error_m'], '.1f', 100)} cm\n"
         f"trajectory ATE {num(q['ate_m'], '.1f', 100)} cm "
         f"(raw odometry {num(q['odometry_ate_m'], '.1f', 100)} cm)\n"
-        f"wrote {args.out}/map.yaml, map.pgm, quality.json, trajectories/"
+        f"wrote {args.out}/map.yaml, map.pgm, map.surface.npy, quality.json, trajectories/"
         + (f", {args.log}" if args.log is not None else "")
         + (f", {args.carmen_log}" if args.carmen_log is not None else "")
     )

@@ -32,8 +32,8 @@ The paper's Table 3 in simulation: map a world with gmapping-lite (or load a ROS
 plan with each planner on the 0.1 m cost grid, drive each path with pure pursuit while localising
 on the map, and print a table laid out like the paper's Table 3 with the paper's figures beside
 ours. Writes OUT/metrics.json, OUT/paths.png (the map with every path, like the paper's
-Figure 16), OUT/mapping.png, the built map (OUT/map.yaml, map.pgm) and the trajectories as TUM
-files (OUT/trajectories/), all or nothing; with --map there is no mapping drive, so no
+Figure 16), OUT/mapping.png, the built map (OUT/map.yaml, map.pgm, map.surface.npy) and the
+trajectories as TUM files (OUT/trajectories/), all or nothing; with --map there is no mapping drive, so no
 mapping.png or built map.
 
 Exit status: 0 when every drive reached its goal, 1 when one did not, 2 for bad input, 130 when
@@ -43,7 +43,15 @@ interrupted."""
 VIDEO_FORMATS = (".mp4", ".gif")
 
 #: What a run writes into --out (checked before any work, see --overwrite).
-PRODUCES = ("metrics.json", "paths.png", "mapping.png", "map.yaml", "map.pgm", "trajectories/")
+PRODUCES = (
+    "metrics.json",
+    "paths.png",
+    "mapping.png",
+    "map.yaml",
+    "map.pgm",
+    "map.surface.npy",
+    "trajectories/",
+)
 
 
 def build_parser(prog: str = "python -m tnapf_sim.run") -> argparse.ArgumentParser:
@@ -257,8 +265,7 @@ def _output_files(out: Path, world, cfg, first, metrics: dict) -> dict:
         files[out / "mapping.png"] = mapping_result(
             mp.grid, mp.truth, mp.estimate, mp.odometry, mp.truth_poses
         )
-        # --map replays on it, its scan matcher measuring from cell centres (a map file has no
-        # surface points), so the replay's localisation figures are near the run's, not equal
+        # with its surface points (map.surface.npy), so a --map replay drives as this run did
         files.update(map_files(mp.grid, out / "map.yaml"))
     return files
 

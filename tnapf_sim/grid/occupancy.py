@@ -24,6 +24,23 @@ UNKNOWN = np.uint8(255)
 _STATES = (int(FREE), int(OCCUPIED), int(UNKNOWN))
 
 
+def check_surface(surface: np.ndarray, shape: tuple[int, int], resolution: float) -> np.ndarray:
+    """``surface`` as float32, checked as :class:`OccupancyGrid` holds it: an (x, y) offset per
+    cell of a ``shape`` grid, each within its cell or NaN. Raises GridError."""
+    arr = np.asarray(surface)
+    if arr.dtype.kind != "f":
+        raise GridError(f"grid surface must hold floating-point offsets, got dtype {arr.dtype}")
+    arr = arr.astype(np.float32, copy=False)
+    if arr.shape != (*shape, 2):
+        raise GridError(
+            f"grid surface must have shape {(*shape, 2)} (an x, y offset per cell), got {arr.shape}"
+        )
+    seen = np.isfinite(arr)
+    if (np.abs(arr[seen]) > 0.5 * resolution * (1 + 1e-5)).any():
+        raise GridError(f"grid surface offsets must lie within their cells (|offset| <= {resolution / 2} m)")
+    return arr
+
+
 @dataclass(frozen=True, eq=False)
 class OccupancyGrid:
     """A 2-D occupancy grid with free, occupied and unknown cells.
@@ -35,8 +52,9 @@ class OccupancyGrid:
         surface: optional float32 array ``[row, col, 2]``: where in each occupied cell the
             surface was seen, as the (x, y) offset (m) of the mean beam end from the cell's
             centre, NaN where no beam ended; read-only. gmapping-lite's maps carry it (its
-            scan matcher keeps the same means); a ROS map file has none. Any other change of
-            contents (:meth:`with_cells`) drops it.
+            scan matcher keeps the same means), and :func:`~tnapf_sim.grid.rosmap.save_map`
+            keeps it beside the map's image (a ROS map from elsewhere has none). Any other
+            change of contents (:meth:`with_cells`) drops it.
     """
 
     cells: np.ndarray
@@ -66,17 +84,9 @@ class OccupancyGrid:
         cells.setflags(write=False)
         object.__setattr__(self, "cells", cells)
         if self.surface is not None:
-            surface = np.asarray(self.surface, dtype=np.float32)
+            surface = check_surface(self.surface, cells.shape, res)
             if surface is self.surface and surface.flags.writeable:
                 surface = surface.copy()  # as the cells: the grid's own, whoever holds the array
-            if surface.shape != (*cells.shape, 2):
-                raise GridError(
-                    f"grid surface must have shape {(*cells.shape, 2)} (an x, y offset per cell), "
-                    f"got {surface.shape}"
-                )
-            seen = np.isfinite(surface)
-            if (np.abs(surface[seen]) > 0.5 * res * (1 + 1e-5)).any():
-                raise GridError(f"grid surface offsets must lie within their cells (|offset| <= {res / 2} m)")
             surface.setflags(write=False)
             object.__setattr__(self, "surface", surface)
         object.__setattr__(self, "resolution", res)

@@ -10,23 +10,26 @@ with the colours in trinary mode and left out otherwise, and a palette image's p
 palette indices. Image row 0 is the
 *top* of the map, while grid row 0 is the bottom, so rows are flipped. ``origin`` is the pose of
 the lower-left pixel. Writing produces what map_saver writes: trinary, 254 free, 0 occupied, 205
-unknown, thresholds 0.65 / 0.196.
+unknown, thresholds 0.65 / 0.196. A grid with surface points (gmapping-lite's: where in each
+occupied cell the walls were seen) also gets ``map.surface.npy``, named by a ``surface`` key that
+map_server does not read; reading takes it back.
 """
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from tnapf_sim.atomic import write_files
-from tnapf_sim.errors import InputFileError
-from tnapf_sim.grid.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from tnapf_sim.errors import GridError, InputFileError
+from tnapf_sim.grid.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid, check_surface
 from tnapf_sim.yaml_reader import Node, load_yaml
 
 MODES = ("trinary", "scale", "raw")
-_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode")
+_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode", "surface")
 
 
 @dataclass(frozen=True, eq=False)
@@ -38,6 +41,8 @@ class RosMap:
             the pixel values as int8, as map_server publishes them).
         resolution, origin: as in the YAML file.
         mode, occupied_thresh, free_thresh: as in the YAML file (mode defaulted to trinary).
+        surface: the grid's :attr:`~tnapf_sim.grid.occupancy.OccupancyGrid.surface`, from the
+            ``.npy`` file that the YAML's ``surface`` key names (rows as the grid's), or None.
     """
 
     data: np.ndarray
@@ -46,6 +51,7 @@ class RosMap:
     mode: str
     occupied_thresh: float
     free_thresh: float
+    surface: np.ndarray | None = None
 
     def to_grid(self) -> OccupancyGrid:
         """The three-state grid: 100 occupied, 0 free, everything else unknown.
@@ -65,7 +71,7 @@ class RosMap:
         cells = np.full(d.shape, UNKNOWN, dtype=np.uint8)
         cells[occupied] = OCCUPIED
         cells[free] = FREE
-        return OccupancyGrid(cells, self.resolution, self.origin)
+        return OccupancyGrid(cells, self.resolution, self.origin, surface=self.surface)
 
 
 def _read_pgm(path: Path) -> np.ndarray:
@@ -212,7 +218,27 @@ def read_ros_map(yaml_path: str | Path) -> RosMap:
         if mode == "scale":
             between = (occ <= occ_th) & (occ >= free_th) & (alpha >= 1)
             data[between] = (1 + 98 * (occ[between] - free_th) / (occ_th - free_th)).astype(np.int8)
-    return RosMap(np.ascontiguousarray(data[::-1]), resolution, origin, mode, occ_th, free_th)  # type: ignore[arg-type]
+    data = np.ascontiguousarray(data[::-1])
+    surface = _read_surface(keys["surface"], yaml_path, data.shape, resolution) if "surface" in keys else None
+    return RosMap(data, resolution, origin, mode, occ_th, free_th, surface)  # type: ignore[arg-type]
+
+
+def _read_surface(node: Node, yaml_path: Path, shape: tuple[int, int], resolution: float) -> np.ndarray:
+    """The surface offsets the ``surface`` key names (a ``.npy`` file beside the YAML)."""
+    path = Path(node.as_str())
+    if not path.is_absolute():
+        path = yaml_path.parent / path
+    try:
+        with path.open("rb") as f:
+            surface = np.load(f, allow_pickle=False)
+    except FileNotFoundError:
+        raise InputFileError(f"{path}: surface file not found (named by {yaml_path}'s surface key)") from None
+    except (OSError, ValueError, EOFError) as exc:
+        raise InputFileError(f"{path}: not a NumPy .npy array of surface offsets ({exc})") from None
+    try:
+        return check_surface(surface, shape, resolution)
+    except GridError as exc:
+        raise InputFileError(f"{path}: {exc} (the map image is {shape[1]} x {shape[0]} pixels)") from None
 
 
 def load_map(yaml_path: str | Path) -> OccupancyGrid:
@@ -221,7 +247,9 @@ def load_map(yaml_path: str | Path) -> OccupancyGrid:
 
 
 def map_files(grid: OccupancyGrid, yaml_path: str | Path) -> dict[Path, bytes]:
-    """The bytes of ``map.yaml`` and its PGM for ``grid``, as map_saver writes them (trinary)."""
+    """The bytes of ``map.yaml`` and its PGM for ``grid``, as map_saver writes them (trinary), and
+    for a grid with surface points (gmapping-lite's) ``map.surface.npy``, which the YAML's extra
+    ``surface`` key names."""
     yaml_path = Path(yaml_path)
     pgm_path = yaml_path.with_suffix(".pgm")
     pixels = np.full(grid.shape, 205, dtype=np.uint8)
@@ -241,7 +269,19 @@ def map_files(grid: OccupancyGrid, yaml_path: str | Path) -> dict[Path, bytes]:
         "occupied_thresh: 0.65\n"
         "free_thresh: 0.196\n"
     )
-    return {yaml_path: yaml_text.encode(), pgm_path: pgm}
+    files = {yaml_path: yaml_text, pgm_path: pgm}
+    if grid.surface is not None:
+        # map_server and Nav2's map_io read the keys they know and pass over this one; a replay
+        # (run --map) then localises on the walls where the map saw them, as the run did
+        surface_path = yaml_path.with_name(yaml_path.stem + ".surface.npy")
+        buf = io.BytesIO()
+        np.save(buf, np.ascontiguousarray(grid.surface), allow_pickle=False)
+        files[surface_path] = buf.getvalue()
+        files[yaml_path] = yaml_text + (
+            "# tnapf_sim: each occupied cell's mean beam end, (x, y) m from its centre, rows as the grid's\n"
+            f"surface: {surface_path.name}\n"
+        )
+    return {path: data.encode() if isinstance(data, str) else data for path, data in files.items()}
 
 
 def save_map(grid: OccupancyGrid, yaml_path: str | Path) -> None:

@@ -50,7 +50,7 @@ class MatcherConfig:
     surface_split: the field is measured from the map's surface (each occupied cell's mean beam
         end, joined to its occupied neighbours') on cells this many times finer than the map's;
         fewer on a map so large that the field would pass 2^24 cells. 1, or a map without
-        surface points (a ROS map file), measures from the cell centres.
+        surface points (a ROS map file from elsewhere), measures from the cell centres.
     """
 
     sigma: float = 0.05
