@@ -108,3 +108,55 @@ def test_truepos_lines_take_the_time_of_the_laser_message_before_them(tmp_path):
 def test_a_timed_log_keeps_its_stamps(carmen_log):
     recording, retimed = carmen_recording(carmen_log)
     assert retimed is None and recording.scans[1].time > 0.0
+
+
+def _two_laser_log(stamped: bool) -> str:
+    """Front (FLASER, heading 0) and rear (RLASER, 0.3 m behind, heading pi) scans in turn, the
+    rear one 0.1 s after the front, and a TRUEPOS after each pair; every stamp 0 when not
+    ``stamped``."""
+    readings = " ".join(["2.0"] * 180)
+    lines = []
+    for k in range(4):
+        t_front, t_rear = (0.2 * k, 0.2 * k + 0.1) if stamped else (0.0, 0.0)
+        x = 0.1 * k
+        lines.append(f"FLASER 180 {readings} {x} 0 0 {x} 0 0 {t_front} host {t_front}")
+        lines.append(f"RLASER 180 {readings} {x - 0.3} 0 3.14159 {x - 0.3} 0 3.14159 {t_rear} host {t_rear}")
+        lines.append(f"TRUEPOS {x} 0.5 0 {x} 0 0 {t_rear} host {t_rear}")
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("stamped", [True, False])
+def test_a_log_with_a_front_and_a_rear_laser_maps_the_front_one(tmp_path, stamped):
+    log = tmp_path / "two_lasers.log"
+    log.write_text(_two_laser_log(stamped))
+    rec, retimed = carmen_recording(log)
+    assert len(rec.scans) == 4 and (retimed is None) == stamped
+    assert [p.x for p in rec.odometry] == pytest.approx([0.0, 0.1, 0.2, 0.3])
+    assert all(p.yaw == 0.0 for p in rec.odometry)  # no half turn between neighbouring scans
+    assert rec.skipped == {"RLASER messages (the rear laser; FLASER is mapped)": 4}
+    assert rec.reference[:, 0].tolist() == pytest.approx([0.0, 0.1, 0.2, 0.3])
+    if stamped:
+        assert [s.time for s in rec.scans] == pytest.approx([0.0, 0.2, 0.4, 0.6])
+        assert rec.reference_times.tolist() == pytest.approx([0.1, 0.3, 0.5, 0.7])
+    else:  # each TRUEPOS takes the time of the front scan before it
+        assert rec.reference_times.tolist() == pytest.approx([k / NOMINAL_HZ for k in range(4)])
+
+
+def test_a_log_with_the_front_laser_in_both_formats_maps_robotlaser1(carmen_log, tmp_path):
+    text = carmen_log.read_text()
+    robot = [line.split() for line in text.splitlines() if line.startswith("ROBOTLASER1")]
+    # each scan again as FLASER (no geometry: 180 readings), before its ROBOTLASER1
+    flaser = iter(f"FLASER 180 {' '.join(['1.0'] * 180)} 0 0 0 0 0 0 {f[-3]} host {f[-1]}" for f in robot)
+    doubled = "\n".join(next(flaser) + "\n" + line if line.startswith("ROBOTLASER1") else line
+                        for line in text.splitlines())  # fmt: skip
+    log = tmp_path / "doubled.log"
+    log.write_text(doubled + "\n")
+    once, _ = carmen_recording(carmen_log)
+    twice, retimed = carmen_recording(log)
+    assert retimed is None and len(twice.scans) == len(once.scans) == len(robot)
+    assert all(
+        np.array_equal(a.ranges, b.ranges, equal_nan=True)
+        for a, b in zip(once.scans, twice.scans, strict=True)
+    )
+    assert np.array_equal(twice.reference, once.reference)
+    assert twice.skipped["FLASER messages (the front laser again; ROBOTLASER1 is mapped)"] == len(robot)

@@ -12,6 +12,8 @@ Messages read (one per line, fields separated by spaces, ``#`` comments):
   turn_axis ts host logger_ts``: the geometry is the message's own.
 - ``TRUEPOS true_x true_y true_theta odom_x odom_y odom_theta ts host logger_ts``: ground truth
   (simulated logs), used as the reference trajectory.
+- One laser is mapped: a log with a front and a rear laser gives the front one, and one with
+  the front laser in both formats gives ROBOTLASER1; the others are counted as skipped.
 - ``ODOM`` and ``PARAM`` lines are read past: the laser messages carry their own poses (CARMEN
   applies the laser offset from PARAM when it writes them).
 
@@ -102,7 +104,7 @@ def carmen_recording(path: str | Path, max_range: float | None = None) -> tuple[
         InputFileError: as :func:`read_carmen`.
     """
     path = Path(path)
-    scans, odometry, truth = [], [], []
+    scans, odometry, kinds, truth = [], [], [], []
     skipped: dict[str, int] = {}
     with _open(path) as fh:
         for number, line in _lines(path, fh):
@@ -115,6 +117,7 @@ def carmen_recording(path: str | Path, max_range: float | None = None) -> tuple[
                     scan, pose = _laser(kind, fields, max_range)
                     scans.append(scan)
                     odometry.append(pose)
+                    kinds.append(kind)
                 elif kind == "TRUEPOS":
                     tx, ty, tth = (float(v) for v in fields[1:4])
                     truth.append((len(scans), float(fields[7]), (tx, ty, tth)))
@@ -123,6 +126,7 @@ def carmen_recording(path: str | Path, max_range: float | None = None) -> tuple[
                     skipped[key] = skipped.get(key, 0) + 1
             except (ValueError, IndexError) as exc:
                 raise InputFileError(f"{path}: line {number}: malformed {kind} message ({exc})") from None
+    scans, odometry, truth = _one_laser(scans, odometry, kinds, truth, skipped)
     stamps = np.array([scan.time for scan in scans])
     retimed = None
     if len(stamps) > 1 and not (np.diff(stamps) > 0).all():
@@ -148,6 +152,30 @@ def carmen_recording(path: str | Path, max_range: float | None = None) -> tuple[
             skipped=skipped,
         ),
         retimed,
+    )
+
+
+def _one_laser(scans: list, odometry: list, kinds: list, truth: list, skipped: dict[str, int]):
+    """The messages of one laser: a log with a front and a rear laser (FLASER and RLASER) gives
+    the filter the front one, and one that writes the front laser twice (FLASER and ROBOTLASER1)
+    gives it ROBOTLASER1, which carries its geometry. The filter takes each message's laser
+    pose as the robot's, so two lasers interleaved would have the pose jump by the lasers'
+    offset, and turn half a circle, between neighbouring scans. TRUEPOS keep their place among
+    the messages kept."""
+    present = set(kinds)
+    if len(present) < 2:
+        return scans, odometry, truth
+    chosen = next(k for k in ("ROBOTLASER1", "FLASER", "RLASER") if k in present)
+    for kind in sorted(present - {chosen}):
+        why = "the rear laser" if kind == "RLASER" else "the front laser again"
+        skipped[f"{kind} messages ({why}; {chosen} is mapped)"] = kinds.count(kind)
+    keep = np.array([k == chosen for k in kinds])
+    # kept messages before each place: TRUEPOS's "lasers before it" counted among the kept
+    before = np.concatenate(([0], np.cumsum(keep)))
+    return (
+        [scan for scan, k in zip(scans, keep, strict=True) if k],
+        [pose for pose, k in zip(odometry, keep, strict=True) if k],
+        [(int(before[after]), stamp, pose) for after, stamp, pose in truth],
     )
 
 
