@@ -298,3 +298,23 @@ def test_generated_world_by_name_and_a_fresh_world_per_reset(tmp_path, monkeypat
         gym.make(ENV_ID, world="corridor", fresh_worlds=True)
     with pytest.raises(ValueError, match="did you mean 'clutter'"):
         gym.make(ENV_ID, world="cluter:0")
+
+
+def test_a_refused_reset_of_fresh_worlds_draws_nothing():
+    """A refused reset leaves the env's generator as it was, so the next reset draws the world a
+    twin env draws without the refused call between."""
+    names = []
+    for refuse in (False, True):
+        env = gym.make(ENV_ID, world="rooms:0", fresh_worlds=True)
+        try:
+            env.reset(seed=4)
+            first = env.unwrapped.world.name
+            if refuse:
+                with pytest.raises(ValueError, match="is outside the world or inside a solid"):
+                    env.reset(options={"start": (-50.0, -50.0)})
+                assert env.unwrapped.world.name == first  # the world drawn for it was put back
+            env.reset()
+            names.append((first, env.unwrapped.world.name))
+        finally:
+            env.close()
+    assert names[0] == names[1] and names[0][0] != names[0][1]

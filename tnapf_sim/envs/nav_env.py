@@ -279,12 +279,15 @@ class NavEnv(gym.Env):
         unknown = set(options) - set(_OPTION_KEYS)
         if unknown:
             raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid: {', '.join(_OPTION_KEYS)}")
-        # a reset that is refused leaves the env as it was: its world, faults and episode
+        # a reset that is refused leaves the env as it was: its world, faults and episode, and its
+        # generator where the seeding left it, so the next reset draws what this one would have
         before = (self.world, self._truth, self._renderer, self.faults)
+        draws = self.np_random.bit_generator.state
         try:
             start, goal = self._episode_poses(options)
         except ValueError:
             self.world, self._truth, self._renderer, self.faults = before
+            self.np_random.bit_generator.state = draws
             raise
         self.goal = goal
         if self.sim is not None:
