@@ -103,6 +103,20 @@ def test_an_input_mapping_repeated_with_overwrite_replaces_its_trajectories_fold
     err = refused(argv, capsys)
     assert "--overwrite" in err
     assert main([*argv, "--overwrite"]) == 0
+    # a log with ground truth writes its reference too; the same folder overwritten from one
+    # without keeps none of the first run's files (a folder of two runs misleads report)
+    truth = [f"TRUEPOS {0.3 * k} 0 0 {0.3 * k} 0 0 {k} host {k}" for k in range(4)]
+    log.write_text("\n".join(line for pair in zip(lines, truth, strict=True) for line in pair) + "\n")
+    (out / "notes.txt").write_text("the user's own")
+    assert main([*argv, "--overwrite"]) == 0
+    assert (out / "trajectories" / "mapping_reference.tum").exists()
+    log.write_text("\n".join(lines) + "\n")
+    assert main([*argv, "--overwrite"]) == 0
+    assert sorted(p.name for p in (out / "trajectories").iterdir()) == [
+        "mapping_odometry.tum",
+        "mapping_slam.tum",
+    ]
+    assert (out / "notes.txt").read_text() == "the user's own"
 
 
 def test_a_corrected_log_with_perturbed_odometry_reports_ate_and_rpe_as_evo_does(tmp_path, capsys):

@@ -56,8 +56,8 @@ def add_out(ap: argparse.ArgumentParser, default: str) -> None:
     ap.add_argument(
         "--overwrite",
         action="store_true",
-        help="replace the results of an earlier run in --out (without it, a folder that holds them is "
-        "refused before any work is done)",
+        help="replace the results of an earlier run in --out, removing those this run does not write "
+        "(without it, a folder that holds them is refused before any work is done)",
     )
 
 
@@ -107,6 +107,33 @@ def check_out(out: Path, produces: Iterable[str], overwrite: bool, flag: str = "
                 f"replace them, or choose another {flag}"
             )
     _check_writable(out, flag, out)
+
+
+def write_outputs(out: Path, produces: Iterable[str], files: dict) -> None:
+    """:func:`~tnapf_sim.atomic.write_files` of a command's ``files`` into ``out``, then the
+    removal of what an earlier run left there under ``produces`` (see :func:`check_out`) that this
+    one did not write: after ``--overwrite`` the folder holds one run's outputs, so a replay on a
+    given map does not sit beside the earlier run's map and mapping figure.
+
+    Raises:
+        TnapfError: as write_files, or an earlier output that cannot be removed (named).
+    """
+    from tnapf_sim.atomic import write_files
+
+    write_files(files)
+    written = {Path(p).resolve() for p in files}
+    for name in produces:
+        target = out / name.rstrip("/")
+        stale = sorted(target.rglob("*")) if name.endswith("/") and target.is_dir() else [target]
+        for path in stale:
+            if path.is_file() and path.resolve() not in written:
+                try:
+                    path.unlink()
+                except OSError as exc:
+                    why = exc.strerror or exc
+                    raise TnapfError(f"cannot remove an earlier run's {path}: {why}") from None
+        if name.endswith("/") and target.is_dir() and not any(target.iterdir()):
+            target.rmdir()
 
 
 def check_out_file(path: Path, flag: str, overwrite: bool, suffixes: Iterable[str] = ()) -> None:

@@ -9,8 +9,16 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from tnapf_sim.atomic import write_files
-from tnapf_sim.cli.common import Progress, add_out, check_out, check_out_file, guarded, parser, positive_int
+from tnapf_sim.cli.common import (
+    Progress,
+    add_out,
+    check_out,
+    check_out_file,
+    guarded,
+    parser,
+    positive_int,
+    write_outputs,
+)
 from tnapf_sim.config_tree import parse_value
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.experiments.mapping import mapping_report, recorded_report
@@ -43,7 +51,8 @@ and trajectory quality against the world's ground truth) and the trajectories as
 
 Exit status: 0 on success, 2 for bad input, 130 when interrupted."""
 
-PRODUCES = ("map.yaml", "map.pgm", "map.surface.npy", "quality.json", "trajectories/")
+#: What mapping writes into --out (mapping.png from a recording only; an earlier one goes with --overwrite).
+PRODUCES = ("map.yaml", "map.pgm", "map.surface.npy", "quality.json", "mapping.png", "trajectories/")
 #: What --log and --carmen-log may be called.
 LOG_SUFFIXES = {"--log": (".mcap",), "--carmen-log": (".log", ".clf")}
 
@@ -173,7 +182,7 @@ def _check_input_outputs(args) -> None:
         if path is not None:
             raise ValueError(f"{flag} writes the simulated drive, and --input maps a recording instead; "
                              f"drop one of them")  # fmt: skip
-    check_out(args.out, PRODUCES + ("mapping.png",), args.overwrite)
+    check_out(args.out, PRODUCES, args.overwrite)
     if args.max_range is not None and not args.max_range > 0:
         raise ValueError(f"--max-range must be a positive number of metres, got {args.max_range:g}")
 
@@ -251,7 +260,7 @@ def _map_input(args) -> int:
         files[args.out / "mapping.png"] = recorded_mapping(
             result.grid, result.estimate, result.odometry, reference, title=str(args.input.name)
         )
-        write_files(files)
+        write_outputs(args.out, PRODUCES, files)
     except (TnapfError, ValueError) as exc:
         print(f"mapping: error: {exc}", file=sys.stderr)
         return 2
@@ -344,7 +353,7 @@ def _main(args) -> int:
                 [r.scan.time for r in carmen], [r.scan for r in carmen], [r.odom_pose for r in carmen],
                 [r.true_pose for r in carmen],
             )  # fmt: skip
-        write_files(files)
+        write_outputs(args.out, PRODUCES, files)
         if log is not None:
             log.end_mapping(result)
             log.close()

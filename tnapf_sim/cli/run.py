@@ -8,7 +8,6 @@ import os
 import sys
 from pathlib import Path
 
-from tnapf_sim.atomic import write_files
 from tnapf_sim.cli.common import (
     Progress,
     add_out,
@@ -22,6 +21,7 @@ from tnapf_sim.cli.common import (
     planner_option,
     say,
     worker_count,
+    write_outputs,
 )
 from tnapf_sim.cli.fault_args import fault_setting, load_faults, with_settings
 from tnapf_sim.cli.run_checks import check_inflation, check_numbers, with_source
@@ -331,7 +331,7 @@ def _main(args) -> int:
             metrics["summary"] = summarize_runs(runs)
             text += "\n\n" + format_summary(metrics["summary"])
         files = _output_files(args.out, world, cfg, first, metrics)
-        write_files(files)
+        write_outputs(args.out, PRODUCES, files)
         if recorder is not None:
             recorder.close()
             recorder = None

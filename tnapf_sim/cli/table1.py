@@ -9,7 +9,6 @@ import sys
 import time
 from pathlib import Path
 
-from tnapf_sim.atomic import write_files
 from tnapf_sim.cli.common import (
     Progress,
     add_out,
@@ -19,6 +18,7 @@ from tnapf_sim.cli.common import (
     parser,
     planner_names,
     worker_count,
+    write_outputs,
 )
 from tnapf_sim.errors import TnapfError
 
@@ -166,7 +166,7 @@ def _main(args) -> int:
             args.out / "table1.csv": records_csv(records),
         }
         files.update(_figures(cfg, summary, args.out))
-        write_files(files)
+        write_outputs(args.out, PRODUCES, files)
     except TnapfError as exc:
         print(f"table1: error: {exc}", file=sys.stderr)
         return 2
