@@ -13,6 +13,7 @@ import pytest
 
 from tests.conftest import ROOT
 from tnapf_sim.cli.mapping import main
+from tnapf_sim.errors import InputFileError
 from tnapf_sim.logs.carmen import NOMINAL_HZ, carmen_recording, read_carmen
 
 CSAIL_SLICE = ROOT / "tests" / "data" / "carmen" / "csail-slice.log.gz"
@@ -160,3 +161,88 @@ def test_a_log_with_the_front_laser_in_both_formats_maps_robotlaser1(carmen_log,
     )
     assert np.array_equal(twice.reference, once.reference)
     assert twice.skipped["FLASER messages (the front laser again; ROBOTLASER1 is mapped)"] == len(robot)
+
+
+def _timed_log(truth_stamp) -> str:
+    """Four FLASER scans at 0.5 s steps from 10 s, each followed by a TRUEPOS stamped
+    ``truth_stamp(k)``."""
+    readings = " ".join(["2.0"] * 180)
+    lines = []
+    for k in range(4):
+        t = 10.0 + 0.5 * k
+        lines.append(f"FLASER 180 {readings} {0.1 * k} 0 0 {0.1 * k} 0 0 {t} host {t}")
+        lines.append(f"TRUEPOS {0.1 * k} 0.5 0 0 0 0 {truth_stamp(k)} host 0")
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize(
+    ("stamp", "why"),
+    [
+        (lambda k: 10.25 + 0.5 * k, None),  # their own clock, a quarter step after each scan
+        (lambda k: "nan", "do not increase"),
+        (lambda k: 20.0 - k, "do not increase"),
+        (lambda k: 1.7e9 + k, "span 0% of the laser messages' 10-11.5 s"),
+    ],
+    ids=["own", "nan", "backwards", "other-clock"],
+)
+def test_truepos_stamps_that_cannot_pair_with_the_scans_take_the_scans_times(tmp_path, stamp, why):
+    log = tmp_path / "truth.log"
+    log.write_text(_timed_log(stamp))
+    rec, retimed = carmen_recording(log)
+    assert retimed is None and [s.time for s in rec.scans] == [10.0, 10.5, 11.0, 11.5]
+    if why is None:
+        assert rec.reference_times.tolist() == [10.25, 10.75, 11.25, 11.75] and rec.skipped == {}
+        return
+    # each TRUEPOS after scan k: that scan's time (one TRUEPOS per scan), the last a step on
+    assert rec.reference_times.tolist() == [10.0, 10.5, 11.0, 11.5]
+    (key,) = rec.skipped
+    assert key == f"TRUEPOS stamps that {why} (each pose takes the time of the laser message before it)"
+    assert rec.skipped[key] == 4
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (("FLASER 180", "FLASER 179"), "191 fields where 179 readings make 190"),
+        (("FLASER 180", "FLASER 181"), "191 fields where 181 readings make 192"),
+    ],
+)
+def test_a_laser_count_that_does_not_fit_its_line_is_refused(tmp_path, edit, message):
+    text = _timed_log(lambda k: 10.25 + 0.5 * k).replace(*edit, 1)
+    log = tmp_path / "bad.log"
+    log.write_text(text)
+    with pytest.raises(InputFileError, match=r"bad.log: line 1: malformed FLASER message \(") as info:
+        read_carmen(log)
+    assert message in str(info.value)
+
+
+def test_a_robotlaser1_line_a_field_short_is_refused(carmen_log, tmp_path):
+    lines = carmen_log.read_text().splitlines()
+    first = next(i for i, line in enumerate(lines) if line.startswith("ROBOTLASER1"))
+    lines[first] = lines[first].rsplit(" ", 1)[0]  # without its logger stamp: a field short
+    log = tmp_path / "bad.log"
+    log.write_text("\n".join(lines) + "\n")
+    with pytest.raises(
+        InputFileError, match=rf"line {first + 1}: malformed ROBOTLASER1 message .* fields where"
+    ):
+        read_carmen(log)
+
+
+def test_laser_stamps_that_are_not_numbers_are_named_so(tmp_path):
+    readings = " ".join(["2.0"] * 180)
+    stamps = ["0.0", "nan", "0.2", "inf"]
+    log = tmp_path / "nan.log"
+    log.write_text("".join(f"FLASER 180 {readings} 0 0 0 0 0 0 {t} host 0\n" for t in stamps))
+    _, retimed = carmen_recording(log)
+    assert retimed == (
+        "the laser timestamps do not increase (4 messages, 2 distinct stamps: 2 stamps not a finite number)"
+    )
+
+
+def test_a_log_without_a_laser_message_read_says_what_it_held(tmp_path):
+    readings = " ".join(["2.0"] * 180)
+    log = tmp_path / "rear2.log"
+    log.write_text("".join(f"ROBOTLASER2 {readings}\nODOM 0 0 0 0 0 0 {k} h {k}\n" for k in range(3)))
+    with pytest.raises(Exception, match=r"rear2.log: no scans with odometry to map from "
+                       r"\(it held 3 unknown ROBOTLASER2, 3 ODOM\)$"):  # fmt: skip
+        read_carmen(log)

@@ -130,18 +130,11 @@ def carmen_recording(path: str | Path, max_range: float | None = None) -> tuple[
     stamps = np.array([scan.time for scan in scans])
     retimed = None
     if len(stamps) > 1 and not (np.diff(stamps) > 0).all():
-        steps = np.diff(stamps)
-        back = steps[steps < 0]
-        faults = ([_count(int((steps == 0).sum()), "repeat")] if (steps == 0).any() else []) + (
-            [f"{_count(len(back), 'step')} back, by up to {-back.min():.2f} s"] if len(back) else []
-        )
-        retimed = (
-            "the laser timestamps are all 0" if not stamps.any()
-            else f"the laser timestamps do not increase ({len(stamps)} messages, "
-            f"{_count(len(np.unique(stamps)), 'distinct stamp')}: {', '.join(faults)})"
-        )  # fmt: skip
+        retimed = _stamp_faults(stamps)
         scans = [replace(scan, time=k / NOMINAL_HZ) for k, scan in enumerate(scans)]
-        truth = _timed_by_order(truth, skipped)
+        truth = _timed_by_order(truth, skipped, np.arange(len(scans)) / NOMINAL_HZ)
+    elif truth:
+        truth = _checked_truth(truth, stamps, skipped)
     return (
         Recording(
             str(path),
@@ -187,9 +180,10 @@ def _laser(kind: str, fields: list[str], max_range: float | None) -> tuple[Scan,
     """A FLASER, RLASER or ROBOTLASER1 line's scan and the laser's odometry pose."""
     if kind in ("FLASER", "RLASER"):
         n = int(fields[1])
+        # n readings, two poses, and ts host logger_ts: a count one off would read a range as x
+        if n < 2 or len(fields) != n + 11:
+            raise ValueError(f"{len(fields)} fields where {n} readings make {n + 11}")
         values = [float(v) for v in fields[2 : 2 + n + 6]]
-        if n < 2 or len(values) != n + 6 or len(fields) < 2 + n + 7:
-            raise ValueError("too few fields")
         x, y, th = values[n : n + 3]
         t = float(fields[2 + n + 6])
         return _scan(t, flaser_angles(n), np.array(values[:n]), max_range or FLASER_MAX_RANGE), Pose2D(
@@ -203,16 +197,51 @@ def _laser(kind: str, fields: list[str], max_range: float | None) -> tuple[Scan,
     k += 1 + n_rem
     x, y, th = (float(v) for v in fields[k : k + 3])
     t = float(fields[k + 11])
-    if n < 2 or len(raw) != n:
-        raise ValueError("too few readings")
+    # readings, remissions, two poses, five velocities and offsets, ts host logger_ts
+    if n < 2 or len(raw) != n or len(fields) != k + 14:
+        raise ValueError(f"{len(fields)} fields where {n} readings and {n_rem} remissions make {k + 14}")
     angles = start + res * np.arange(n)
     if not abs(res * (n - 1) - fov) <= abs(res) + 1e-6:
         raise ValueError(f"{n} readings {res:g} rad apart do not span the field of view {fov:g}")
     return _scan(t, angles, raw, max_range or mr), Pose2D(x, y, th)
 
 
-def _timed_by_order(truth: list, skipped: dict[str, int]) -> list:
-    """TRUEPOS ``(lasers before it, stamp, pose)`` timed by their place among the laser messages."""
+def _stamp_faults(stamps: np.ndarray) -> str:
+    """Why laser ``stamps`` that do not strictly increase were replaced, in words."""
+    if not stamps.any():
+        return "the laser timestamps are all 0"
+    finite = np.isfinite(stamps)
+    steps = np.diff(stamps[finite])
+    back = steps[steps < 0]
+    faults = [f"{_count(int((~finite).sum()), 'stamp')} not a finite number"] if not finite.all() else []
+    faults += [_count(int((steps == 0).sum()), "repeat")] if (steps == 0).any() else []
+    faults += [f"{_count(len(back), 'step')} back, by up to {-back.min():.2f} s"] if len(back) else []
+    distinct = _count(len(np.unique(stamps[finite])), "distinct stamp")
+    return f"the laser timestamps do not increase ({len(stamps)} messages, {distinct}: {', '.join(faults)})"
+
+
+def _checked_truth(truth: list, stamps: np.ndarray, skipped: dict[str, int]) -> list:
+    """TRUEPOS on their own stamps when those increase and span the laser messages' time, else
+    timed by their place among the laser messages (on the lasers' own stamps), with the reason
+    counted in ``skipped``: interpolated on a clock of their own they would score the map
+    against the wrong poses, and without a warning."""
+    t = np.array([stamp for _, stamp, _ in truth])
+    why = None
+    if not np.isfinite(t).all() or (len(t) > 1 and not (np.diff(t) > 0).all()):
+        why = "do not increase"
+    elif len(t) > 1:
+        covered = float(np.mean((stamps >= t[0]) & (stamps <= t[-1])))
+        if covered < 0.5:
+            why = f"span {covered:.0%} of the laser messages' {stamps[0]:.6g}-{stamps[-1]:.6g} s"
+    if why is None:
+        return truth
+    skipped[f"TRUEPOS stamps that {why} (each pose takes the time of the laser message before it)"] = len(t)
+    return _timed_by_order(truth, skipped, stamps)
+
+
+def _timed_by_order(truth: list, skipped: dict[str, int], times: np.ndarray) -> list:
+    """TRUEPOS ``(lasers before it, stamp, pose)`` timed by their place among the laser messages,
+    whose times are ``times``: several after one laser message are spread evenly up to the next."""
     groups: dict[int, list] = {}
     for after, _, pose in truth:
         groups.setdefault(after, []).append(pose)
@@ -221,9 +250,13 @@ def _timed_by_order(truth: list, skipped: dict[str, int]) -> list:
         if after == 0:  # no laser message to take a time from
             skipped["TRUEPOS before the first laser message (untimed log)"] = len(poses)
             continue
-        # the same arithmetic as the laser messages' k / NOMINAL_HZ, so the first after laser k
-        # has exactly its time
-        out += [(after, (after - 1 + j / len(poses)) / NOMINAL_HZ, p) for j, p in enumerate(poses)]
+        t0 = times[after - 1]
+        if after < len(times):
+            step = times[after] - t0
+        else:  # after the last laser message: one of their usual steps
+            step = times[after - 1] - times[after - 2] if after > 1 else 1.0 / NOMINAL_HZ
+        # the first after laser message k has exactly its time
+        out += [(after, float(t0 + step * j / len(poses)), p) for j, p in enumerate(poses)]
     return out
 
 

@@ -51,7 +51,13 @@ class Recording:
         if len(self.scans) != len(self.odometry):
             raise ValueError("a recording needs one odometry pose per scan")
         if not self.scans:
-            raise TnapfError(f"{self.source}: no scans with odometry to map from")
+            # what the file held instead, the commonest first, so a log of another laser
+            # message or a file of another kind says so
+            held = sorted(self.skipped.items(), key=lambda kv: -kv[1])
+            seen = ", ".join(f"{n} {what}" for what, n in held[:3]) + (", ..." if len(held) > 3 else "")
+            raise TnapfError(
+                f"{self.source}: no scans with odometry to map from" + (f" (it held {seen})" if seen else "")
+            )
 
 
 @dataclass(frozen=True)
