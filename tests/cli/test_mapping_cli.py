@@ -171,3 +171,19 @@ def test_perturb_odometry_is_refused_without_input_and_when_malformed(tmp_path, 
     with pytest.raises(SystemExit):
         main(["--out", str(tmp_path / "m"), "--perturb-odometry", "0.05"])
     assert "expected REL,DEG_PER_M" in capsys.readouterr().err
+
+
+def test_a_log_of_one_scan_maps_with_a_warning_and_strict_json(tmp_path, capsys):
+    log = tmp_path / "one.log"
+    log.write_text(f"FLASER 180 {' '.join(['2.0'] * 180)} 0 0 0 0 0 0 5.0 host 5.0\n")
+    out = tmp_path / "m"
+    assert main(["--input", str(log), "--extent=-3,-3,3,3", "--out", str(out)]) == 0
+    done = capsys.readouterr()
+    assert "the filter made no update" in done.err and "1 scan, 0 updates, 0 resamples" in done.out
+    assert "nan" not in done.out
+
+    def refuse(name):
+        raise AssertionError(f"quality.json holds {name}, which JSON does not")
+
+    quality = json.loads((out / "quality.json").read_text(), parse_constant=refuse)
+    assert quality["update_ms_median"] is None

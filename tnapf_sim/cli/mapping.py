@@ -15,6 +15,7 @@ from tnapf_sim.cli.common import (
     check_out,
     check_out_file,
     guarded,
+    json_safe,
     parser,
     positive_int,
     write_outputs,
@@ -242,14 +243,14 @@ def _map_input(args) -> int:
             recording = perturb_odometry(recording, noise, np.random.SeedSequence(args.seed).spawn(4)[3])
         extent = MapExtent(*args.extent) if args.extent is not None else None
         progress = Progress("mapping", unit="scan")
-        progress.stage(f"mapping {args.input} ({len(recording.scans)} scans)")
+        progress.stage(f"mapping {args.input} ({_count(len(recording.scans), 'scan')})")
         # the filter's draws come from the seed as in a simulated run, so a recorded simulated run
         # mapped with its seed repeats the run's map
         seed = np.random.SeedSequence(args.seed).spawn(3)[2]
         result = map_recording(recording, slam_config, extent, seed)
         report = recorded_report(args.input, args.seed, slam_config, result, recorded, number, noise)
         files = map_files(result.grid, args.out / "map.yaml")
-        files[args.out / "quality.json"] = json.dumps(report, indent=2) + "\n"
+        files[args.out / "quality.json"] = json.dumps(json_safe(report), indent=2) + "\n"
         folder = args.out / "trajectories"
         files[folder / "mapping_slam.tum"] = tum_text(result.times, result.estimate)
         files[folder / "mapping_odometry.tum"] = tum_text(result.times, result.odometry)
@@ -268,21 +269,35 @@ def _map_input(args) -> int:
         if progress is not None:
             progress.close()
     r = result.report
+    rpe = (
+        f"{100 * r['rpe_translation_rmse_m']:.1f} cm / {r['rpe_rotation_rmse_deg']:.2f} deg"
+        if math.isfinite(r.get("rpe_translation_rmse_m", math.nan))
+        else "undefined (no stretch that long)"
+    )
     ate = (
         f", ATE {100 * r['ate_m']:.1f} cm (aligned {100 * r['ate_aligned_m']:.1f} cm; odometry "
-        f"{100 * r['odometry_ate_m']:.1f} cm), RPE per "
-        f"{r['rpe_delta_m']:g} m {100 * r['rpe_translation_rmse_m']:.1f} cm / "
-        f"{r['rpe_rotation_rmse_deg']:.2f} deg"
+        f"{100 * r['odometry_ate_m']:.1f} cm), RPE per {r['rpe_delta_m']:g} m {rpe}"
         if "ate_m" in r
         else ""
     )
     part = f" (stretch {number} of {len(recorded.stretches)})" if len(recorded.stretches) > 1 else ""
+    if r["updates"] == 0:
+        print(
+            f"mapping: warning: {args.input}: the filter made no update (the robot moved less than "
+            "linearUpdate and turned less than angularUpdate), so the map is its first scan alone",
+            file=sys.stderr,
+        )
+    median = f"median update {r['update_ms_median']:.0f} ms" if r["updates"] else "no update timed"
     print(
-        f"{args.input}{part}: {r['scans']} scans, {r['updates']} updates, {r['resamples']} resamples, "
-        f"median update {r['update_ms_median']:.0f} ms{ate}\n"
+        f"{args.input}{part}: {_count(r['scans'], 'scan')}, {_count(r['updates'], 'update')}, "
+        f"{_count(r['resamples'], 'resample')}, {median}{ate}\n"
         f"wrote {args.out}/map.yaml, map.pgm, map.surface.npy, quality.json, mapping.png, trajectories/"
     )
     return 0
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}{'' if n == 1 else 's'}"
 
 
 def _main(args) -> int:
@@ -344,7 +359,7 @@ def _main(args) -> int:
         q = result.quality
         report = mapping_report(world, args.seed, result, slam_config, args.odometry_noise)
         files = map_files(result.grid, args.out / "map.yaml")
-        files[args.out / "quality.json"] = (json.dumps(report, indent=2) + "\n").encode()
+        files[args.out / "quality.json"] = (json.dumps(json_safe(report), indent=2) + "\n").encode()
         files.update(trajectory_files(args.out / "trajectories", mapping=result))
         if carmen is not None:
             from tnapf_sim.logs.carmen import carmen_text
