@@ -187,3 +187,25 @@ def test_a_log_of_one_scan_maps_with_a_warning_and_strict_json(tmp_path, capsys)
 
     quality = json.loads((out / "quality.json").read_text(), parse_constant=refuse)
     assert quality["update_ms_median"] is None
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--max-range", "-5"], "--max-range reads an --input recording; without one the simulator drives"),
+        (["--extent=0,0,1,1"], "--extent reads an --input recording; without one the simulator drives"),
+        (
+            ["--odom-topic", "/foo"],
+            "--odom-topic reads an --input recording; without one the simulator drives",
+        ),
+        (["--input", "x.log", "--world", "maze"], "--world sets up the simulated drive, and --input maps"),
+        (["--input", "x.log", "--odometry-noise", "3"], "--odometry-noise sets up the simulated drive"),
+        (["--input", "x.log", "--gui"], "--gui sets up the simulated drive, and --input maps a recording"),
+    ],
+)
+def test_a_flag_of_the_other_kind_of_mapping_is_refused_not_passed_over(
+    tmp_path, capsys, no_drive, extra, message
+):
+    err = refused(["--out", str(tmp_path / "m"), *extra], capsys)
+    assert err.startswith(f"mapping: error: {message}"), err
+    assert not (tmp_path / "m").exists()

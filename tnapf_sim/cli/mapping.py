@@ -176,12 +176,29 @@ def _extent(text: str):
 QUIET_SKIPS = {"ODOM", "PARAM", "SYNC"}
 
 
+#: Flags of one kind of mapping only: given with the other kind, they would be passed over
+#: without a word.
+SIMULATION_ONLY = ("--world", "--odometry-noise", "--gui")
+RECORDING_ONLY = ("--max-range", "--extent", "--scan-topic", "--odom-topic", "--odom-frame")
+
+
+def _given(args, flags: tuple[str, ...]) -> list[tuple[str, bool]]:
+    """Each of ``flags`` and whether it was set to other than its default."""
+    defaults = build_parser().parse_args([])
+    dests = [flag[2:].replace("-", "_") for flag in flags]
+    return [(flag, getattr(args, d) != getattr(defaults, d)) for flag, d in zip(flags, dests, strict=True)]
+
+
 def _check_input_outputs(args) -> None:
     """Every output of ``--input`` checked before any work; the flags that write a simulated
     drive are refused, since there is none."""
     for flag, path in (("--log", args.log), ("--carmen-log", args.carmen_log)):
         if path is not None:
             raise ValueError(f"{flag} writes the simulated drive, and --input maps a recording instead; "
+                             f"drop one of them")  # fmt: skip
+    for flag, given in _given(args, SIMULATION_ONLY):
+        if given:
+            raise ValueError(f"{flag} sets up the simulated drive, and --input maps a recording instead; "
                              f"drop one of them")  # fmt: skip
     check_out(args.out, PRODUCES, args.overwrite)
     if args.max_range is not None and not args.max_range > 0:
@@ -308,6 +325,9 @@ def _main(args) -> int:
     carmen = [] if args.carmen_log is not None else None
     try:
         check_out(args.out, PRODUCES, args.overwrite)
+        for flag, given in _given(args, RECORDING_ONLY):
+            if given:
+                raise ValueError(f"{flag} reads an --input recording; without one the simulator drives")
         if args.stretch is not None:
             raise ValueError("--stretch chooses a stretch of an --input recording; there is none")
         if args.perturb_odometry is not None:
