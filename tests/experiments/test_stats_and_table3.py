@@ -93,3 +93,38 @@ def test_the_printout_gives_the_smoothed_lengths_when_paths_were_smoothed():
         "path length after shortcut smoothing (cm, driven): A* (octile, optimal) 633.3, "
         "A* (ROS global_planner) 650.0, proposed (TNAPF) 640.0"
     )
+
+
+def test_the_printout_warns_when_the_map_does_not_fit_the_world():
+    import copy
+    import json
+    from pathlib import Path
+
+    from tnapf_sim.experiments.table3 import POOR_MAP_F1, format_run
+
+    golden = json.loads((Path(__file__).parents[1] / "golden" / "corridor_seed0.json").read_text())
+    del golden["optimization_pct"]
+    assert golden["map"]["f1"] > 0.99 and "agrees poorly" not in format_run(golden)
+    other = copy.deepcopy(golden)
+    other["map"]["f1"] = 0.347  # another world's map, as run --map of a BARN map on the corridor
+    assert 0.347 < POOR_MAP_F1
+    warning = next(x for x in format_run(other).splitlines() if x.startswith("warning: the map"))
+    assert warning == (
+        "warning: the map agrees poorly with the world's ground truth (occupied F1 0.35): "
+        "is it this world's map, with its origin?"
+    )
+
+
+def test_a_rotated_map_is_refused_naming_its_file_and_origin(tmp_path):
+    import numpy as np
+    import pytest
+
+    from tnapf_sim.errors import InputFileError
+    from tnapf_sim.experiments.navigation import prepare
+    from tnapf_sim.experiments.run_config import RunConfig
+    from tnapf_sim.grid.occupancy import OccupancyGrid
+    from tnapf_sim.grid.rosmap import save_map
+
+    save_map(OccupancyGrid(np.zeros((4, 4), np.uint8), 0.05, (-1.0, -1.0, 0.1)), tmp_path / "map.yaml")
+    with pytest.raises(InputFileError, match=r"map.yaml: origin: the map's yaw is 0.1; .* unrotated map"):
+        prepare(RunConfig(map=tmp_path / "map.yaml"))

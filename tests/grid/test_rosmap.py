@@ -1,3 +1,5 @@
+import re
+
 import numpy as np
 import pytest
 
@@ -201,11 +203,12 @@ def test_surface_points_go_beside_the_map_and_come_back_bit_for_bit(tmp_path):
     ("points", "message"),
     [
         (None, "surface file not found (named by"),
-        (b"not an array", "not a NumPy .npy array of surface offsets"),
+        (b"not an array", "not a NumPy .npy file of surface points"),
+        ("npz", "not a NumPy .npy file of surface points"),
         (np.zeros((5, 8, 2), np.float32), "surface must have shape (6, 8, 2)"),
         (np.zeros((6, 8, 2), np.int32), "must hold floating-point offsets, got dtype int32"),
         (np.full((6, 8, 2), 0.03, np.float32), "offsets must lie within their cells"),
-        (np.array([{"a": 1}], dtype=object), "not a NumPy .npy array"),  # never unpickled
+        (np.array([{"a": 1}], dtype=object), "it holds Python objects, which are never unpickled"),
     ],
 )
 def test_a_bad_surface_file_is_one_line_naming_it(tmp_path, points, message):
@@ -215,9 +218,28 @@ def test_a_bad_surface_file_is_one_line_naming_it(tmp_path, points, message):
         target.unlink()
     elif isinstance(points, bytes):
         target.write_bytes(points)
+    elif isinstance(points, str):  # an .npz archive under the .npy name
+        with target.open("wb") as f:
+            np.savez(f, surface=surface_grid().surface)
     else:
         np.save(target, points, allow_pickle=True)
     with pytest.raises(InputFileError) as info:
         load_map(tmp_path / "map.yaml")
     text = str(info.value)
     assert message in text and str(target) in text and "\n" not in text
+
+
+def test_a_surface_key_that_names_no_file_or_a_map_rescaled_by_hand_say_so(tmp_path):
+    save_map(surface_grid(), tmp_path / "map.yaml")
+    text = (tmp_path / "map.yaml").read_text()
+    for key, message in (
+        ("surface: ''", "surface: expected the name of a .npy file of surface points"),
+        ("surface: .", "a folder, where"),
+    ):
+        (tmp_path / "map.yaml").write_text(text.replace("surface: map.surface.npy", key))
+        with pytest.raises(InputFileError, match=re.escape(message)):
+            load_map(tmp_path / "map.yaml")
+    # the resolution halved by hand: the points saved at 0.05 m no longer fit their cells
+    (tmp_path / "map.yaml").write_text(text.replace("resolution: 0.05", "resolution: 0.025"))
+    with pytest.raises(InputFileError, match=r"a resolution of 0.025 m; were the points saved at another\?"):
+        load_map(tmp_path / "map.yaml")

@@ -78,6 +78,13 @@ def prepare(cfg: RunConfig, world: WorldSpec | None = None) -> NavigationRequest
         from tnapf_sim.grid.rosmap import load_map
 
         grid = load_map(cfg.map)
+        if grid.origin[2] != 0.0:
+            from tnapf_sim.errors import InputFileError
+
+            raise InputFileError(
+                f"{cfg.map}: origin: the map's yaw is {grid.origin[2]:g}; the planning grid and its "
+                "obstacle layer need an unrotated map (origin [x, y, 0])"
+            )
     return NavigationRequest(
         world=world, planners=planner_rows(cfg.planners, cfg.planner_options), seed=cfg.seed, grid=grid,
         map_source=str(cfg.map or ""), navigation=cfg.navigation, sim=cfg.sim, slam=cfg.slam,

@@ -158,6 +158,11 @@ def format_run(metrics: dict) -> str:
     return "\n".join(lines)
 
 
+#: Below this occupied F1 against the world's ground truth, the printout warns that the map and
+#: the world may not belong together.
+POOR_MAP_F1 = 0.5
+
+
 def _notes(metrics: dict) -> list[str]:
     """The lines under the tables: the map, the planning grid, what was changed from the paper's
     settings and how to read the times."""
@@ -174,6 +179,13 @@ def _notes(metrics: dict) -> list[str]:
         else "no ground truth"
     )
     lines.append(f"map: {m['source']} at {m['resolution']:g} m, {f1}{ate}")
+    if m.get("f1") is not None and m["f1"] < POOR_MAP_F1:
+        # a built map scores 0.99 on the shipped worlds; this low, the map is most likely another
+        # world's, or its origin was moved
+        lines.append(
+            f"warning: the map agrees poorly with the world's ground truth (occupied F1 {m['f1']:.2f}): "
+            "is it this world's map, with its origin?"
+        )
     if m.get("route_finished") is False or m.get("mapping_collisions"):
         finished = m.get("route_finished") is not False
         ended = "reached its end" if finished else "did not reach the end of its route"

@@ -225,20 +225,39 @@ def read_ros_map(yaml_path: str | Path) -> RosMap:
 
 def _read_surface(node: Node, yaml_path: Path, shape: tuple[int, int], resolution: float) -> np.ndarray:
     """The surface offsets the ``surface`` key names (a ``.npy`` file beside the YAML)."""
-    path = Path(node.as_str())
+    name = node.as_str()
+    if not name.strip():
+        raise node.expected("the name of a .npy file of surface points")
+    path = Path(name)
     if not path.is_absolute():
         path = yaml_path.parent / path
     try:
         with path.open("rb") as f:
+            if f.read(6) != b"\x93NUMPY":
+                raise InputFileError(
+                    f"{path}: not a NumPy .npy file of surface points (named by {yaml_path})"
+                )
+            f.seek(0)
             surface = np.load(f, allow_pickle=False)
     except FileNotFoundError:
-        raise InputFileError(f"{path}: surface file not found (named by {yaml_path}'s surface key)") from None
-    except (OSError, ValueError, EOFError) as exc:
-        raise InputFileError(f"{path}: not a NumPy .npy array of surface offsets ({exc})") from None
+        raise InputFileError(
+            f"{path}: surface file not found (named by {yaml_path}'s surface key; without that key "
+            "the map is read from its cells alone)"
+        ) from None
+    except IsADirectoryError:
+        raise InputFileError(f"{path}: a folder, where {yaml_path}'s surface key names a .npy file") from None
+    except ValueError as exc:
+        why = "it holds Python objects, which are never unpickled" if "pickle" in str(exc) else str(exc)
+        raise InputFileError(f"{path}: not a NumPy array of surface offsets ({why})") from None
+    except (OSError, EOFError) as exc:
+        raise InputFileError(f"{path}: cannot read the surface points: {exc}") from None
     try:
         return check_surface(surface, shape, resolution)
     except GridError as exc:
-        raise InputFileError(f"{path}: {exc} (the map image is {shape[1]} x {shape[0]} pixels)") from None
+        hint = f"the map image is {shape[1]} x {shape[0]} pixels"
+        if "within their cells" in str(exc):
+            hint = f"the YAML gives a resolution of {resolution:g} m; were the points saved at another?"
+        raise InputFileError(f"{path}: {exc} ({hint})") from None
 
 
 def load_map(yaml_path: str | Path) -> OccupancyGrid:
