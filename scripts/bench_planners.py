@@ -3,7 +3,7 @@
     pip install -e '.[bench]'
     python scripts/bench_planners.py random [--seed S] [--maps 20] [--densities 0.1,0.2,0.3,0.4]
         [--sizes 256,512,1024,2048] [--planners astar_manhattan,tnapf,jps,...]
-    python scripts/bench_planners.py pyastar2d [--seed S] [--scenarios 20] [--maps 5]
+    python scripts/bench_planners.py pyastar2d [--seed S] [--scenarios 20] [--maps 4] [--min-time 0.02]
     python scripts/bench_planners.py movingai [--scenarios 20] [--big-queries 3]
     python scripts/bench_planners.py table1 [--maps 300]
 
@@ -596,7 +596,8 @@ def bench_pyastar2d(args) -> int:
     for family, med, worst in worst_all:
         ok = med <= 1.0 and worst <= 1.2
         met &= ok
-        print(f"  {family:<28} median {med:.2f}, worst {worst:.2f}: {'met' if ok else 'NOT MET'}")
+        # three decimals: at two, a median of 1.004 reads as the floor's 1.00 and "NOT MET" beside it
+        print(f"  {family:<28} median {med:.3f}, worst {worst:.3f}: {'met' if ok else 'NOT MET'}")
     return 0 if met else 1
 
 
@@ -604,6 +605,13 @@ def bench_movingai(args) -> int:
     for name in ("tnapf", "astar", "global_planner", "jps", "theta_star", "lazy_theta_star", "apf"):
         plan(np.zeros((4, 4), bool), (0, 0), (3, 3), planner=name)
     plan(np.zeros((4, 4), bool), (0, 0), (3, 3), planner="tnapf", **TNAPF_LEGACY_OPTIONS)
+    missing = [
+        f"{m}.map" for m in ("Boston_0_256", "den312d", "arena") if not (args.data / f"{m}.map").is_file()
+    ]
+    if missing:
+        raise SystemExit(
+            f"--data {args.data}: no {', '.join(missing)} there (Moving AI maps with their .scen)"
+        )
     summary = {}
     for m in ("Boston_0_256", "den312d", "arena"):
         grid = read_map(args.data / f"{m}.map")
@@ -830,39 +838,68 @@ def bench_table1_section(args) -> int:
     return 0
 
 
+def _at_least(low, kind=int):
+    """An argparse type: a ``kind`` number of at least ``low``."""
+
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not value >= low:  # NaN too
+            raise argparse.ArgumentTypeError(f"expected at least {low}, got {text}")
+        return value
+
+    return parse
+
+
+def _densities(text):
+    """An argparse type: comma-separated obstacle densities, each in [0, 0.9]."""
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected numbers such as 0.1,0.3, got {text!r}") from None
+    if not all(0.0 <= v <= 0.9 for v in values):
+        raise argparse.ArgumentTypeError(f"each density must lie in [0, 0.9], got {text}")
+    return text
+
+
 def main(argv=None) -> int:
+    count, seed, size = _at_least(1), _at_least(0), _at_least(32)
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="section")
-    rnd = sub.add_parser("random", help="fresh random maps: ratios to octile A*, TNAPF's floors (default)")
-    rnd.add_argument("--seed", type=int, default=None, help="base seed (default: a fresh one, printed)")
-    rnd.add_argument("--maps", type=int, default=20, help="maps per density")
-    rnd.add_argument("--densities", default="0.1,0.2,0.3,0.4")
+
+    def section(name, help, run):
+        p = sub.add_parser(name, help=help, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        p.set_defaults(run=run)
+        return p
+
+    rnd = section("random", "fresh random maps: ratios to octile A*, TNAPF's floors (default)", bench_random)
+    rnd.add_argument("--seed", type=seed, default=None, help="base seed (default: a fresh one, printed)")
+    rnd.add_argument("--maps", type=count, default=20, help="maps per density")
+    rnd.add_argument("--densities", type=_densities, default="0.1,0.2,0.3,0.4", help="obstacle densities")
     rnd.add_argument("--sizes", default="256,512,1024,2048", help="map sides, used in turn")
     rnd.add_argument("--planners", default=DEFAULT_RANDOM, help="timed against octile A*")
-    rnd.set_defaults(run=bench_random)
-    pya = sub.add_parser("pyastar2d", help="our A* on pyastar2d's problem against pyastar2d")
-    pya.add_argument("--seed", type=int, default=None, help="seed of the random maps (default: fresh)")
-    pya.add_argument("--scenarios", type=int, default=20, help="scenarios per Moving AI map")
-    pya.add_argument("--maps", type=int, default=4, help="random maps per density")
-    pya.add_argument("--densities", default="0.1,0.2,0.3,0.4")
-    pya.add_argument("--size", type=int, default=1024)
-    pya.add_argument("--repeats", type=int, default=3, help="calls per query at least, each side")
+    pya = section("pyastar2d", "our A* on pyastar2d's problem against pyastar2d", bench_pyastar2d)
+    pya.add_argument("--seed", type=seed, default=None, help="seed of the random maps (default: fresh)")
+    pya.add_argument("--scenarios", type=count, default=20, help="scenarios per Moving AI map")
+    pya.add_argument("--maps", type=count, default=4, help="random maps per density")
+    pya.add_argument("--densities", type=_densities, default="0.1,0.2,0.3,0.4", help="obstacle densities")
+    pya.add_argument("--size", type=size, default=1024, help="side of the random maps")
+    pya.add_argument("--repeats", type=count, default=3, help="calls per query at least, each side")
     pya.add_argument(
-        "--min-time", type=float, default=0.02, help="seconds per query, both sides together, at least"
+        "--min-time", type=_at_least(0.0, float), default=0.02, help="seconds per query, both sides together"
     )
-    pya.set_defaults(run=bench_pyastar2d)
-    mai = sub.add_parser("movingai", help="every contender on Moving AI maps and one random 1024 map")
-    mai.add_argument("--seed", type=int, default=None, help="seed of the random map (default: fresh)")
-    mai.add_argument("--scenarios", type=int, default=20, help="hardest scenarios per Moving AI map")
-    mai.add_argument("--pathfinding-scenarios", type=int, default=5)
-    mai.add_argument("--big-queries", type=int, default=3)
-    mai.add_argument("--repeats", type=int, default=5)
+    mai = section("movingai", "every contender on Moving AI maps and one random 1024 map", bench_movingai)
+    mai.add_argument("--seed", type=seed, default=None, help="seed of the random map (default: fresh)")
+    mai.add_argument("--scenarios", type=count, default=20, help="hardest scenarios per Moving AI map")
+    mai.add_argument("--pathfinding-scenarios", type=count, default=5)
+    mai.add_argument("--big-queries", type=count, default=3)
+    mai.add_argument("--repeats", type=count, default=5)
     mai.add_argument("--data", type=Path, default=DATA)
-    mai.set_defaults(run=bench_movingai)
-    t1 = sub.add_parser("table1", help="TNAPF's time on Table 1 maps, split by part, against A*")
-    t1.add_argument("--maps", type=int, default=300, help="maps per ratio")
-    t1.add_argument("--repeats", type=int, default=5)
-    t1.set_defaults(run=bench_table1_section)
+    t1 = section("table1", "TNAPF's time on Table 1 maps, split by part, against A*", bench_table1_section)
+    t1.add_argument("--maps", type=count, default=300, help="maps per ratio")
+    t1.add_argument("--repeats", type=count, default=5)
     argv = sys.argv[1:] if argv is None else argv
     if not argv or argv[0].startswith("-") and argv[0] not in ("-h", "--help"):
         argv = ["random", *argv]
