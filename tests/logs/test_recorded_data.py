@@ -210,3 +210,11 @@ def test_a_bags_laser_mounting_and_odometry_interpolation(tmp_path):
         True,
     ]
     assert np.isposinf(scan.ranges[1]) and np.isnan(scan.ranges[2]) and np.isneginf(scan.ranges[3])
+
+
+def test_a_folder_that_is_no_rosbag2_recording_says_so(tmp_path):
+    from tnapf_sim.logs.recordings import read_recording
+
+    (tmp_path / "notes.txt").write_text("not a recording")
+    with pytest.raises(InputFileError, match=r": a folder without metadata.yaml, so no rosbag2 recording$"):
+        read_recording(tmp_path, "/scan", None, "odom", None)

@@ -150,6 +150,9 @@ def _read(path: Path, scan_topic: str, odom_topic: str | None, odom_frame: str) 
         {odom_topic} if odom_topic else set()
     )
     streams = _Streams()
+    if path.is_dir() and not (path / "metadata.yaml").is_file():
+        # rosbags' own words name the folder as the missing file
+        raise InputFileError(f"{path}: a folder without metadata.yaml, so no rosbag2 recording")
     try:
         for seq, (topic, msg) in enumerate(_messages(path, topics)):
             streams.seen_topics.add(topic)
