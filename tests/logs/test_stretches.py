@@ -181,6 +181,7 @@ def test_an_odometry_jump_cuts_and_no_scan_is_placed_across_it(tmp_path):
 def test_a_missing_rosbags_is_one_clear_line(tmp_path, monkeypatch, capsys):
     folder = tmp_path / "bag"
     folder.mkdir()
+    (folder / "metadata.yaml").write_text("rosbag2_bagfile_information: {}\n")  # a rosbag2 folder
     monkeypatch.setitem(sys.modules, "rosbags.highlevel", None)  # as if rosbags were not installed
     assert main(["--input", str(folder), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip()
