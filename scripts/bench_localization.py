@@ -32,7 +32,7 @@ from collections import defaultdict
 
 import numpy as np
 
-from tnapf_sim.cli.mapping import add_param_argument, parse_param
+from tnapf_sim.cli.mapping_args import add_param_argument, parse_param
 from tnapf_sim.config_tree import build
 from tnapf_sim.experiments.navigation import run_world
 from tnapf_sim.experiments.table3 import DEFAULT_PLANNERS

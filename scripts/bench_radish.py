@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tnapf_sim.cli.mapping import add_param_argument
+from tnapf_sim.cli.mapping_args import add_param_argument
 from tnapf_sim.logs.recordings import read_recording
 from tnapf_sim.slam import GmappingConfig, MapExtent
 from tnapf_sim.slam.recorded import OdometryNoise, map_recording, perturb_odometry

@@ -25,7 +25,7 @@ import numpy as np
 
 from tnapf_sim.atomic import write_files
 from tnapf_sim.cli.common import positive_int
-from tnapf_sim.cli.mapping import add_param_argument
+from tnapf_sim.cli.mapping_args import add_param_argument
 from tnapf_sim.slam import GmappingConfig
 from tnapf_sim.world.generate import FAMILIES, parse_seeds
 
