@@ -109,11 +109,12 @@ def check_out(out: Path, produces: Iterable[str], overwrite: bool, flag: str = "
     _check_writable(out, flag, out)
 
 
-def write_outputs(out: Path, produces: Iterable[str], files: dict) -> None:
+def write_outputs(out: Path, produces: Iterable[str], files: dict, inputs: Iterable[Path] = ()) -> None:
     """:func:`~tnapf_sim.atomic.write_files` of a command's ``files`` into ``out``, then the
     removal of what an earlier run left there under ``produces`` (see :func:`check_out`) that this
     one did not write: after ``--overwrite`` the folder holds one run's outputs, so a replay on a
-    given map does not sit beside the earlier run's map and mapping figure.
+    given map does not sit beside the earlier run's map and mapping figure. ``inputs`` (the files
+    the run read, such as the map it replays from that folder) are never removed.
 
     Raises:
         TnapfError: as write_files, or an earlier output that cannot be removed (named).
@@ -121,7 +122,7 @@ def write_outputs(out: Path, produces: Iterable[str], files: dict) -> None:
     from tnapf_sim.atomic import write_files
 
     write_files(files)
-    written = {Path(p).resolve() for p in files}
+    written = {Path(p).resolve() for p in (*files, *inputs)}
     for name in produces:
         target = out / name.rstrip("/")
         stale = sorted(target.rglob("*")) if name.endswith("/") and target.is_dir() else [target]

@@ -331,7 +331,10 @@ def _main(args) -> int:
             metrics["summary"] = summarize_runs(runs)
             text += "\n\n" + format_summary(metrics["summary"])
         files = _output_files(args.out, world, cfg, first, metrics)
-        write_outputs(args.out, PRODUCES, files)
+        from tnapf_sim.grid.rosmap import map_inputs
+
+        # a replay of the folder's own map (--map out/run/map.yaml --out out/run) keeps that map
+        write_outputs(args.out, PRODUCES, files, map_inputs(cfg.map) if cfg.map is not None else ())
         if recorder is not None:
             recorder.close()
             recorder = None

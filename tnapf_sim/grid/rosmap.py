@@ -260,6 +260,14 @@ def _read_surface(node: Node, yaml_path: Path, shape: tuple[int, int], resolutio
         raise InputFileError(f"{path}: {exc} ({hint})") from None
 
 
+def map_inputs(yaml_path: str | Path) -> list[Path]:
+    """The files a map is read from: the YAML and the image and surface files it names."""
+    yaml_path = Path(yaml_path)
+    keys = load_yaml(yaml_path).as_mapping(_KEYS)
+    named = [Path(keys[k].as_str()) for k in ("image", "surface") if k in keys]
+    return [yaml_path, *(p if p.is_absolute() else yaml_path.parent / p for p in named)]
+
+
 def load_map(yaml_path: str | Path) -> OccupancyGrid:
     """Read a map_server map straight into an :class:`OccupancyGrid`."""
     return read_ros_map(yaml_path).to_grid()
