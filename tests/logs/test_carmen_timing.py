@@ -103,7 +103,7 @@ def test_truepos_lines_take_the_time_of_the_laser_message_before_them(tmp_path):
     period = 1 / NOMINAL_HZ
     assert rec.reference_times.tolist() == [0.0, period / 2, period]
     assert rec.reference[:, 0].tolist() == [1.0, 2.0, 3.0]
-    assert rec.skipped == {"TRUEPOS before the first laser message (untimed log)": 1}
+    assert rec.skipped == {"TRUEPOS before the first laser message (no laser time to give it)": 1}
 
 
 def test_a_timed_log_keeps_its_stamps(carmen_log):
@@ -111,25 +111,27 @@ def test_a_timed_log_keeps_its_stamps(carmen_log):
     assert retimed is None and recording.scans[1].time > 0.0
 
 
-def _two_laser_log(stamped: bool) -> str:
+def _two_laser_log(stamped: bool, truth_between: bool) -> str:
     """Front (FLASER, heading 0) and rear (RLASER, 0.3 m behind, heading pi) scans in turn, the
-    rear one 0.1 s after the front, and a TRUEPOS after each pair; every stamp 0 when not
-    ``stamped``."""
+    rear one 0.1 s after the front, and a TRUEPOS after each pair or between its two lines (then
+    stamped with the front's time); every stamp 0 when not ``stamped``."""
     readings = " ".join(["2.0"] * 180)
     lines = []
     for k in range(4):
         t_front, t_rear = (0.2 * k, 0.2 * k + 0.1) if stamped else (0.0, 0.0)
         x = 0.1 * k
-        lines.append(f"FLASER 180 {readings} {x} 0 0 {x} 0 0 {t_front} host {t_front}")
-        lines.append(f"RLASER 180 {readings} {x - 0.3} 0 3.14159 {x - 0.3} 0 3.14159 {t_rear} host {t_rear}")
-        lines.append(f"TRUEPOS {x} 0.5 0 {x} 0 0 {t_rear} host {t_rear}")
+        front = f"FLASER 180 {readings} {x} 0 0 {x} 0 0 {t_front} host {t_front}"
+        rear = f"RLASER 180 {readings} {x - 0.3} 0 3.14159 {x - 0.3} 0 3.14159 {t_rear} host {t_rear}"
+        t_truth = t_front if truth_between else t_rear
+        truth = f"TRUEPOS {x} 0.5 0 {x} 0 0 {t_truth} host {t_truth}"
+        lines += [front, truth, rear] if truth_between else [front, rear, truth]
     return "\n".join(lines) + "\n"
 
 
-@pytest.mark.parametrize("stamped", [True, False])
-def test_a_log_with_a_front_and_a_rear_laser_maps_the_front_one(tmp_path, stamped):
+@pytest.mark.parametrize(("stamped", "truth_between"), [(True, False), (False, False), (False, True)])
+def test_a_log_with_a_front_and_a_rear_laser_maps_the_front_one(tmp_path, stamped, truth_between):
     log = tmp_path / "two_lasers.log"
-    log.write_text(_two_laser_log(stamped))
+    log.write_text(_two_laser_log(stamped, truth_between))
     rec, retimed = carmen_recording(log)
     assert len(rec.scans) == 4 and (retimed is None) == stamped
     assert [p.x for p in rec.odometry] == pytest.approx([0.0, 0.1, 0.2, 0.3])

@@ -81,9 +81,10 @@ def check_out(out: Path, produces: Iterable[str], overwrite: bool, flag: str = "
     """Refuse, before any work, an output folder that cannot be written or holds earlier results.
 
     ``produces`` names what the command writes into the folder: a name ending in ``/`` is a
-    folder, any other a file. With ``overwrite``, an earlier output of the other kind (a folder
-    where a file goes) is still refused, since the write would fail only after the work. Nothing
-    is created here: a run that fails later leaves no empty folder behind.
+    folder, any other a file (``*`` as in a glob for a family of files). With ``overwrite``, an
+    earlier output of the other kind (a folder where a file goes) is still refused, since the
+    write would fail only after the work. Nothing is created here: a run that fails later leaves
+    no empty folder behind.
 
     Raises:
         TnapfError: one line naming the flag, the folder and, where it applies, ``--overwrite``.
@@ -94,13 +95,15 @@ def check_out(out: Path, produces: Iterable[str], overwrite: bool, flag: str = "
         names = [(name.rstrip("/"), name.endswith("/")) for name in produces]
         for name, folder in names:
             target = out / name
-            if target.exists() and target.is_dir() != folder:
+            if "*" not in name and target.exists() and target.is_dir() != folder:
                 what = "a folder" if target.is_dir() else "a file"
                 raise TnapfError(
                     f"{flag} {out}: {target} is {what}, where this command writes "
                     f"{'a folder' if folder else 'a file'}; remove it or choose another {flag}"
                 )
-        earlier = sorted(name for name, _ in names if (out / name).exists())
+        earlier = sorted(
+            name for name, _ in names if (any(out.glob(name)) if "*" in name else (out / name).exists())
+        )
         if earlier and not overwrite:
             raise TnapfError(
                 f"{flag} {out} already holds an earlier run's {', '.join(earlier)}; pass --overwrite to "
@@ -111,10 +114,13 @@ def check_out(out: Path, produces: Iterable[str], overwrite: bool, flag: str = "
 
 def write_outputs(out: Path, produces: Iterable[str], files: dict, inputs: Iterable[Path] = ()) -> None:
     """:func:`~tnapf_sim.atomic.write_files` of a command's ``files`` into ``out``, then the
-    removal of what an earlier run left there under ``produces`` (see :func:`check_out`) that this
-    one did not write: after ``--overwrite`` the folder holds one run's outputs, so a replay on a
-    given map does not sit beside the earlier run's map and mapping figure. ``inputs`` (the files
-    the run read, such as the map it replays from that folder) are never removed.
+    removal of the outputs an earlier run left there that this one did not write, so that after
+    ``--overwrite`` the folder holds one run's (a replay on a given map does not sit beside the
+    earlier run's map and mapping figure). Removed are only: a file ``produces`` names (``*`` as
+    in a glob, ``figure10_ratio*.png``), and in a folder it names (``trajectories/``) the files
+    with the suffix of one this run wrote there. Never removed: ``inputs`` (what the run read,
+    such as the map it replays from that folder), hidden files (a log still being written keeps
+    its temporary file there), symbolic links, anything under a linked folder, and subfolders.
 
     Raises:
         TnapfError: as write_files, or an earlier output that cannot be removed (named).
@@ -123,18 +129,23 @@ def write_outputs(out: Path, produces: Iterable[str], files: dict, inputs: Itera
 
     write_files(files)
     written = {Path(p).resolve() for p in (*files, *inputs)}
+    stale: list[Path] = []
     for name in produces:
-        target = out / name.rstrip("/")
-        stale = sorted(target.rglob("*")) if name.endswith("/") and target.is_dir() else [target]
-        for path in stale:
-            if path.is_file() and path.resolve() not in written:
-                try:
-                    path.unlink()
-                except OSError as exc:
-                    why = exc.strerror or exc
-                    raise TnapfError(f"cannot remove an earlier run's {path}: {why}") from None
-        if name.endswith("/") and target.is_dir() and not any(target.iterdir()):
-            target.rmdir()
+        if name.endswith("/"):
+            folder = out / name.rstrip("/")
+            if folder.is_symlink() or not folder.is_dir():
+                continue
+            suffixes = {Path(p).suffix for p in files if Path(p).parent.resolve() == folder.resolve()}
+            stale += [p for p in folder.iterdir() if p.suffix in suffixes]
+        else:
+            stale += list(out.glob(name)) if "*" in name else [out / name]
+    for path in sorted(stale):
+        if path.name.startswith(".") or path.is_symlink() or not path.is_file() or path.resolve() in written:
+            continue
+        try:
+            path.unlink()
+        except OSError as exc:
+            raise TnapfError(f"cannot remove an earlier run's {path}: {exc.strerror or exc}") from None
 
 
 def check_out_file(path: Path, flag: str, overwrite: bool, suffixes: Iterable[str] = ()) -> None:

@@ -114,7 +114,7 @@ def _map_input(args) -> int:
         result = map_recording(recording, slam_config, extent, seed)
         report = recorded_report(args.input, args.seed, slam_config, result, recorded, number, noise)
         files = map_files(result.grid, args.out / "map.yaml")
-        files[args.out / "quality.json"] = json.dumps(json_safe(report), indent=2) + "\n"
+        files[args.out / "quality.json"] = json.dumps(json_safe(report), indent=2, allow_nan=False) + "\n"
         folder = args.out / "trajectories"
         files[folder / "mapping_slam.tum"] = tum_text(result.times, result.estimate)
         files[folder / "mapping_odometry.tum"] = tum_text(result.times, result.odometry)
@@ -222,7 +222,8 @@ def _main(args) -> int:
         q = result.quality
         report = mapping_report(world, args.seed, result, slam_config, args.odometry_noise)
         files = map_files(result.grid, args.out / "map.yaml")
-        files[args.out / "quality.json"] = (json.dumps(json_safe(report), indent=2) + "\n").encode()
+        quality = json.dumps(json_safe(report), indent=2, allow_nan=False)
+        files[args.out / "quality.json"] = (quality + "\n").encode()
         files.update(trajectory_files(args.out / "trajectories", mapping=result))
         if carmen is not None:
             from tnapf_sim.logs.carmen import carmen_text

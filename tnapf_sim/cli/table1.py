@@ -49,7 +49,7 @@ the worker count does not change them.
 
 Exit status: 0 on success, 2 for bad input, 130 when interrupted."""
 
-PRODUCES = ("table1.json", "table1.csv", "figure11_effects.png")
+PRODUCES = ("table1.json", "table1.csv", "figure10_ratio*.png", "figure11_effects.png")
 
 
 def build_parser(prog: str = "python -m tnapf_sim.table1") -> argparse.ArgumentParser:

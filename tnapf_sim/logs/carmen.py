@@ -248,7 +248,7 @@ def _timed_by_order(truth: list, skipped: dict[str, int], times: np.ndarray) -> 
     out = []
     for after, poses in groups.items():
         if after == 0:  # no laser message to take a time from
-            skipped["TRUEPOS before the first laser message (untimed log)"] = len(poses)
+            skipped["TRUEPOS before the first laser message (no laser time to give it)"] = len(poses)
             continue
         t0 = times[after - 1]
         if after < len(times):
