@@ -200,6 +200,8 @@ def test_a_log_of_one_scan_maps_with_a_warning_and_strict_json(tmp_path, capsys)
         ),
         (["--input", "x.log", "--world", "maze"], "--world sets up the simulated drive, and --input maps"),
         (["--input", "x.log", "--odometry-noise", "3"], "--odometry-noise sets up the simulated drive"),
+        (["--input", "x.log", "--world", "corridor"], "--world sets up the simulated drive"),  # its default
+        (["--odom-frame", "odom"], "--odom-frame reads an --input recording"),
         (["--input", "x.log", "--gui"], "--gui sets up the simulated drive, and --input maps a recording"),
     ],
 )

@@ -92,7 +92,7 @@ def _map_input(args) -> int:
         _check_input_outputs(args)
         slam_config = GmappingConfig().with_overrides(dict(args.param))
         recorded = read_recording(
-            args.input, args.scan_topic, args.odom_topic, args.odom_frame, args.max_range
+            args.input, args.scan_topic or "/scan", args.odom_topic, args.odom_frame or "odom", args.max_range
         )
         number, stretch = _chosen_stretch(args, recorded)
         recording = stretch.recording
@@ -184,13 +184,14 @@ def _main(args) -> int:
         from tnapf_sim.slam import GmappingConfig
         from tnapf_sim.world import load_world, resolve_world
 
-        world = load_world(resolve_world(args.world))
-        if not (math.isfinite(args.odometry_noise) and args.odometry_noise >= 0):
-            raise ValueError(f"--odometry-noise must be a non-negative number, got {args.odometry_noise}")
+        world = load_world(resolve_world(args.world or "corridor"))
+        noise = 1.0 if args.odometry_noise is None else args.odometry_noise
+        if not (math.isfinite(noise) and noise >= 0):
+            raise ValueError(f"--odometry-noise must be a non-negative number, got {noise}")
         base = OdometryConfig()
         odometry = OdometryConfig(
-            wheel_noise=base.wheel_noise * args.odometry_noise,
-            wheel_scale_error=tuple(e * args.odometry_noise for e in base.wheel_scale_error),
+            wheel_noise=base.wheel_noise * noise,
+            wheel_scale_error=tuple(e * noise for e in base.wheel_scale_error),
         )
         slam_config = GmappingConfig().with_overrides(dict(args.param))
         sim_config = SimConfig(odometry=odometry, gui=args.gui)
@@ -220,7 +221,7 @@ def _main(args) -> int:
         from tnapf_sim.logs.tum import trajectory_files
 
         q = result.quality
-        report = mapping_report(world, args.seed, result, slam_config, args.odometry_noise)
+        report = mapping_report(world, args.seed, result, slam_config, noise)
         files = map_files(result.grid, args.out / "map.yaml")
         quality = json.dumps(json_safe(report), indent=2, allow_nan=False)
         files[args.out / "quality.json"] = (quality + "\n").encode()

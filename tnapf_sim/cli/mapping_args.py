@@ -50,14 +50,16 @@ def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.Argument
     ap = parser(prog, DESCRIPTION)
     ap.add_argument(
         "--world",
-        default="corridor",
+        default=None,
         help=f"a shipped world ({', '.join(available_worlds())}), a world file, or a generated world "
-        "(barn:SEED, rooms:SEED, clutter:SEED; docs/worlds.md)",
+        "(barn:SEED, rooms:SEED, clutter:SEED; docs/worlds.md) (default: corridor)",
     )
     add_out(ap, "out/mapping")
     ap.add_argument("--seed", type=_seed, default=0, help="seed of the sensor noise and the filter")
     add_param_argument(ap, "a gmapping parameter, e.g. --param particles=80 --param srr=0.1 (repeatable)")
-    ap.add_argument("--odometry-noise", type=float, default=1.0, help="scale the simulated odometry errors")
+    ap.add_argument(
+        "--odometry-noise", type=float, default=None, help="scale the simulated odometry errors (default: 1)"
+    )
     ap.add_argument("--gui", action="store_true", help="show the PyBullet window")
     ap.add_argument(
         "--input",
@@ -85,12 +87,16 @@ def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.Argument
         "scaled by 1 + REL x a normal draw and a steady turn of DEG_PER_M degrees per metre added "
         "(seeded by --seed; e.g. 0.05,2); quality.json then holds ATE and RPE against the reference",
     )
-    ap.add_argument("--scan-topic", default="/scan", help="the LaserScan topic of a ROS 2 recording")
+    ap.add_argument(
+        "--scan-topic", default=None, help="the LaserScan topic of a ROS 2 recording (default: /scan)"
+    )
     ap.add_argument(
         "--odom-topic", default=None, help="an Odometry topic to take odometry from (default: /tf)"
     )
     ap.add_argument(
-        "--odom-frame", default="odom", help="the odometry frame of /tf transforms to the robot's base"
+        "--odom-frame",
+        default=None,
+        help="the odometry frame of /tf transforms to the robot's base (default: odom)",
     )
     ap.add_argument(
         "--max-range",
@@ -160,10 +166,9 @@ RECORDING_ONLY = ("--max-range", "--extent", "--scan-topic", "--odom-topic", "--
 
 
 def flags_given(args, flags: tuple[str, ...]) -> list[tuple[str, bool]]:
-    """Each of ``flags`` and whether it was set to other than its default."""
-    defaults = build_parser().parse_args([])
-    dests = [flag[2:].replace("-", "_") for flag in flags]
-    return [(flag, getattr(args, d) != getattr(defaults, d)) for flag, d in zip(flags, dests, strict=True)]
+    """Each of ``flags`` and whether it was given. Each defaults to None (or False), and the
+    command fills in its default where it uses it, so a flag given at its default value counts."""
+    return [(flag, getattr(args, flag[2:].replace("-", "_")) not in (None, False)) for flag in flags]
 
 
 def plural(n: int, noun: str) -> str:
