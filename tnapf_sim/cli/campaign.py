@@ -9,7 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from tnapf_sim.cli.common import guarded, json_safe, parser, say
+from tnapf_sim.cli.common import guarded, json_safe, parser, plural, say
 from tnapf_sim.cli.sweep import add_cluster_options, execute, open_study, report_failures
 from tnapf_sim.errors import TnapfError
 
@@ -178,7 +178,8 @@ def _main(args) -> int:
     jobs = summary["jobs"]
     say(
         "campaign",
-        f"{jobs['total']} jobs: {jobs['done']} done, {jobs['failed']} failed, {jobs['skipped']} skipped; "
+        f"{plural(jobs['total'], 'job')}: {jobs['done']} done, {jobs['failed']} failed, "
+        f"{jobs['skipped']} skipped; "
         f"wrote {args.out}/campaign.json, campaign.png, results.parquet, summary.json",
     )
     report_failures("campaign", records)

@@ -12,6 +12,7 @@ from tnapf_sim.cli.common import (
     check_out_file,
     guarded,
     json_safe,
+    plural,
     write_outputs,
 )
 from tnapf_sim.cli.mapping_args import (
@@ -21,7 +22,6 @@ from tnapf_sim.cli.mapping_args import (
     SIMULATION_ONLY,
     build_parser,
     flags_given,
-    plural,
 )
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.experiments.mapping import mapping_report, recorded_report

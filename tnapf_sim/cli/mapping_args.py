@@ -169,7 +169,3 @@ def flags_given(args, flags: tuple[str, ...]) -> list[tuple[str, bool]]:
     """Each of ``flags`` and whether it was given. Each defaults to None (or False), and the
     command fills in its default where it uses it, so a flag given at its default value counts."""
     return [(flag, getattr(args, flag[2:].replace("-", "_")) not in (None, False)) for flag in flags]
-
-
-def plural(n: int, noun: str) -> str:
-    return f"{n} {noun}{'' if n == 1 else 's'}"

@@ -9,7 +9,16 @@ import sys
 import time
 from pathlib import Path
 
-from tnapf_sim.cli.common import INTERRUPTED, Progress, guarded, interactive, parser, say, worker_count
+from tnapf_sim.cli.common import (
+    INTERRUPTED,
+    Progress,
+    guarded,
+    interactive,
+    parser,
+    plural,
+    say,
+    worker_count,
+)
 from tnapf_sim.errors import SchedulerError, TnapfError, caused_by_ctrl_c
 
 DESCRIPTION = """\
@@ -150,7 +159,8 @@ def _report(folder: Path) -> int:
         raise TnapfError(f"{path}: not a sweep summary ({exc})") from None
     print(format_summary_table(kind, groups))
     print(
-        f"{jobs['total']} jobs: {jobs['done']} done, {jobs['failed']} failed, {jobs['skipped']} skipped "
+        f"{plural(jobs['total'], 'job')}: {jobs['done']} done, {jobs['failed']} failed, "
+        f"{jobs['skipped']} skipped "
         f"(done by an earlier invocation), {jobs['retried']} resubmitted after a worker died"
     )
     return 1 if jobs["failed"] else 0
@@ -174,7 +184,7 @@ def execute(spec, store, args, name: str):
 
     workers = args.workers if args.scheduler else worker_count(name, args.workers, len(spec.jobs))
     where = args.scheduler or f"an embedded cluster of {workers} worker(s)"
-    say(name, f"{len(spec.jobs)} jobs of {spec.source} on {where}; results in {args.out}")
+    say(name, f"{plural(len(spec.jobs), 'job')} of {spec.source} on {where}; results in {args.out}")
     progress = _JobProgress(len(spec.jobs), name)
     try:
         outcome = run_jobs(
@@ -238,7 +248,8 @@ def _main(args) -> int:
     print(format_summary_table(spec.experiment, summary["groups"]))
     jobs = summary["jobs"]
     print(
-        f"{jobs['total']} jobs: {jobs['done']} done, {jobs['failed']} failed, {jobs['skipped']} skipped "
+        f"{plural(jobs['total'], 'job')}: {jobs['done']} done, {jobs['failed']} failed, "
+        f"{jobs['skipped']} skipped "
         f"(done by an earlier invocation), {jobs['retried']} resubmitted after a worker died; "
         f"wrote {args.out}/results.parquet, summary.json"
     )
