@@ -22,6 +22,7 @@ from tnapf_sim.cli.mapping_args import (
     SIMULATION_ONLY,
     build_parser,
     flags_given,
+    with_mode_defaults,
 )
 from tnapf_sim.errors import TnapfError
 from tnapf_sim.experiments.mapping import mapping_report, recorded_report
@@ -48,6 +49,7 @@ def _check_input_outputs(args) -> None:
             raise ValueError(f"{flag} sets up the simulated drive, and --input maps a recording instead; "
                              f"drop one of them")  # fmt: skip
     check_out(args.out, PRODUCES, args.overwrite)
+    with_mode_defaults(args)
     if args.max_range is not None and not args.max_range > 0:
         raise ValueError(f"--max-range must be a positive number of metres, got {args.max_range:g}")
 
@@ -92,7 +94,7 @@ def _map_input(args) -> int:
         _check_input_outputs(args)
         slam_config = GmappingConfig().with_overrides(dict(args.param))
         recorded = read_recording(
-            args.input, args.scan_topic or "/scan", args.odom_topic, args.odom_frame or "odom", args.max_range
+            args.input, args.scan_topic, args.odom_topic, args.odom_frame, args.max_range
         )
         number, stretch = _chosen_stretch(args, recorded)
         recording = stretch.recording
@@ -171,6 +173,7 @@ def _main(args) -> int:
         for flag, given in flags_given(args, RECORDING_ONLY):
             if given:
                 raise ValueError(f"{flag} reads an --input recording; without one the simulator drives")
+        with_mode_defaults(args)
         if args.stretch is not None:
             raise ValueError("--stretch chooses a stretch of an --input recording; there is none")
         if args.perturb_odometry is not None:
@@ -184,8 +187,8 @@ def _main(args) -> int:
         from tnapf_sim.slam import GmappingConfig
         from tnapf_sim.world import load_world, resolve_world
 
-        world = load_world(resolve_world(args.world or "corridor"))
-        noise = 1.0 if args.odometry_noise is None else args.odometry_noise
+        world = load_world(resolve_world(args.world))
+        noise = args.odometry_noise
         if not (math.isfinite(noise) and noise >= 0):
             raise ValueError(f"--odometry-noise must be a non-negative number, got {noise}")
         base = OdometryConfig()

@@ -52,13 +52,16 @@ def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.Argument
         "--world",
         default=None,
         help=f"a shipped world ({', '.join(available_worlds())}), a world file, or a generated world "
-        "(barn:SEED, rooms:SEED, clutter:SEED; docs/worlds.md) (default: corridor)",
+        f"(barn:SEED, rooms:SEED, clutter:SEED; docs/worlds.md) (default: {MODE_DEFAULTS['world']})",
     )
     add_out(ap, "out/mapping")
     ap.add_argument("--seed", type=_seed, default=0, help="seed of the sensor noise and the filter")
     add_param_argument(ap, "a gmapping parameter, e.g. --param particles=80 --param srr=0.1 (repeatable)")
     ap.add_argument(
-        "--odometry-noise", type=float, default=None, help="scale the simulated odometry errors (default: 1)"
+        "--odometry-noise",
+        type=float,
+        default=None,
+        help=f"scale the simulated odometry errors (default: {MODE_DEFAULTS['odometry_noise']:g})",
     )
     ap.add_argument("--gui", action="store_true", help="show the PyBullet window")
     ap.add_argument(
@@ -88,7 +91,9 @@ def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.Argument
         "(seeded by --seed; e.g. 0.05,2); quality.json then holds ATE and RPE against the reference",
     )
     ap.add_argument(
-        "--scan-topic", default=None, help="the LaserScan topic of a ROS 2 recording (default: /scan)"
+        "--scan-topic",
+        default=None,
+        help=f"the LaserScan topic of a ROS 2 recording (default: {MODE_DEFAULTS['scan_topic']})",
     )
     ap.add_argument(
         "--odom-topic", default=None, help="an Odometry topic to take odometry from (default: /tf)"
@@ -96,7 +101,8 @@ def build_parser(prog: str = "python -m tnapf_sim.mapping") -> argparse.Argument
     ap.add_argument(
         "--odom-frame",
         default=None,
-        help="the odometry frame of /tf transforms to the robot's base (default: odom)",
+        help="the odometry frame of /tf transforms to the robot's base "
+        f"(default: {MODE_DEFAULTS['odom_frame']})",
     )
     ap.add_argument(
         "--max-range",
@@ -165,7 +171,19 @@ SIMULATION_ONLY = ("--world", "--odometry-noise", "--gui")
 RECORDING_ONLY = ("--max-range", "--extent", "--scan-topic", "--odom-topic", "--odom-frame")
 
 
+#: The defaults of those flags, filled in by :func:`with_mode_defaults` once the check is done: the
+#: parser leaves them None, so a flag given at its default value still counts as given.
+MODE_DEFAULTS = {"world": "corridor", "odometry_noise": 1.0, "scan_topic": "/scan", "odom_frame": "odom"}
+
+
+def with_mode_defaults(args: argparse.Namespace) -> argparse.Namespace:
+    """``args`` with :data:`MODE_DEFAULTS` where a flag was not given."""
+    for dest, default in MODE_DEFAULTS.items():
+        if getattr(args, dest) is None:
+            setattr(args, dest, default)
+    return args
+
+
 def flags_given(args, flags: tuple[str, ...]) -> list[tuple[str, bool]]:
-    """Each of ``flags`` and whether it was given. Each defaults to None (or False), and the
-    command fills in its default where it uses it, so a flag given at its default value counts."""
+    """Each of ``flags`` and whether it was given (see :data:`MODE_DEFAULTS`)."""
     return [(flag, getattr(args, flag[2:].replace("-", "_")) not in (None, False)) for flag in flags]
