@@ -6,6 +6,11 @@ import difflib
 from collections.abc import Iterable
 
 
+def plural(n: int, noun: str) -> str:
+    """``n`` and ``noun``, with an s unless ``n`` is one ("1 job", "2 jobs")."""
+    return f"{n} {noun}{'' if n == 1 else 's'}"
+
+
 def suggest(name: object, choices: Iterable[str], cutoff: float = 0.6) -> str:
     """``"; did you mean 'x'?"`` for the choice closest to ``name``, or ``""`` when none is close:
     the one way every message of the project offers a correction."""

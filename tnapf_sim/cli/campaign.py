@@ -9,9 +9,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from tnapf_sim.cli.common import guarded, json_safe, parser, plural, say
+from tnapf_sim.cli.common import guarded, json_safe, parser, say
 from tnapf_sim.cli.sweep import add_cluster_options, execute, open_study, report_failures
-from tnapf_sim.errors import TnapfError
+from tnapf_sim.errors import TnapfError, plural
 
 if TYPE_CHECKING:
     from tnapf_sim.experiments.spec import SweepSpec

@@ -36,11 +36,6 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescript
         return text + " (default: %(default)s)"
 
 
-def plural(n: int, noun: str) -> str:
-    """``n`` and ``noun``, with an s unless ``n`` is one ("1 job", "2 jobs")."""
-    return f"{n} {noun}{'' if n == 1 else 's'}"
-
-
 def json_safe(obj):
     """JSON-safe data: non-finite floats (an interval of one sample, an undefined figure) become null."""
     if isinstance(obj, dict):

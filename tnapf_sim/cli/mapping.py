@@ -12,7 +12,6 @@ from tnapf_sim.cli.common import (
     check_out_file,
     guarded,
     json_safe,
-    plural,
     write_outputs,
 )
 from tnapf_sim.cli.mapping_args import (
@@ -24,7 +23,7 @@ from tnapf_sim.cli.mapping_args import (
     flags_given,
     with_mode_defaults,
 )
-from tnapf_sim.errors import TnapfError
+from tnapf_sim.errors import TnapfError, plural
 from tnapf_sim.experiments.mapping import mapping_report, recorded_report
 
 

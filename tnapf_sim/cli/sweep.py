@@ -15,11 +15,10 @@ from tnapf_sim.cli.common import (
     guarded,
     interactive,
     parser,
-    plural,
     say,
     worker_count,
 )
-from tnapf_sim.errors import SchedulerError, TnapfError, caused_by_ctrl_c
+from tnapf_sim.errors import SchedulerError, TnapfError, caused_by_ctrl_c, plural
 
 DESCRIPTION = """\
 Run every job of a study spec (worlds x planners x planner options x seeds, or Table 1's maps in

@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tnapf_sim.errors import InputFileError
+from tnapf_sim.errors import InputFileError, plural
 from tnapf_sim.slam.recorded import Recording
 from tnapf_sim.types import Pose2D, Scan
 
@@ -172,10 +172,6 @@ def _one_laser(scans: list, odometry: list, kinds: list, truth: list, skipped: d
     )
 
 
-def _count(n: int, noun: str) -> str:
-    return f"{n} {noun}{'' if n == 1 else 's'}"
-
-
 def _laser(kind: str, fields: list[str], max_range: float | None) -> tuple[Scan, Pose2D]:
     """A FLASER, RLASER or ROBOTLASER1 line's scan and the laser's odometry pose."""
     if kind in ("FLASER", "RLASER"):
@@ -213,10 +209,10 @@ def _stamp_faults(stamps: np.ndarray) -> str:
     finite = np.isfinite(stamps)
     steps = np.diff(stamps[finite])
     back = steps[steps < 0]
-    faults = [f"{_count(int((~finite).sum()), 'stamp')} not a finite number"] if not finite.all() else []
-    faults += [_count(int((steps == 0).sum()), "repeat")] if (steps == 0).any() else []
-    faults += [f"{_count(len(back), 'step')} back, by up to {-back.min():.2f} s"] if len(back) else []
-    distinct = _count(len(np.unique(stamps[finite])), "distinct stamp")
+    faults = [f"{plural(int((~finite).sum()), 'stamp')} not a finite number"] if not finite.all() else []
+    faults += [plural(int((steps == 0).sum()), "repeat")] if (steps == 0).any() else []
+    faults += [f"{plural(len(back), 'step')} back, by up to {-back.min():.2f} s"] if len(back) else []
+    distinct = plural(len(np.unique(stamps[finite])), "distinct stamp")
     return f"the laser timestamps do not increase ({len(stamps)} messages, {distinct}: {', '.join(faults)})"
 
 
